@@ -1,0 +1,39 @@
+//! The `aibo-nav` command line. One file per command; each has its `Args` and a `run`.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod check_world;
+
+/// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
+/// finding on a Sony Aibo ERS-7.
+#[derive(Debug, Parser)]
+#[command(name = "aibo-nav", version, about, long_about = None)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check a world file: print a one-paragraph summary, or the error (exit 1).
+    CheckWorld(check_world::Args),
+}
+
+/// Parses the command line, runs the command, reports an error once.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::CheckWorld(args) => check_world::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Episode logs: `trajectory.csv` and `summary.json` (CONVENTIONS.md, "Files and outputs").

@@ -1,0 +1,1 @@
+//! Headless wgpu rendering of the robot camera and the zenith camera.

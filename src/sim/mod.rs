@@ -1,0 +1,1 @@
+//! The simulated ERS-7: rapier physics, a Tekkotsu-like walk, the head and the sensors.

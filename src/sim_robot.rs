@@ -1,0 +1,1 @@
+//! `SimRobot`: the simulator (and, once attached, the renderer) behind the `Robot` interface.

@@ -1,0 +1,1 @@
+//! Vision: SURF, matching, motion vectors, vanishing point and steering angle.

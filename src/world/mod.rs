@@ -1,0 +1,171 @@
+//! World files: the plot, the maze, the robot and every simulation parameter, in RON.
+//!
+//! A world file deserialises straight into [`World`] and the simulator's own parameter structs
+//! (no parallel schema). Rules:
+//! - every top-level section is required (a parameter section may be written `()` to take all its
+//!   defaults);
+//! - fields inside a parameter section take their documented defaults when left out;
+//! - unknown fields are errors;
+//! - angles are written as `*_deg` fields and converted to radians at load.
+//!
+//! A malformed file is refused with a [`WorldError`] that names the file and, for syntax, type,
+//! missing and unknown fields, the line and column; semantic errors name the field path
+//! (`walls[3].end`).
+//!
+//! ```text
+//!        +y (2.5 m side)
+//!         ^
+//!         |   plot 3.4 m × 2.5 m, origin at its centre, z up
+//!   ------+------> +x (3.4 m side)
+//! ```
+
+mod appearance;
+mod camera;
+mod geometry;
+mod robot_params;
+mod units;
+mod validate;
+
+pub use appearance::{LightChange, Lighting, Marker, Occluder, Surroundings, Texture};
+pub use camera::{RobotCamera, ZenithCamera};
+pub use geometry::{Goal, Plot, StartPose, Wall, Workspace};
+pub use robot_params::{
+    HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
+};
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// The default world file, relative to the repository root.
+pub const DEFAULT_WORLD: &str = "worlds/tmaze.ron";
+
+/// A whole world: what a world file holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct World {
+    /// A short name for logs and summaries.
+    pub name: String,
+    /// Seed of the world's procedural content (textures); the episode seed is separate.
+    pub seed: u64,
+    /// The plot of artificial grass.
+    pub plot: Plot,
+    /// The maze walls (may be empty, e.g. `worlds/empty.ron`).
+    pub walls: Vec<Wall>,
+    /// The goal landmark on the floor.
+    pub goal: Goal,
+    /// The robot's start pose and its random perturbation.
+    pub start: StartPose,
+    /// The rectangle the robot must stay in.
+    pub workspace: Workspace,
+    /// The robot camera's intrinsics.
+    pub robot_camera: RobotCamera,
+    /// The zenith camera above the plot.
+    pub zenith_camera: ZenithCamera,
+    /// Ambient and directional light, with scripted changes.
+    pub lighting: Lighting,
+    /// The lab around the plot.
+    pub surroundings: Surroundings,
+    /// Moving opaque occluders over the zenith view (may be empty).
+    pub occluders: Vec<Occluder>,
+    /// The robot's body and marker.
+    pub robot: RobotBody,
+    /// The walk engine.
+    pub walk: WalkParams,
+    /// Random errors of the walk.
+    pub walk_noise: WalkNoise,
+    /// The head's joints.
+    pub head: HeadParams,
+    /// The IR sensors and the accelerometer.
+    pub sensors: SensorParams,
+    /// Fixed-step physics.
+    pub physics: PhysicsParams,
+}
+
+/// Why a world file was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// The file could not be read.
+    #[error("{}: cannot read world file: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Syntax, type, missing or unknown field: ron's message and position.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// Line (1-based).
+        line: usize,
+        /// Column (1-based).
+        column: usize,
+        /// What ron reports.
+        message: String,
+    },
+    /// The file parsed but describes an impossible world.
+    #[error("{}: {field}: {message}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Path of the offending field, e.g. `walls[3].end`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl World {
+    /// Loads and validates a world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        World::from_ron_str(&text, path)
+    }
+
+    /// Parses and validates world text; `path` names it in errors.
+    pub fn from_ron_str(text: &str, path: &Path) -> Result<World, WorldError> {
+        let mut world: World = ron::de::from_str(text).map_err(|e| WorldError::Parse {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        validate::validate(&world).map_err(|(field, message)| WorldError::Invalid {
+            path: path.to_path_buf(),
+            field,
+            message,
+        })?;
+        world.normalise();
+        Ok(world)
+    }
+
+    /// The world with every random bias and noise source off (`--no-noise`); the gait's
+    /// deterministic head motion stays.
+    pub fn without_noise(mut self) -> World {
+        self.walk_noise = WalkNoise::none();
+        self.start.perturb_xy_m = 0.0;
+        self.start.perturb_yaw_rad = 0.0;
+        for s in [
+            &mut self.sensors.near,
+            &mut self.sensors.far,
+            &mut self.sensors.chest,
+        ] {
+            s.relative_sigma = 0.0;
+            s.absolute_sigma_mm = 0.0;
+        }
+        self.sensors.accel_sigma_m_per_s2 = 0.0;
+        self
+    }
+
+    fn normalise(&mut self) {
+        let (x, y, z) = self.lighting.direction;
+        let n = (x * x + y * y + z * z).sqrt();
+        self.lighting.direction = (x / n, y / n, z / n);
+    }
+}
