@@ -95,7 +95,10 @@ pub fn head_from_optical() -> Isometry3<f64> {
         -1.0, 0.0, 0.0, //
         0.0, -1.0, 0.0,
     ));
-    Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_rotation_matrix(&m))
+    Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_rotation_matrix(&m),
+    )
 }
 
 fn rot_y(angle_rad: f64) -> Isometry3<f64> {
@@ -159,7 +162,13 @@ mod tests {
         let fwd = b.rotation * Vector3::x();
         assert!(fwd.z < 0.0);
         let b = world_from_body(0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0, 0.1);
-        assert!((b.rotation * Vector3::x()).y > 0.999, "yaw is counter-clockwise");
-        assert!((b.rotation * Vector3::y()).z > 0.0, "roll > 0 lifts the left side");
+        assert!(
+            (b.rotation * Vector3::x()).y > 0.999,
+            "yaw is counter-clockwise"
+        );
+        assert!(
+            (b.rotation * Vector3::y()).z > 0.0,
+            "roll > 0 lifts the left side"
+        );
     }
 }
