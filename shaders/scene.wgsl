@@ -1,0 +1,61 @@
+// The one shader of aibo-nav's renderer: textured, tinted surfaces lit by ambient plus one
+// directional light (no shadows). Two fragment entry points share it:
+//   fs_gray  — the robot camera: linear luminance (Rec. 709 weights) into an R8Unorm target;
+//   fs_color — the zenith camera: linear RGB into an Rgba8UnormSrgb target (the hardware
+//              encodes sRGB on store).
+// Textures are Rgba8UnormSrgb, so sampling returns linear reflectance.
+
+struct Camera {
+    // Clip coordinates from world coordinates (infinite reverse-z; see src/render/camera.rs).
+    clip_from_world: mat4x4<f32>,
+    // Unit vector from a surface towards the light, world frame (w unused).
+    to_light: vec4<f32>,
+    // x: ambient, y: directional intensity, both already scaled by the light schedule.
+    light: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> camera: Camera;
+@group(1) @binding(0) var albedo: texture_2d<f32>;
+@group(1) @binding(1) var albedo_sampler: sampler;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tint: vec3<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) normal: vec3<f32>,
+    @location(1) uv: vec2<f32>,
+    @location(2) tint: vec3<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
+    out.normal = v.normal;
+    out.uv = v.uv;
+    out.tint = v.tint;
+    return out;
+}
+
+fn shade(in: VertexOut) -> vec3<f32> {
+    let reflectance = textureSample(albedo, albedo_sampler, in.uv).rgb * in.tint;
+    let n = normalize(in.normal);
+    let diffuse = max(dot(n, camera.to_light.xyz), 0.0);
+    return reflectance * (camera.light.x + camera.light.y * diffuse);
+}
+
+@fragment
+fn fs_gray(in: VertexOut) -> @location(0) vec4<f32> {
+    let y = dot(shade(in), vec3<f32>(0.2126, 0.7152, 0.0722));
+    return vec4<f32>(y, 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_color(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade(in), 1.0);
+}

@@ -1,0 +1,742 @@
+//! The renderer: everything on the device is made once in [`Renderer::new`]; a frame only
+//! writes the camera's uniforms (and, for the zenith view, the moving robot and occluders),
+//! draws, and reads back.
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix4};
+use wgpu::util::DeviceExt;
+
+use super::camera::{Pinhole, world_from_zenith_camera};
+use super::error::RenderError;
+use super::readback::{Readback, read_back};
+use super::scene::{
+    Mesh, Patch, Vertex, build_static_scene, occluder_mesh, patch_mesh, robot_mesh,
+};
+use super::schedule::light_scale_at;
+use super::texture::TextureImage;
+use crate::robot::GrayFrame;
+use crate::world::{Lighting, Occluder, RobotBody, World};
+
+/// Near plane of the robot camera (metres): the head can touch a wall.
+pub const ROBOT_NEAR_M: f64 = 0.005;
+/// Near plane of the zenith camera (metres).
+pub const ZENITH_NEAR_M: f64 = 0.05;
+
+/// Colour format of the robot camera: linear 8-bit luminance (the vision code assumes linear
+/// intensities, CONVENTIONS.md).
+pub const ROBOT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
+/// Colour format of the zenith camera: 8-bit sRGB, like a webcam.
+pub const ZENITH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Depth format of both cameras (reverse-z, so 32-bit float keeps its precision far away).
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The moving parts of the scene at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneState {
+    /// The robot's body frame in the world (drawn in the zenith view only).
+    pub world_from_body: Isometry3<f64>,
+    /// Simulated time (seconds): it drives the light schedule and the occluders.
+    pub time_s: f64,
+}
+
+/// One robot-camera frame: the image and, per pixel, the depth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotView {
+    /// Linear greyscale, 8 bits.
+    pub image: GrayFrame,
+    /// Metres along the optical axis, row-major like the image; `f32::INFINITY` where nothing
+    /// was drawn.
+    pub depth_m: Vec<f32>,
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct CameraUniform {
+    clip_from_world: [[f32; 4]; 4],
+    to_light: [f32; 4],
+    light: [f32; 4],
+}
+
+/// A colour + depth target with its pipeline, uniforms and staging buffers.
+#[derive(Debug)]
+struct Target {
+    pinhole: Pinhole,
+    near_m: f64,
+    colour: wgpu::Texture,
+    colour_view: wgpu::TextureView,
+    depth: wgpu::Texture,
+    depth_view: wgpu::TextureView,
+    uniform: wgpu::Buffer,
+    camera_group: wgpu::BindGroup,
+    pipeline: wgpu::RenderPipeline,
+    colour_readback: Readback,
+    depth_readback: Option<Readback>,
+}
+
+/// A vertex and index buffer rewritten from the CPU.
+#[derive(Debug)]
+struct DynamicMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    vertex_capacity: usize,
+    index_capacity: usize,
+}
+
+impl DynamicMesh {
+    fn new(
+        device: &wgpu::Device,
+        label: &str,
+        vertex_capacity: usize,
+        index_capacity: usize,
+    ) -> Self {
+        let (vertex_capacity, index_capacity) = (vertex_capacity.max(4), index_capacity.max(6));
+        Self {
+            vertices: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (vertex_capacity * std::mem::size_of::<Vertex>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            indices: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (index_capacity * 4) as u64,
+                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            index_count: 0,
+            vertex_capacity,
+            index_capacity,
+        }
+    }
+
+    fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str, mesh: &Mesh) {
+        if mesh.vertices.len() > self.vertex_capacity || mesh.indices.len() > self.index_capacity {
+            *self = DynamicMesh::new(
+                device,
+                label,
+                mesh.vertices.len() * 2,
+                mesh.indices.len() * 2,
+            );
+        }
+        if !mesh.indices.is_empty() {
+            queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&mesh.vertices));
+            queue.write_buffer(&self.indices, 0, bytemuck::cast_slice(&mesh.indices));
+        }
+        self.index_count = mesh.indices.len() as u32;
+    }
+}
+
+/// Draws one texture's triangles of the static scene.
+#[derive(Debug, Clone, Copy)]
+struct Batch {
+    material: usize,
+    first_index: u32,
+    index_count: u32,
+}
+
+/// The headless renderer of one world: robot camera (linear grey + depth) and zenith camera
+/// (sRGB). Build it once per process and render many frames.
+///
+/// ```no_run
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// use aibo_nav::render::{Renderer, SceneState, request_device};
+/// use aibo_nav::world::World;
+/// let world = World::load("worlds/tmaze.ron")?;
+/// let gpu = request_device()?;
+/// let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &world, std::path::Path::new("worlds"))?;
+/// let state = SceneState { world_from_body: nalgebra::Isometry3::identity(), time_s: 0.0 };
+/// let top = renderer.render_zenith(&state)?;
+/// top.save("zenith.png")?;
+/// # Ok(()) }
+/// ```
+#[derive(Debug)]
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    robot: Target,
+    zenith: Target,
+    world_from_zenith: Isometry3<f64>,
+    static_vertices: wgpu::Buffer,
+    static_indices: wgpu::Buffer,
+    batches: Vec<Batch>,
+    materials: Vec<wgpu::BindGroup>,
+    white: usize,
+    patches: DynamicMesh,
+    movers: DynamicMesh,
+    lighting: Lighting,
+    occluders: Vec<Occluder>,
+    body: RobotBody,
+}
+
+fn uniform_of(clip_from_world: &Matrix4<f64>, lighting: &Lighting, time_s: f64) -> CameraUniform {
+    let mut m = [[0.0f32; 4]; 4];
+    for (c, column) in m.iter_mut().enumerate() {
+        for (r, v) in column.iter_mut().enumerate() {
+            *v = clip_from_world[(r, c)] as f32;
+        }
+    }
+    let (x, y, z) = lighting.direction;
+    let scale = light_scale_at(lighting, time_s);
+    CameraUniform {
+        clip_from_world: m,
+        to_light: [-x as f32, -y as f32, -z as f32, 0.0],
+        light: [
+            (lighting.ambient * scale) as f32,
+            (lighting.directional * scale) as f32,
+            0.0,
+            0.0,
+        ],
+    }
+}
+
+impl Renderer {
+    /// Builds the scene of `world` on `device`: textures (procedural ones painted from the
+    /// world's seed; files found relative to `world_dir`), meshes, pipelines and targets.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        world: &World,
+        world_dir: &Path,
+    ) -> Result<Self, RenderError> {
+        if world.robot_camera.distortion.is_some() {
+            return Err(RenderError::Unsupported {
+                field: "robot_camera.distortion".into(),
+                message: "the renderer draws an ideal pinhole only; remove the distortion \
+                          coefficients (the default)"
+                    .into(),
+            });
+        }
+        let max_dim = device.limits().max_texture_dimension_2d;
+        for (field, w, h) in [
+            (
+                "robot_camera",
+                world.robot_camera.width,
+                world.robot_camera.height,
+            ),
+            (
+                "zenith_camera",
+                world.zenith_camera.width,
+                world.zenith_camera.height,
+            ),
+        ] {
+            if w == 0 || h == 0 || w > max_dim || h > max_dim {
+                return Err(RenderError::Unsupported {
+                    field: format!("{field}.width/height"),
+                    message: format!("{w}×{h} must be between 1 and {max_dim} on this device"),
+                });
+            }
+        }
+        let scene = build_static_scene(world, world_dir, max_dim)?;
+        let scope_validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let scope_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
+        });
+        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("material"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("trilinear, repeating"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            address_mode_w: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let materials: Vec<wgpu::BindGroup> = scene
+            .textures
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let view = upload_texture(device, queue, t, i)
+                    .create_view(&wgpu::TextureViewDescriptor::default());
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("material"),
+                    layout: &material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                    ],
+                })
+            })
+            .collect();
+
+        let mut vertices: Vec<Vertex> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut batches = Vec::new();
+        for (material, mesh) in &scene.parts {
+            if mesh.indices.is_empty() {
+                continue;
+            }
+            let base = vertices.len() as u32;
+            batches.push(Batch {
+                material: *material,
+                first_index: indices.len() as u32,
+                index_count: mesh.indices.len() as u32,
+            });
+            vertices.extend_from_slice(&mesh.vertices);
+            indices.extend(mesh.indices.iter().map(|i| i + base));
+        }
+        let static_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("static vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let static_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("static indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+
+        let robot = Target::new(
+            device,
+            &shader,
+            &layout,
+            &camera_layout,
+            Pinhole::robot(&world.robot_camera),
+            ROBOT_NEAR_M,
+            ROBOT_FORMAT,
+            "fs_gray",
+            true,
+        );
+        let zenith = Target::new(
+            device,
+            &shader,
+            &layout,
+            &camera_layout,
+            Pinhole::zenith(&world.zenith_camera),
+            ZENITH_NEAR_M,
+            ZENITH_FORMAT,
+            "fs_color",
+            false,
+        );
+        let movers_vertices = 24 + 8 + 4 * world.occluders.len();
+        let movers_indices = 36 + 12 + 6 * world.occluders.len();
+        let movers = DynamicMesh::new(
+            device,
+            "robot and occluders",
+            movers_vertices,
+            movers_indices,
+        );
+        let patches = DynamicMesh::new(device, "patches", 64, 96);
+
+        let memory = pollster::block_on(scope_memory.pop());
+        let validation = pollster::block_on(scope_validation.pop());
+        if let Some(e) = memory.or(validation) {
+            return Err(RenderError::Gpu {
+                message: e.to_string(),
+            });
+        }
+        Ok(Renderer {
+            device: device.clone(),
+            queue: queue.clone(),
+            robot,
+            zenith,
+            world_from_zenith: world_from_zenith_camera(&world.zenith_camera),
+            static_vertices,
+            static_indices,
+            batches,
+            materials,
+            white: 0,
+            patches,
+            movers,
+            lighting: world.lighting.clone(),
+            occluders: world.occluders.clone(),
+            body: world.robot.clone(),
+        })
+    }
+
+    /// The robot camera's pinhole.
+    pub fn robot_pinhole(&self) -> Pinhole {
+        self.robot.pinhole
+    }
+
+    /// The zenith camera's pinhole.
+    pub fn zenith_pinhole(&self) -> Pinhole {
+        self.zenith.pinhole
+    }
+
+    /// The zenith camera's pose in the world (computer-vision camera frame).
+    pub fn world_from_zenith(&self) -> Isometry3<f64> {
+        self.world_from_zenith
+    }
+
+    /// Replaces the calibration patches drawn in both cameras (none by default).
+    pub fn set_patches(&mut self, patches: &[Patch]) {
+        let mut mesh = Mesh::default();
+        patch_mesh(patches, &mut mesh);
+        self.patches
+            .write(&self.device, &self.queue, "patches", &mesh);
+    }
+
+    /// Renders the robot camera at `world_from_camera` (a computer-vision camera frame: +z
+    /// optical axis, +x image right, +y image down) and reads back the image and the depth.
+    /// The robot's own body is never drawn in this view.
+    pub fn render_robot(
+        &mut self,
+        world_from_camera: &Isometry3<f64>,
+        state: &SceneState,
+    ) -> Result<RobotView, RenderError> {
+        let (grey, depth) = self.draw_robot(world_from_camera, state, true)?;
+        let p = self.robot.pinhole;
+        let depth_bytes = depth.unwrap_or_default();
+        let depth_m = depth_bytes
+            .chunks_exact(4)
+            .map(|b| {
+                let d = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                if d > 0.0 {
+                    (ROBOT_NEAR_M / d as f64) as f32
+                } else {
+                    f32::INFINITY
+                }
+            })
+            .collect();
+        Ok(RobotView {
+            image: gray_frame(p, grey)?,
+            depth_m,
+        })
+    }
+
+    /// Renders the robot camera's image only (no depth readback): what the simulated robot's
+    /// observations carry.
+    pub fn render_robot_image(
+        &mut self,
+        world_from_camera: &Isometry3<f64>,
+        state: &SceneState,
+    ) -> Result<GrayFrame, RenderError> {
+        let (grey, _) = self.draw_robot(world_from_camera, state, false)?;
+        gray_frame(self.robot.pinhole, grey)
+    }
+
+    /// Renders the zenith camera (sRGB): the plot from above with the robot at
+    /// `state.world_from_body`, the occluders and the light of `state.time_s`.
+    pub fn render_zenith(&mut self, state: &SceneState) -> Result<image::RgbImage, RenderError> {
+        let mut movers = Mesh::default();
+        robot_mesh(&self.body, &state.world_from_body, &mut movers);
+        occluder_mesh(&self.occluders, state.time_s, &mut movers);
+        self.movers
+            .write(&self.device, &self.queue, "robot and occluders", &movers);
+        let clip_from_world = self.zenith.pinhole.clip_from_camera(self.zenith.near_m)
+            * self.world_from_zenith.inverse().to_homogeneous();
+        let uniform = uniform_of(&clip_from_world, &self.lighting, state.time_s);
+        self.queue
+            .write_buffer(&self.zenith.uniform, 0, bytemuck::bytes_of(&uniform));
+        let mut encoder = self.encode(&self.zenith, true);
+        self.zenith.colour_readback.encode_copy(
+            &mut encoder,
+            &self.zenith.colour,
+            wgpu::TextureAspect::All,
+        );
+        self.queue.submit(Some(encoder.finish()));
+        let mut rgba = read_back(&self.device, &[&self.zenith.colour_readback])?;
+        let rgba = rgba.pop().unwrap_or_default();
+        let rgb: Vec<u8> = rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        let p = self.zenith.pinhole;
+        image::RgbImage::from_raw(p.width, p.height, rgb).ok_or_else(|| RenderError::Readback {
+            message: "zenith readback has the wrong size".into(),
+        })
+    }
+
+    fn draw_robot(
+        &mut self,
+        world_from_camera: &Isometry3<f64>,
+        state: &SceneState,
+        with_depth: bool,
+    ) -> Result<(Vec<u8>, Option<Vec<u8>>), RenderError> {
+        let clip_from_world = self.robot.pinhole.clip_from_camera(self.robot.near_m)
+            * world_from_camera.inverse().to_homogeneous();
+        let uniform = uniform_of(&clip_from_world, &self.lighting, state.time_s);
+        self.queue
+            .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
+        let mut encoder = self.encode(&self.robot, false);
+        let t = &self.robot;
+        t.colour_readback
+            .encode_copy(&mut encoder, &t.colour, wgpu::TextureAspect::All);
+        let depth_readback = t.depth_readback.as_ref().filter(|_| with_depth);
+        if let Some(r) = depth_readback {
+            r.encode_copy(&mut encoder, &t.depth, wgpu::TextureAspect::DepthOnly);
+        }
+        self.queue.submit(Some(encoder.finish()));
+        let mut readbacks = vec![&t.colour_readback];
+        readbacks.extend(depth_readback);
+        let mut out = read_back(&self.device, &readbacks)?.into_iter();
+        let grey = out.next().unwrap_or_default();
+        Ok((grey, out.next()))
+    }
+
+    /// Records the render pass of one target: the static scene, the patches and, for the
+    /// zenith view, the robot and the occluders.
+    fn encode(&self, t: &Target, with_movers: bool) -> wgpu::CommandEncoder {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &t.colour_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &t.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&t.pipeline);
+            pass.set_bind_group(0, &t.camera_group, &[]);
+            pass.set_vertex_buffer(0, self.static_vertices.slice(..));
+            pass.set_index_buffer(self.static_indices.slice(..), wgpu::IndexFormat::Uint32);
+            for b in &self.batches {
+                pass.set_bind_group(1, &self.materials[b.material], &[]);
+                pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
+            }
+            pass.set_bind_group(1, &self.materials[self.white], &[]);
+            let mut dynamic = vec![&self.patches];
+            if with_movers {
+                dynamic.push(&self.movers);
+            }
+            for d in dynamic.into_iter().filter(|d| d.index_count > 0) {
+                pass.set_vertex_buffer(0, d.vertices.slice(..));
+                pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..d.index_count, 0, 0..1);
+            }
+        }
+        encoder
+    }
+}
+
+fn gray_frame(p: Pinhole, grey: Vec<u8>) -> Result<GrayFrame, RenderError> {
+    GrayFrame::new(p.width, p.height, grey).map_err(|e| RenderError::Readback {
+        message: e.to_string(),
+    })
+}
+
+fn upload_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    image: &TextureImage,
+    index: usize,
+) -> wgpu::Texture {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(&format!("material {index}")),
+        size: wgpu::Extent3d {
+            width: image.width,
+            height: image.height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: image.levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (level, data) in image.levels.iter().enumerate() {
+        let (w, h) = (
+            (image.width >> level).max(1),
+            (image.height >> level).max(1),
+        );
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: level as u32,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            data,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * w),
+                rows_per_image: Some(h),
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+    texture
+}
+
+impl Target {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::PipelineLayout,
+        camera_layout: &wgpu::BindGroupLayout,
+        pinhole: Pinhole,
+        near_m: f64,
+        format: wgpu::TextureFormat,
+        fragment_entry: &str,
+        depth_readback: bool,
+    ) -> Target {
+        let size = wgpu::Extent3d {
+            width: pinhole.width,
+            height: pinhole.height,
+            depth_or_array_layers: 1,
+        };
+        let colour = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(fragment_entry),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("depth"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera"),
+            size: std::mem::size_of::<CameraUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let camera_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("camera"),
+            layout: camera_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            }],
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(fragment_entry),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module: shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![
+                        0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x3
+                    ],
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: shader,
+                entry_point: Some(fragment_entry),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let bpp = format.block_copy_size(None).unwrap_or(4);
+        Target {
+            pinhole,
+            near_m,
+            colour_view: colour.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
+            colour_readback: Readback::new(
+                device,
+                "colour readback",
+                pinhole.width,
+                pinhole.height,
+                bpp,
+            ),
+            depth_readback: depth_readback
+                .then(|| Readback::new(device, "depth readback", pinhole.width, pinhole.height, 4)),
+            colour,
+            depth,
+            uniform,
+            camera_group,
+            pipeline,
+        }
+    }
+}

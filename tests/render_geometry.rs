@@ -1,0 +1,289 @@
+//! Guards the cameras' geometry independently of the renderer's own matrices: patches at known
+//! world points land, by their image centroid, within 1 px of where a separate pinhole formula
+//! (the world file's intrinsics and the head's kinematic chain) puts them; the zenith camera
+//! likewise, the robot's marker included; the depth at known wall points is right within 1 %.
+
+mod common;
+
+use aibo_nav::render::{Patch, SceneState, marker_centres_in_body};
+use aibo_nav::world::World;
+use nalgebra::{Isometry3, Point3, Vector3};
+
+const WORLD: &str = "tests/worlds/geometry.ron";
+
+/// The test's own pinhole: u = cx + fx·x/z, v = cy + fy·y/z (CONVENTIONS.md), in the camera
+/// frame (+z forward, +x right, +y down).
+fn pinhole_from_world(
+    world: &World,
+    world_from_camera: &Isometry3<f64>,
+    p: &Point3<f64>,
+) -> (f64, f64) {
+    let c = &world.robot_camera;
+    let q = world_from_camera.inverse_transform_point(p);
+    (c.cx + c.fx * q.x / q.z, c.cy + c.fy * q.y / q.z)
+}
+
+/// The world point seen at pixel (u, v) at depth z along the optical axis.
+fn back_project(
+    world: &World,
+    world_from_camera: &Isometry3<f64>,
+    u: f64,
+    v: f64,
+    z: f64,
+) -> Point3<f64> {
+    let c = &world.robot_camera;
+    world_from_camera * Point3::new((u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z)
+}
+
+/// Centroid of the pixels brighter than `threshold` within `radius` of (u, v): (u, v, count).
+fn centroid(
+    pixel: impl Fn(u32, u32) -> f64,
+    size: (u32, u32),
+    near: (f64, f64),
+    radius: f64,
+    threshold: f64,
+) -> (f64, f64, usize) {
+    let (mut su, mut sv, mut n) = (0.0, 0.0, 0usize);
+    for j in 0..size.1 {
+        for i in 0..size.0 {
+            let (pu, pv) = (i as f64 + 0.5, j as f64 + 0.5);
+            if (pu - near.0).abs() <= radius
+                && (pv - near.1).abs() <= radius
+                && pixel(i, j) > threshold
+            {
+                su += pu;
+                sv += pv;
+                n += 1;
+            }
+        }
+    }
+    (su / n as f64, sv / n as f64, n)
+}
+
+#[test]
+fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
+    let world = common::world(WORLD);
+    let mut renderer = common::renderer(WORLD);
+    // Body poses and head angles (pan, tilt, nod in degrees), panned ±30° and nodded.
+    let cases = [
+        ((-0.6, 0.1, 5.0), (0.0, 0.0, 0.0)),
+        ((-0.6, 0.1, 5.0), (30.0, 0.0, 0.0)),
+        ((-0.4, -0.2, -20.0), (-30.0, -10.0, 0.0)),
+        ((-0.5, 0.3, 10.0), (0.0, -20.0, 25.0)),
+        ((-0.3, 0.0, 0.0), (-30.0, 0.0, -12.0)),
+    ];
+    // Off-centre targets: (u, v) in pixels and the depth along the optical axis.
+    let targets = [
+        (40.3, 30.7, 0.6),
+        (172.6, 41.2, 0.8),
+        (101.0, 88.0, 0.7),
+        (55.5, 128.4, 0.5),
+        (181.2, 131.9, 0.9),
+    ];
+    let mut report = String::new();
+    let mut worst: f64 = 0.0;
+    let (mut sum, mut count) = (0.0, 0);
+    for ((x, y, yaw), (pan, tilt, nod)) in cases {
+        let camera = common::camera_at(&world, x, y, yaw, common::head_deg(pan, tilt, nod));
+        let patches: Vec<Patch> = targets
+            .iter()
+            .map(|&(u, v, z)| {
+                // Closer where the ray would meet the floor first; 12 px wide at any depth.
+                let mut depth = z;
+                let mut centre = back_project(&world, &camera, u, v, depth);
+                while centre.z < 0.05 {
+                    depth *= 0.8;
+                    centre = back_project(&world, &camera, u, v, depth);
+                }
+                Patch {
+                    centre_m: centre,
+                    normal: camera.translation.vector - centre.coords,
+                    size_m: 12.0 * depth / world.robot_camera.fx,
+                    colour: [1.0; 3],
+                }
+            })
+            .collect();
+        renderer.set_patches(&patches);
+        let state = SceneState {
+            world_from_body: Isometry3::identity(),
+            time_s: 0.0,
+        };
+        let view = renderer.render_robot(&camera, &state).unwrap();
+        let img = &view.image;
+        for p in &patches {
+            let expected = pinhole_from_world(&world, &camera, &p.centre_m);
+            let (u, v, n) = centroid(
+                |i, j| img.get(i, j) as f64,
+                (img.width(), img.height()),
+                expected,
+                10.0,
+                70.0,
+            );
+            let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+            report += &format!(
+                "pose ({x}, {y}, {yaw}°) head ({pan}, {tilt}, {nod})°: expected ({:.2}, {:.2}), centroid ({u:.2}, {v:.2}) of {n} px, error {err:.2} px\n",
+                expected.0, expected.1
+            );
+            assert!(n >= 100, "patch not seen\n{report}");
+            worst = worst.max(err);
+            sum += err;
+            count += 1;
+        }
+    }
+    eprintln!("{report}");
+    assert!(worst <= 1.0, "worst error {worst:.2} px\n{report}");
+    // A half-pixel slip in the pixel-centre convention would show as a mean error near 0.5.
+    assert!(
+        sum / count as f64 <= 0.35,
+        "mean error {:.2} px\n{report}",
+        sum / count as f64
+    );
+    renderer.set_patches(&[]);
+}
+
+#[test]
+fn robot_camera_depth_at_known_wall_points_is_right_within_one_percent() {
+    let world = common::world(WORLD);
+    let mut renderer = common::renderer(WORLD);
+    renderer.set_patches(&[]);
+    let wall_face_x = 0.99;
+    let wall_top = 0.4;
+    let mut checked = 0;
+    for ((x, y, yaw), (pan, tilt, nod)) in [
+        ((0.5, 0.0, 0.0), (0.0, 0.0, 0.0)),
+        ((0.3, 0.2, 20.0), (-30.0, -5.0, 10.0)),
+        ((0.7, -0.3, -10.0), (30.0, 0.0, 20.0)),
+    ] {
+        let camera = common::camera_at(&world, x, y, yaw, common::head_deg(pan, tilt, nod));
+        let state = SceneState {
+            world_from_body: Isometry3::identity(),
+            time_s: 0.0,
+        };
+        let view = renderer.render_robot(&camera, &state).unwrap();
+        let c = &world.robot_camera;
+        for (i, j) in [(20u32, 20u32), (104, 40), (190, 30), (60, 70), (150, 60)] {
+            // The ray through the centre of pixel (i, j), in the world.
+            let dir_cam = Vector3::new(
+                (i as f64 + 0.5 - c.cx) / c.fx,
+                (j as f64 + 0.5 - c.cy) / c.fy,
+                1.0,
+            );
+            let dir = camera.rotation * dir_cam;
+            let origin = camera.translation.vector;
+            if dir.x <= 1e-6 {
+                continue;
+            }
+            let s = (wall_face_x - origin.x) / dir.x;
+            let hit = origin + dir * s;
+            if hit.z < 0.02 || hit.z > wall_top - 0.02 || hit.y.abs() > 0.95 {
+                continue; // the floor or the lab, not the wall
+            }
+            let expected = s; // dir_cam.z = 1: the ray parameter is the depth along the axis
+            let got = view.depth_m[(j * c.width + i) as usize] as f64;
+            assert!(
+                ((got - expected) / expected).abs() < 0.01,
+                "pixel ({i}, {j}) from ({x}, {y}, {yaw}°): depth {got:.4} m, expected {expected:.4} m"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 8, "only {checked} wall pixels checked");
+}
+
+#[test]
+fn zenith_patches_and_the_robot_marker_land_where_the_pinhole_puts_them() {
+    let world = common::world(WORLD);
+    let mut renderer = common::renderer(WORLD);
+    let z = &world.zenith_camera;
+    // The test's own zenith pinhole: straight down from height_m, u along +x, v along −y.
+    let f = z.width as f64 / 2.0 / (z.hfov_rad / 2.0).tan();
+    let project = |p: &Point3<f64>| {
+        let depth = z.height_m - p.z;
+        (
+            z.width as f64 / 2.0 + f * p.x / depth,
+            z.height as f64 / 2.0 - f * p.y / depth,
+        )
+    };
+    let points = [
+        (-1.45, 1.0),
+        (1.3, -1.05),
+        (0.55, 0.35),
+        (-0.25, -0.75),
+        (0.0, 0.0),
+    ];
+    let patches: Vec<Patch> = points
+        .iter()
+        .map(|&(x, y)| Patch {
+            centre_m: Point3::new(x, y, 0.005),
+            normal: Vector3::z(),
+            size_m: 0.05,
+            colour: [1.0; 3],
+        })
+        .collect();
+    renderer.set_patches(&patches);
+    let body = common::body_at(&world, 0.4, -0.5, 30.0);
+    let img = renderer
+        .render_zenith(&SceneState {
+            world_from_body: body,
+            time_s: 0.0,
+        })
+        .unwrap();
+    renderer.set_patches(&[]);
+    let size = img.dimensions();
+    let mut report = String::new();
+    let mut worst: f64 = 0.0;
+    let white = |i: u32, j: u32| {
+        let p = img.get_pixel(i, j).0;
+        p[0].min(p[1]).min(p[2]) as f64
+    };
+    for p in &patches {
+        let expected = project(&p.centre_m);
+        let (u, v, n) = centroid(white, size, expected, 12.0, 200.0);
+        let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+        report += &format!(
+            "patch at {:?}: expected ({:.2}, {:.2}), centroid ({u:.2}, {v:.2}) of {n} px\n",
+            p.centre_m, expected.0, expected.1
+        );
+        assert!(n >= 20, "patch not seen\n{report}");
+        worst = worst.max(err);
+    }
+    // The marker: red at the rear, blue near the head, on the trunk's top.
+    let (red_in_body, blue_in_body) = marker_centres_in_body(&world.robot);
+    for (name, centre, is_colour) in [
+        (
+            "red",
+            body * red_in_body,
+            Box::new(|p: [u8; 3]| p[0] > 150 && p[1] < 60 && p[2] < 60)
+                as Box<dyn Fn([u8; 3]) -> bool>,
+        ),
+        (
+            "blue",
+            body * blue_in_body,
+            Box::new(|p: [u8; 3]| p[2] > 150 && p[0] < 60 && p[1] < 60),
+        ),
+    ] {
+        let expected = project(&centre);
+        let (u, v, n) = centroid(
+            |i, j| {
+                if is_colour(img.get_pixel(i, j).0) {
+                    1.0
+                } else {
+                    0.0
+                }
+            },
+            size,
+            expected,
+            12.0,
+            0.5,
+        );
+        let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+        report += &format!(
+            "{name} marker: expected ({:.2}, {:.2}), centroid ({u:.2}, {v:.2}) of {n} px\n",
+            expected.0, expected.1
+        );
+        assert!(n >= 20, "{name} marker not seen\n{report}");
+        worst = worst.max(err);
+    }
+    eprintln!("{report}");
+    assert!(worst <= 1.0, "worst error {worst:.2} px\n{report}");
+}
