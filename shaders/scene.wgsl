@@ -1,6 +1,8 @@
 // The one shader of aibo-nav's renderer: textured, tinted surfaces lit by ambient plus one
 // directional light (no shadows). Two fragment entry points share it:
 //   fs_gray  — the robot camera: linear luminance (Rec. 709 weights) into an R8Unorm target;
+//   fs_gray_and_depth — the same, plus the metres along the optical axis, as the bits of an f32
+//              in an R32Uint target (exact, and renderable on every backend, GL included);
 //   fs_color — the zenith camera: linear RGB into an Rgba8UnormSrgb target (the hardware
 //              encodes sRGB on store).
 // Textures are Rgba8UnormSrgb, so sampling returns linear reflectance.
@@ -30,6 +32,8 @@ struct VertexOut {
     @location(0) normal: vec3<f32>,
     @location(1) uv: vec2<f32>,
     @location(2) tint: vec3<f32>,
+    // Camera-frame z (metres along the optical axis): clip w of the reverse-z pinhole.
+    @location(3) view_z: f32,
 };
 
 @vertex
@@ -39,6 +43,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.normal = v.normal;
     out.uv = v.uv;
     out.tint = v.tint;
+    out.view_z = out.clip.w;
     return out;
 }
 
@@ -49,10 +54,27 @@ fn shade(in: VertexOut) -> vec3<f32> {
     return reflectance * (camera.light.x + camera.light.y * diffuse);
 }
 
-@fragment
-fn fs_gray(in: VertexOut) -> @location(0) vec4<f32> {
+fn luminance(in: VertexOut) -> vec4<f32> {
     let y = dot(shade(in), vec3<f32>(0.2126, 0.7152, 0.0722));
     return vec4<f32>(y, 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_gray(in: VertexOut) -> @location(0) vec4<f32> {
+    return luminance(in);
+}
+
+struct GrayAndDepth {
+    @location(0) gray: vec4<f32>,
+    @location(1) depth_bits: vec4<u32>,
+};
+
+@fragment
+fn fs_gray_and_depth(in: VertexOut) -> GrayAndDepth {
+    var out: GrayAndDepth;
+    out.gray = luminance(in);
+    out.depth_bits = vec4<u32>(bitcast<u32>(in.view_z), 0u, 0u, 0u);
+    return out;
 }
 
 @fragment

@@ -55,6 +55,19 @@ pub fn request_device() -> Result<Gpu, RenderError> {
     })
 }
 
+/// The backends of a set, by name ("vulkan, gl"), or "none".
+fn backend_names(backends: wgpu::Backends) -> String {
+    let names: Vec<String> = backends
+        .iter_names()
+        .map(|(name, _)| name.to_lowercase())
+        .collect();
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
 fn choose_adapter(
     adapters: Vec<wgpu::Adapter>,
     wanted: Option<&str>,
@@ -62,7 +75,7 @@ fn choose_adapter(
 ) -> Result<wgpu::Adapter, RenderError> {
     if adapters.is_empty() {
         return Err(RenderError::NoAdapter {
-            backends: format!("{backends:?}"),
+            backends: backend_names(backends),
         });
     }
     if let Some(wanted) = wanted.filter(|w| !w.is_empty()) {
@@ -94,6 +107,6 @@ fn choose_adapter(
         .into_iter()
         .min_by_key(|a| rank(a.get_info().device_type))
         .ok_or(RenderError::NoAdapter {
-            backends: format!("{backends:?}"),
+            backends: backend_names(backends),
         })
 }

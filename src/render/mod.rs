@@ -43,8 +43,8 @@ pub use depth::depth_to_mm_image;
 pub use device::{Gpu, request_device};
 pub use error::{NO_ADAPTER_MESSAGE, RenderError};
 pub use renderer::{
-    DEPTH_FORMAT, ROBOT_FORMAT, ROBOT_NEAR_M, Renderer, RobotView, SceneState, ZENITH_FORMAT,
-    ZENITH_NEAR_M,
+    DEPTH_FORMAT, METRIC_DEPTH_FORMAT, ROBOT_FORMAT, ROBOT_NEAR_M, Renderer, RobotView, SceneState,
+    ZENITH_FORMAT, ZENITH_NEAR_M,
 };
 pub use scene::{
     GOAL_HEIGHT_M, MARKER_BLUE, MARKER_RED, Patch, TRUNK_TOP_IN_BODY_M, marker_centres_in_body,

@@ -28,8 +28,11 @@ pub const ZENITH_NEAR_M: f64 = 0.05;
 pub const ROBOT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// Colour format of the zenith camera: 8-bit sRGB, like a webcam.
 pub const ZENITH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// Depth format of both cameras (reverse-z, so 32-bit float keeps its precision far away).
+/// Depth-buffer format of both cameras (reverse-z, so 32-bit float keeps its precision far
+/// away).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Format of the robot camera's metric depth: the bits of an f32, metres along the optical axis.
+pub const METRIC_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// The moving parts of the scene at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,19 +62,32 @@ struct CameraUniform {
 }
 
 /// A colour + depth target with its pipeline, uniforms and staging buffers.
+///
+/// The metric depth of the robot camera is a second colour attachment (the bits of the f32 view
+/// z of the nearest surface, in `R32Uint`) rather than a copy of the depth buffer: depth-buffer
+/// copies and float render targets are not available everywhere (wgpu's GL backend lacks
+/// both); integer targets and their copies are.
 #[derive(Debug)]
 struct Target {
     pinhole: Pinhole,
     near_m: f64,
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
-    depth: wgpu::Texture,
     depth_view: wgpu::TextureView,
     uniform: wgpu::Buffer,
     camera_group: wgpu::BindGroup,
     pipeline: wgpu::RenderPipeline,
     colour_readback: Readback,
-    depth_readback: Option<Readback>,
+    metric: Option<MetricDepth>,
+}
+
+/// The metric-depth attachment of a target and the pipeline that writes it.
+#[derive(Debug)]
+struct MetricDepth {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    pipeline: wgpu::RenderPipeline,
+    readback: Readback,
 }
 
 /// A vertex and index buffer rewritten from the CPU.
@@ -431,12 +447,8 @@ impl Renderer {
         let depth_m = depth_bytes
             .chunks_exact(4)
             .map(|b| {
-                let d = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                if d > 0.0 {
-                    (ROBOT_NEAR_M / d as f64) as f32
-                } else {
-                    f32::INFINITY
-                }
+                let z = f32::from_bits(u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+                if z > 0.0 { z } else { f32::INFINITY }
             })
             .collect();
         Ok(RobotView {
@@ -469,7 +481,7 @@ impl Renderer {
         let uniform = uniform_of(&clip_from_world, &self.lighting, state.time_s);
         self.queue
             .write_buffer(&self.zenith.uniform, 0, bytemuck::bytes_of(&uniform));
-        let mut encoder = self.encode(&self.zenith, true);
+        let mut encoder = self.encode(&self.zenith, None, true);
         self.zenith.colour_readback.encode_copy(
             &mut encoder,
             &self.zenith.colour,
@@ -499,17 +511,18 @@ impl Renderer {
         let uniform = uniform_of(&clip_from_world, &self.lighting, state.time_s);
         self.queue
             .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
-        let mut encoder = self.encode(&self.robot, false);
         let t = &self.robot;
+        let metric = t.metric.as_ref().filter(|_| with_depth);
+        let mut encoder = self.encode(t, metric, false);
         t.colour_readback
             .encode_copy(&mut encoder, &t.colour, wgpu::TextureAspect::All);
-        let depth_readback = t.depth_readback.as_ref().filter(|_| with_depth);
-        if let Some(r) = depth_readback {
-            r.encode_copy(&mut encoder, &t.depth, wgpu::TextureAspect::DepthOnly);
+        if let Some(m) = metric {
+            m.readback
+                .encode_copy(&mut encoder, &m.texture, wgpu::TextureAspect::All);
         }
         self.queue.submit(Some(encoder.finish()));
         let mut readbacks = vec![&t.colour_readback];
-        readbacks.extend(depth_readback);
+        readbacks.extend(metric.map(|m| &m.readback));
         let mut out = read_back(&self.device, &readbacks)?.into_iter();
         let grey = out.next().unwrap_or_default();
         Ok((grey, out.next()))
@@ -517,29 +530,39 @@ impl Renderer {
 
     /// Records the render pass of one target: the static scene, the patches and, for the
     /// zenith view, the robot and the occluders.
-    fn encode(&self, t: &Target, with_movers: bool) -> wgpu::CommandEncoder {
+    fn encode(
+        &self,
+        t: &Target,
+        metric: Option<&MetricDepth>,
+        with_movers: bool,
+    ) -> wgpu::CommandEncoder {
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &t.colour_view,
+            let attachment = |view| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                         store: wgpu::StoreOp::Store,
                     },
-                })],
+                })
+            };
+            let mut colour_attachments = vec![attachment(&t.colour_view)];
+            colour_attachments.extend(metric.map(|m| attachment(&m.view)));
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &colour_attachments,
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &t.depth_view,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(0.0),
-                        store: wgpu::StoreOp::Store,
+                        store: wgpu::StoreOp::Discard,
                     }),
                     stencil_ops: None,
                 }),
@@ -547,7 +570,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&t.pipeline);
+            pass.set_pipeline(metric.map_or(&t.pipeline, |m| &m.pipeline));
             pass.set_bind_group(0, &t.camera_group, &[]);
             pass.set_vertex_buffer(0, self.static_vertices.slice(..));
             pass.set_index_buffer(self.static_indices.slice(..), wgpu::IndexFormat::Uint32);
@@ -635,7 +658,7 @@ impl Target {
         near_m: f64,
         format: wgpu::TextureFormat,
         fragment_entry: &str,
-        depth_readback: bool,
+        with_metric_depth: bool,
     ) -> Target {
         let size = wgpu::Extent3d {
             width: pinhole.width,
@@ -659,7 +682,7 @@ impl Target {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             view_formats: &[],
         });
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
@@ -676,46 +699,79 @@ impl Target {
                 resource: uniform.as_entire_binding(),
             }],
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(fragment_entry),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module: shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![
-                        0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x3
-                    ],
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: shader,
-                entry_point: Some(fragment_entry),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
+        let pipeline_for = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(entry),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![
+                            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x3
+                        ],
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let target = |format| {
+            Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        };
+        let pipeline = pipeline_for(fragment_entry, &[target(format)]);
+        let metric = with_metric_depth.then(|| {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("metric depth"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: METRIC_DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            MetricDepth {
+                view: texture.create_view(&Default::default()),
+                texture,
+                pipeline: pipeline_for(
+                    &format!("{fragment_entry}_and_depth"),
+                    &[target(format), target(METRIC_DEPTH_FORMAT)],
+                ),
+                readback: Readback::new(
+                    device,
+                    "metric depth readback",
+                    pinhole.width,
+                    pinhole.height,
+                    4,
+                ),
+            }
         });
         let bpp = format.block_copy_size(None).unwrap_or(4);
         Target {
@@ -730,13 +786,11 @@ impl Target {
                 pinhole.height,
                 bpp,
             ),
-            depth_readback: depth_readback
-                .then(|| Readback::new(device, "depth readback", pinhole.width, pinhole.height, 4)),
             colour,
-            depth,
             uniform,
             camera_group,
             pipeline,
+            metric,
         }
     }
 }
