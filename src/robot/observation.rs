@@ -125,7 +125,9 @@ impl Observation {
         let [b, l, d] = self.accel_m_per_s2;
         let (fx, fy, fz) = (-b, l, -d);
         let roll = fy.atan2(fz);
-        let pitch = fx.atan2((fy * fy + fz * fz).sqrt());
+        // Nose down tips the body's +x towards the ground: gravity's reaction then has a
+        // backward component (fx < 0), so the nose-down pitch is atan2(−fx, …).
+        let pitch = (-fx).atan2((fy * fy + fz * fz).sqrt());
         (roll, pitch)
     }
 }

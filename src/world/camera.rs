@@ -38,8 +38,8 @@ impl Default for RobotCamera {
         Self {
             width: 208,
             height: 160,
-            fx: 104.0 / 28.45f64.to_radians().tan(),
-            fy: 80.0 / 22.6f64.to_radians().tan(),
+            fx: 104.0 / libm::tan(28.45f64.to_radians()),
+            fy: 80.0 / libm::tan(22.6f64.to_radians()),
             cx: 104.0,
             cy: 80.0,
             distortion: None,
@@ -50,12 +50,12 @@ impl Default for RobotCamera {
 impl RobotCamera {
     /// Horizontal field of view (radians), derived from the intrinsics.
     pub fn hfov_rad(&self) -> f64 {
-        2.0 * (self.width as f64 / 2.0 / self.fx).atan()
+        2.0 * libm::atan(self.width as f64 / 2.0 / self.fx)
     }
 
     /// Vertical field of view (radians), derived from the intrinsics.
     pub fn vfov_rad(&self) -> f64 {
-        2.0 * (self.height as f64 / 2.0 / self.fy).atan()
+        2.0 * libm::atan(self.height as f64 / 2.0 / self.fy)
     }
 }
 
@@ -90,7 +90,7 @@ impl Default for ZenithCamera {
 impl ZenithCamera {
     /// Focal length in pixels (both axes).
     pub fn focal_px(&self) -> f64 {
-        self.width as f64 / 2.0 / (self.hfov_rad / 2.0).tan()
+        self.width as f64 / 2.0 / libm::tan(self.hfov_rad / 2.0)
     }
 
     /// Principal point (cx, cy) in pixels: the image centre.

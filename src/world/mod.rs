@@ -32,6 +32,7 @@ pub use geometry::{Goal, Plot, StartPose, Wall, Workspace};
 pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
 };
+pub use validate::InvalidField;
 
 use std::path::{Path, PathBuf};
 
@@ -136,13 +137,19 @@ impl World {
             column: e.span.start.col,
             message: e.code.to_string(),
         })?;
-        validate::validate(&world).map_err(|(field, message)| WorldError::Invalid {
+        world.validate().map_err(|e| WorldError::Invalid {
             path: path.to_path_buf(),
-            field,
-            message,
+            field: e.field,
+            message: e.message,
         })?;
         world.normalise();
         Ok(world)
+    }
+
+    /// Checks a world built in code as the loader checks a file: the first semantic error, named
+    /// by its field path. [`World::load`] already does this.
+    pub fn validate(&self) -> Result<(), InvalidField> {
+        validate::validate(self)
     }
 
     /// The world with every random bias and noise source off (`--no-noise`); the gait's

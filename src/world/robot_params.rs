@@ -26,6 +26,10 @@ pub struct RobotBody {
     /// `body_pitch_deg`; default: 12°).
     #[serde(rename = "body_pitch_deg", with = "deg")]
     pub body_pitch_rad: f64,
+    /// Centre of the footprint (the collider's box, `length_m` × `width_m`) ahead of the body
+    /// origin (default: 0.0195 m, so that the 319 mm span from 140 mm behind the body origin to
+    /// 179 mm ahead of it, 30 mm ahead of the camera at 149 mm).
+    pub footprint_center_x_m: f64,
     /// The marker on the robot's back for the zenith tracker.
     pub marker: super::appearance::Marker,
 }
@@ -39,6 +43,7 @@ impl Default for RobotBody {
             mass_kg: 1.6,
             body_height_m: 0.105,
             body_pitch_rad: 12f64.to_radians(),
+            footprint_center_x_m: 0.0195,
             marker: Default::default(),
         }
     }

@@ -1,0 +1,104 @@
+//! Seeded random sources: one named ChaCha8 sub-stream per component.
+//!
+//! Every stream is `ChaCha8Rng::seed_from_u64(seed)` with its stream number set to a fixed
+//! 64-bit FNV-1a hash of the component's name, so that adding a consumer never shifts the numbers
+//! another one draws. Gaussian samples use Box–Muller with `libm`'s `log` and `cos`, so they do
+//! not depend on the host's C library.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A named, seeded random stream.
+#[derive(Debug, Clone)]
+pub struct NoiseStream {
+    rng: ChaCha8Rng,
+}
+
+impl NoiseStream {
+    /// The stream `name` of the episode seeded with `seed`.
+    pub fn new(seed: u64, name: &str) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(fnv1a64(name.as_bytes()));
+        Self { rng }
+    }
+
+    /// A standard normal sample (Box–Muller, one sample per call).
+    pub fn standard_normal(&mut self) -> f64 {
+        // u1 in (0, 1] so that the logarithm stays finite.
+        let u1 = 1.0 - self.rng.random::<f64>();
+        let u2 = self.rng.random::<f64>();
+        libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)
+    }
+
+    /// A normal sample with mean 0 and standard deviation `sigma` (0 when `sigma` is 0, without
+    /// drawing: a noise-free world consumes nothing).
+    pub fn normal(&mut self, sigma: f64) -> f64 {
+        if sigma == 0.0 {
+            0.0
+        } else {
+            sigma * self.standard_normal()
+        }
+    }
+
+    /// A uniform sample in [−half_width, half_width] (0 without drawing when `half_width` is 0).
+    pub fn uniform_symmetric(&mut self, half_width: f64) -> f64 {
+        if half_width == 0.0 {
+            0.0
+        } else {
+            (2.0 * self.rng.random::<f64>() - 1.0) * half_width
+        }
+    }
+}
+
+/// 64-bit FNV-1a: a fixed, documented hash for stream names.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_reproducible_and_independent() {
+        let a: Vec<f64> = (0..4)
+            .map({
+                let mut s = NoiseStream::new(3, "walk");
+                move |_| s.standard_normal()
+            })
+            .collect();
+        let b: Vec<f64> = (0..4)
+            .map({
+                let mut s = NoiseStream::new(3, "walk");
+                move |_| s.standard_normal()
+            })
+            .collect();
+        assert_eq!(a, b);
+        let mut other = NoiseStream::new(3, "ir_near");
+        assert_ne!(a[0], other.standard_normal());
+        let mut seed4 = NoiseStream::new(4, "walk");
+        assert_ne!(a[0], seed4.standard_normal());
+    }
+
+    #[test]
+    fn normal_samples_have_the_requested_spread() {
+        let mut s = NoiseStream::new(11, "test");
+        let n = 20_000;
+        let xs: Vec<f64> = (0..n).map(|_| s.normal(2.0)).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.05, "mean {mean}");
+        assert!((var.sqrt() - 2.0).abs() < 0.05, "σ {}", var.sqrt());
+    }
+
+    #[test]
+    fn fnv_matches_the_reference_vector() {
+        // FNV-1a 64 of "a" (from the FNV reference test vectors).
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+}
