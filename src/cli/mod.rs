@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod check_world;
+mod drive;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -21,6 +22,8 @@ pub struct Cli {
 pub enum Command {
     /// Check a world file: print a one-paragraph summary, or the error (exit 1).
     CheckWorld(check_world::Args),
+    /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
+    Drive(drive::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -28,6 +31,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
+        Command::Drive(args) => drive::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,90 @@
+//! `aibo-nav drive`: drive the simulated Aibo with a command script, headless, and record
+//! `trajectory.csv` and `summary.json`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+
+use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
+use crate::sim::Simulator;
+use crate::sim_robot::SimRobot;
+use crate::world::{DEFAULT_WORLD, World};
+
+/// Arguments of `drive`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The world file (RON).
+    #[arg(long, default_value = DEFAULT_WORLD)]
+    pub world: PathBuf,
+    /// The episode's seed: start-pose perturbation, walk errors and sensor noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Turn every random bias and noise source off (the gait's head motion stays).
+    #[arg(long)]
+    pub no_noise: bool,
+    /// The command script, e.g. "walk 1,0,0 for 6s; walk 0,0,0.5 for 1.5s; head pan=30; wait 1s".
+    /// Commands: `walk F,S,R [for D]` (normalised [-1, 1]), `head [pan=P] [tilt=T] [nod=N]`
+    /// (degrees), `wait D`; D is a number with `s` or `ms`; commands separated by `;`.
+    #[arg(long = "cmd", value_name = "SCRIPT")]
+    pub script: String,
+    /// Folder for trajectory.csv and summary.json (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print summary.json instead of a short human summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `drive`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let script = Script::parse(&args.script).context("--cmd")?;
+    let mut world = World::load(&args.world)?;
+    if args.no_noise {
+        world = world.without_noise();
+    }
+    let sim =
+        Simulator::new(&world, args.seed).with_context(|| format!("{}", args.world.display()))?;
+    let mut robot = SimRobot::new(sim);
+    let inputs = SummaryInputs {
+        seed: args.seed,
+        world: world.name.clone(),
+        world_file: args.world.display().to_string(),
+        noise: !args.no_noise,
+        backend: "sim".to_string(),
+        script: args.script.clone(),
+    };
+    let started = Instant::now();
+    let (summary, files) = record_drive(
+        &mut robot,
+        &mut script.player(),
+        &args.out,
+        inputs,
+        DriveLimits::default(),
+    )?;
+    if args.json {
+        print!("{}", summary.to_json());
+    } else {
+        let pose = summary
+            .final_pose
+            .map(|p| format!("({:.3} m, {:.3} m, {:.1}°)", p.x_m, p.y_m, p.yaw_deg))
+            .unwrap_or_else(|| "unknown".to_string());
+        println!(
+            "drove {} frames ({:.2} s simulated, {:.2} s wall clock) in \"{}\" with seed {}{}: \
+             final pose {pose}, {} collision{}, path {:.2} m.",
+            summary.frames,
+            summary.sim_time_s,
+            started.elapsed().as_secs_f64(),
+            summary.world,
+            summary.seed,
+            if summary.noise { "" } else { " (no noise)" },
+            summary.collisions,
+            if summary.collisions == 1 { "" } else { "s" },
+            summary.path_length_m,
+        );
+        println!("wrote {}", files.trajectory.display());
+        println!("wrote {}", files.summary.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,191 @@
+//! The drive loop: any [`Robot`], any source of commands, one `trajectory.csv` row per frame.
+//!
+//! ```text
+//!   obs₀ = robot.next_observation()                       frame 0, before any command
+//!   loop: row(obsₖ, ground truth, walk command in force during frame k−1 → k)
+//!         commands = source.next_commands(obsₖ)   (None: the episode ends)
+//!         robot.send_walk / send_head
+//!         obsₖ₊₁ = robot.next_observation()
+//! ```
+//!
+//! A row's `cmd_*` columns hold the last walk command sent before the frame interval that ends
+//! at the row's frame, i.e. the command the robot was executing while it moved to the row's pose
+//! (row 0: zeros, nothing sent yet). The same loop serves the simulator, the real Aibo and the
+//! fake one: pose columns come from [`Robot::ground_truth`] and stay empty without it.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::summary::{Summary, SummaryInputs};
+use super::trajectory::{TrajectoryRow, TrajectoryWriter};
+use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
+
+/// Commands to send after an observation, before the next frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Commands {
+    /// A walk command to send, if any (the walk keeps the last one otherwise).
+    pub walk: Option<WalkCommand>,
+    /// A head command to send, if any.
+    pub head: Option<HeadCommand>,
+}
+
+/// Decides, frame by frame, what to send: a script, a controller, a policy.
+pub trait CommandSource {
+    /// The commands to send after `observation`; `None` ends the episode.
+    fn next_commands(&mut self, observation: &Observation) -> Option<Commands>;
+}
+
+/// Limits on an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveLimits {
+    /// Stop after this many frames after frame 0 even if the source goes on (`None`: no limit).
+    pub max_frames: Option<u32>,
+}
+
+/// What a drive did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveOutcome {
+    /// Rows written (frames observed, frame 0 included).
+    pub rows: u32,
+    /// Time of the last row (seconds since the first).
+    pub sim_time_s: f64,
+    /// Ground truth at the last row, where the backend knows it.
+    pub final_ground_truth: Option<GroundTruth>,
+    /// Length of the ground-truth path (metres; 0 without ground truth).
+    pub path_length_m: f64,
+    /// Frames (rows) in which the robot touched a wall.
+    pub contact_frames: u32,
+}
+
+/// Why a drive stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum DriveError {
+    /// The robot failed.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// Writing a row failed (in [`drive`], which does not know the file).
+    #[error("writing the trajectory: {0}")]
+    Write(std::io::Error),
+    /// Writing an output file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Drives `robot` with `source`, writing one row per frame to `writer`.
+pub fn drive<R, S, W>(
+    robot: &mut R,
+    source: &mut S,
+    writer: &mut TrajectoryWriter<W>,
+    limits: DriveLimits,
+) -> Result<DriveOutcome, DriveError>
+where
+    R: Robot + ?Sized,
+    S: CommandSource + ?Sized,
+    W: Write,
+{
+    let mut observation = robot.next_observation()?;
+    let first_frame = observation.frame;
+    let mut in_force = WalkCommand::STOP;
+    let mut sent = WalkCommand::STOP;
+    let mut outcome = DriveOutcome {
+        rows: 0,
+        sim_time_s: 0.0,
+        final_ground_truth: None,
+        path_length_m: 0.0,
+        contact_frames: 0,
+    };
+    let mut last_xy: Option<(f64, f64)> = None;
+    loop {
+        let truth = robot.ground_truth();
+        writer
+            .write_row(&TrajectoryRow {
+                observation: &observation,
+                ground_truth: truth,
+                command: in_force,
+            })
+            .map_err(DriveError::Write)?;
+        outcome.rows += 1;
+        outcome.sim_time_s =
+            observation.frame.wrapping_sub(first_frame) as f64 / crate::robot::CAMERA_FPS as f64;
+        outcome.final_ground_truth = truth;
+        if let Some(t) = truth {
+            if let Some((x, y)) = last_xy {
+                outcome.path_length_m += (t.x_m - x).hypot(t.y_m - y);
+            }
+            last_xy = Some((t.x_m, t.y_m));
+            outcome.contact_frames += t.in_contact as u32;
+        }
+        if limits.max_frames.is_some_and(|max| outcome.rows > max) {
+            break;
+        }
+        let Some(commands) = source.next_commands(&observation) else {
+            break;
+        };
+        if let Some(walk) = commands.walk {
+            robot.send_walk(walk)?;
+            sent = walk;
+        }
+        if let Some(head) = commands.head {
+            robot.send_head(head)?;
+        }
+        observation = robot.next_observation()?;
+        in_force = sent;
+    }
+    Ok(outcome)
+}
+
+/// The two files of a recorded drive.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordedFiles {
+    /// `DIR/trajectory.csv`.
+    pub trajectory: PathBuf,
+    /// `DIR/summary.json`.
+    pub summary: PathBuf,
+}
+
+/// Drives `robot` with `source` and writes `out_dir/trajectory.csv` and `out_dir/summary.json`
+/// (the folder is created). Returns the summary and the files' paths.
+pub fn record_drive<R, S>(
+    robot: &mut R,
+    source: &mut S,
+    out_dir: &Path,
+    inputs: SummaryInputs,
+    limits: DriveLimits,
+) -> Result<(Summary, RecordedFiles), DriveError>
+where
+    R: Robot + ?Sized,
+    S: CommandSource + ?Sized,
+{
+    let files = RecordedFiles {
+        trajectory: out_dir.join("trajectory.csv"),
+        summary: out_dir.join("summary.json"),
+    };
+    let at = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| DriveError::Io { path, source }
+    };
+    std::fs::create_dir_all(out_dir).map_err(at(out_dir))?;
+    let file = File::create(&files.trajectory).map_err(at(&files.trajectory))?;
+    let mut writer = TrajectoryWriter::new(BufWriter::new(file)).map_err(at(&files.trajectory))?;
+    let outcome = drive(robot, source, &mut writer, limits).map_err(|e| match e {
+        DriveError::Write(source) => DriveError::Io {
+            path: files.trajectory.clone(),
+            source,
+        },
+        other => other,
+    })?;
+    let (out, sha256) = writer.finish().map_err(at(&files.trajectory))?;
+    out.into_inner()
+        .map_err(|e| e.into_error())
+        .and_then(|f| f.sync_all())
+        .map_err(at(&files.trajectory))?;
+    let summary = Summary::new(inputs, &outcome, sha256);
+    std::fs::write(&files.summary, summary.to_json()).map_err(at(&files.summary))?;
+    Ok((summary, files))
+}
