@@ -179,10 +179,17 @@ impl Physics {
         }
     }
 
-    /// One physics step with the robot tracking the given world-frame planar velocity.
+    /// One physics step with the robot's body origin tracking the given world-frame planar
+    /// velocity and turn rate (the walk turns about the body origin, between the legs; rapier's
+    /// linear velocity is the centre of mass's, which sits at the footprint's centre).
     pub fn step(&mut self, vx_m_per_s: f64, vy_m_per_s: f64, turn_rad_per_s: f64) {
         let rb = &mut self.bodies[self.robot];
-        rb.set_linvel(vector![vx_m_per_s as f32, vy_m_per_s as f32, 0.0], true);
+        let com = rb.center_of_mass() - Point::from(*rb.translation());
+        // v_com = v_origin + ω × (com − origin), with ω along +z.
+        let w = turn_rad_per_s as f32;
+        let vx = vx_m_per_s as f32 - w * com.y;
+        let vy = vy_m_per_s as f32 + w * com.x;
+        rb.set_linvel(vector![vx, vy, 0.0], true);
         rb.set_angvel(vector![0.0, 0.0, turn_rad_per_s as f32], true);
         self.pipeline.step(
             &vector![0.0, 0.0, -9.81],
@@ -212,9 +219,11 @@ impl Physics {
         )
     }
 
-    /// The robot's world-frame planar velocity after the last step (vx, vy in m/s).
+    /// The world-frame planar velocity of the robot's body origin after the last step
+    /// (vx, vy in m/s).
     pub fn velocity(&self) -> (f64, f64) {
-        let v = self.bodies[self.robot].linvel();
+        let rb = &self.bodies[self.robot];
+        let v = rb.velocity_at_point(&Point::from(*rb.translation()));
         (v.x as f64, v.y as f64)
     }
 

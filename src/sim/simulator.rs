@@ -219,7 +219,10 @@ impl Simulator {
         self.physics.wall_clearance_m()
     }
 
-    fn step_physics(&mut self) {
+    /// One physics step (`physics.timestep_s`). [`step_frame`](Self::step_frame) is
+    /// `steps_per_frame` of these plus the frame's accelerometer reading; this one is for tests
+    /// that look between frames. [`frame`](Self::frame) counts whole frames of steps.
+    pub fn step_physics(&mut self) {
         let dt = self.world.physics.timestep_s;
         let now = (self.steps + 1) as f64 * dt;
         let v = self.walk.update(dt, now);

@@ -10,8 +10,9 @@
 //! Errors, all drawn from the episode's seed (`walk_noise` in the world file):
 //! - per episode: a speed gain `1 + N(0, speed_gain)` on forward and strafe, a turn gain
 //!   `1 + N(0, turn_gain)`, and a yaw-rate bias `N(0, yaw_rate_bias)` while walking;
-//! - per footstep (two per trot period): a speed factor `1 + N(0, step_speed)`, a lateral slip of
-//!   `N(0, step_lateral_m)` and a yaw error of `N(0, step_yaw)` spread over the step.
+//! - per footstep (two per trot period): a factor `1 + N(0, step_speed)` on the step's length
+//!   and rotation (forward, strafe and turn alike: a longer step also turns further), a lateral
+//!   slip of `N(0, step_lateral_m)` and a yaw error of `N(0, step_yaw)` spread over the step.
 //!
 //! The bias and the per-step slips scale with the walk's activity (a standing robot does not
 //! drift). The acceleration limits (0.5 m/s², 6 rad/s² by default) are assumptions: no source
@@ -185,7 +186,7 @@ impl WalkEngine {
         BodyVelocity {
             forward_m_per_s: c.forward_m_per_s * gain,
             strafe_m_per_s: c.strafe_m_per_s * gain + s.lateral_m_per_s * activity,
-            turn_rad_per_s: c.turn_rad_per_s * e.turn_gain
+            turn_rad_per_s: c.turn_rad_per_s * e.turn_gain * s.speed_factor
                 + (e.yaw_rate_bias_rad_per_s + s.yaw_rad_per_s) * activity,
         }
     }
