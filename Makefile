@@ -11,9 +11,15 @@ SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-ess
 
 .PHONY: run test deps system-packages rust
 
+# The demo drive: open loop down the T-maze's stem, a 90° left turn at the crossbar (0.967 of the
+# full turn rate for 0.8 s), a glance around, up the left arm towards the goal. With the default
+# walk errors (seed 0) it ends near the goal; other seeds (SEED=3) show open loop missing it.
+SEED ?= 0
+DEMO_SCRIPT := walk 1,0,0 for 15s; walk 0,0,0.967 for 800ms; head pan=45 tilt=-15; \
+	walk 1,0,0 for 5s; head pan=0 tilt=0; walk 0,0,0 for 1s
+
 run: deps
-	cargo run --release -- drive --world worlds/tmaze.ron --seed 0 \
-		--cmd "walk 1,0,0 for 6s; walk 0,0,0.5 for 1.5s; walk 1,0,0 for 2s" --out $(OUT)
+	cargo run --release -- drive --world worlds/tmaze.ron --seed $(SEED) --cmd "$(DEMO_SCRIPT)" --out $(OUT)
 
 test: deps
 	cargo test --workspace

@@ -19,12 +19,12 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let world = World::load(&args.path)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&world)?);
+        super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&world)?))?;
     } else {
-        println!(
+        super::print_stdout(&format!(
             "{}: world \"{}\": a {:.2} m × {:.2} m plot{} with {} wall{}; goal at ({:.2}, {:.2}) m; \
              start at ({:.2}, {:.2}) m heading {:.1}° (± {:.3} m, ± {:.1}°); robot camera {}×{} \
-             ({:.1}° × {:.1}°), zenith camera {}×{} at {:.2} m; physics step {:.6} s × {} per frame.",
+             ({:.1}° × {:.1}°), zenith camera {}×{} at {:.2} m; physics step {:.6} s × {} per frame.\n",
             args.path.display(),
             world.name,
             world.plot.length_m,
@@ -52,7 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             world.zenith_camera.height_m,
             world.physics.timestep_s,
             world.physics.steps_per_frame,
-        );
+        ))?;
     }
     Ok(ExitCode::SUCCESS)
 }

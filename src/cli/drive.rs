@@ -63,16 +63,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         inputs,
         DriveLimits::default(),
     )?;
-    if args.json {
-        print!("{}", summary.to_json());
+    let text = if args.json {
+        summary.to_json()
     } else {
         let pose = summary
             .final_pose
             .map(|p| format!("({:.3} m, {:.3} m, {:.1}°)", p.x_m, p.y_m, p.yaw_deg))
             .unwrap_or_else(|| "unknown".to_string());
-        println!(
+        format!(
             "drove {} frames ({:.2} s simulated, {:.2} s wall clock) in \"{}\" with seed {}{}: \
-             final pose {pose}, {} collision{}, path {:.2} m.",
+             final pose {pose}, {} collision{}, path {:.2} m.\nwrote {}\nwrote {}\n",
             summary.frames,
             summary.sim_time_s,
             started.elapsed().as_secs_f64(),
@@ -82,9 +82,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.collisions,
             if summary.collisions == 1 { "" } else { "s" },
             summary.path_length_m,
-        );
-        println!("wrote {}", files.trajectory.display());
-        println!("wrote {}", files.summary.display());
-    }
+            files.trajectory.display(),
+            files.summary.display(),
+        )
+    };
+    super::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -41,3 +41,12 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+/// Writes a command's output to stdout; a closed pipe (`aibo-nav … | head`) is not an error.
+fn print_stdout(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
+    }
+}
