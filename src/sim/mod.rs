@@ -14,6 +14,23 @@
 //!
 //! Signs (CONVENTIONS.md, `kinematics.rs`): body x forward, y left, z up; body pitch > 0 is nose
 //! down (the walk holds 12°); roll > 0 lifts the left side.
+//!
+//! ```
+//! use aibo_nav::robot::WalkCommand;
+//! use aibo_nav::sim::Simulator;
+//! use aibo_nav::world::World;
+//!
+//! let world = World::load("worlds/empty.ron")?.without_noise();
+//! let mut sim = Simulator::new(&world, 0)?;
+//! sim.apply_walk(WalkCommand::new(1.0, 0.0, 0.0)); // full speed ahead: 160 mm/s
+//! for _ in 0..30 {
+//!     sim.step_frame(); // 1/30 s each
+//! }
+//! let truth = sim.ground_truth();
+//! assert!(truth.x_m > world.start.x_m + 0.1);
+//! assert!(sim.observation().ir.chest_mm < 200.0); // the floor, a short way ahead
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod gait;
 mod head;
