@@ -53,12 +53,9 @@ impl Gait {
             return false;
         }
         let before = self.phase_cycles;
-        let mut after = before + dt_s / period_s;
+        let after = before + dt_s / period_s;
         let crossed = (before < 0.5 && after >= 0.5) || after >= 1.0;
-        if after >= 1.0 {
-            after -= 1.0;
-        }
-        self.phase_cycles = after;
+        self.phase_cycles = after - libm::floor(after);
         crossed
     }
 

@@ -56,9 +56,10 @@ impl IrChannel {
         if now_s + 1e-9 < self.next_due_s {
             return false;
         }
-        while self.next_due_s <= now_s + 1e-9 {
-            self.next_due_s += self.params.period_s;
-        }
+        // Skip every period that has passed (one normally), keeping the schedule's phase.
+        let period = self.params.period_s;
+        let missed = libm::floor((now_s + 1e-9 - self.next_due_s) / period) + 1.0;
+        self.next_due_s += missed * period;
         true
     }
 

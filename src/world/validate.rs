@@ -25,6 +25,8 @@ type Check = Result<(), InvalidField>;
 const CAMERA_PERIOD_S: f64 = 1.0 / 30.0;
 /// Longest physics step accepted: the walk's contacts need small steps (1/60 s).
 const MAX_TIMESTEP_S: f64 = 1.0 / 60.0;
+/// Most physics steps per camera frame accepted (a step of at least 33 µs).
+const MAX_STEPS_PER_FRAME: u32 = 1000;
 /// Largest extent accepted for anything in the world (metres): keeps f32 physics meaningful.
 const MAX_EXTENT_M: f64 = 100.0;
 /// Slack for "inside the plot" comparisons (metres).
@@ -388,7 +390,8 @@ fn walk(w: &World) -> Check {
     positive("walk.accel_m_per_s2", k.accel_m_per_s2)?;
     positive("walk.turn_accel_deg_per_s2", k.turn_accel_rad_per_s2)?;
     positive("walk.deadman_s", k.deadman_s)?;
-    positive("walk.gait_period_s", k.gait_period_s)?;
+    at_least("walk.gait_period_s", k.gait_period_s, 0.05)?;
+    at_most("walk.gait_period_s", k.gait_period_s, 10.0)?;
     non_negative("walk.bob_m", k.bob_m)?;
     at_most("walk.bob_m", k.bob_m, 0.05)?;
     non_negative("walk.sway_m", k.sway_m)?;
@@ -484,7 +487,7 @@ fn ir(prefix: &str, s: &IrSensor) -> Check {
             format!("must exceed min_mm ({}), got {}", s.min_mm, s.max_mm),
         );
     }
-    positive(&f("period_s"), s.period_s)?;
+    at_least(&f("period_s"), s.period_s, 0.001)?;
     at_most(&f("period_s"), s.period_s, 10.0)?;
     non_negative(&f("relative_sigma"), s.relative_sigma)?;
     at_most(&f("relative_sigma"), s.relative_sigma, 1.0)?;
@@ -504,8 +507,14 @@ fn physics(w: &World) -> Check {
             ),
         );
     }
-    if p.steps_per_frame == 0 {
-        return fail("physics.steps_per_frame", "must be at least 1");
+    if !(1..=MAX_STEPS_PER_FRAME).contains(&p.steps_per_frame) {
+        return fail(
+            "physics.steps_per_frame",
+            format!(
+                "must be 1 to {MAX_STEPS_PER_FRAME}, got {}",
+                p.steps_per_frame
+            ),
+        );
     }
     let frame_s = p.timestep_s * p.steps_per_frame as f64;
     if (frame_s - CAMERA_PERIOD_S).abs() > 1e-9 {
@@ -558,6 +567,14 @@ fn at_most(field: &str, v: f64, max: f64) -> Check {
         Ok(())
     } else {
         fail(field, format!("must be at most {max}, got {v}"))
+    }
+}
+
+fn at_least(field: &str, v: f64, min: f64) -> Check {
+    if v.is_finite() && v >= min {
+        Ok(())
+    } else {
+        fail(field, format!("must be at least {min}, got {v}"))
     }
 }
 
