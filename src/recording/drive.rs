@@ -116,7 +116,8 @@ where
         outcome.final_ground_truth = truth;
         if let Some(t) = truth {
             if let Some((x, y)) = last_xy {
-                outcome.path_length_m += (t.x_m - x).hypot(t.y_m - y);
+                let (dx, dy) = (t.x_m - x, t.y_m - y);
+                outcome.path_length_m += (dx * dx + dy * dy).sqrt();
             }
             last_xy = Some((t.x_m, t.y_m));
             outcome.contact_frames += t.in_contact as u32;

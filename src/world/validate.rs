@@ -206,7 +206,7 @@ fn start(w: &World) -> Check {
     let footprint = Rect::footprint(w, s.x_m, s.y_m, s.yaw_rad);
     // Every perturbed pose lies within this margin of the nominal footprint: the shift, plus the
     // arc the farthest corner sweeps over the yaw range.
-    let reach = footprint.half.0.hypot(footprint.half.1) + footprint.center_offset_m;
+    let reach = libm::hypot(footprint.half.0, footprint.half.1) + footprint.center_offset_m;
     let margin = s.perturb_xy_m * std::f64::consts::SQRT_2 + reach * s.perturb_yaw_rad.min(1.0);
     for (i, wall) in w.walls.iter().enumerate() {
         let rect = Rect::wall(wall);
