@@ -13,7 +13,7 @@ SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-ess
 
 # The demo drive: open loop down the T-maze's stem, a 90° left turn at the crossbar (0.967 of the
 # full turn rate for 0.8 s), a glance around, up the left arm towards the goal. With the default
-# walk errors (seed 0) it ends near the goal; other seeds (SEED=3) show open loop missing it.
+# walk errors (seed 0) it ends near the goal; with other errors (SEED=3) open loop hits the walls.
 SEED ?= 0
 DEMO_SCRIPT := walk 1,0,0 for 15s; walk 0,0,0.967 for 800ms; head pan=45 tilt=-15; \
 	walk 1,0,0 for 5s; head pan=0 tilt=0; walk 0,0,0 for 1s
