@@ -264,8 +264,8 @@ impl Physics {
     /// Signed distance between the robot's box and the nearest wall (metres; negative when they
     /// overlap, by the penetration depth; infinite without a wall within 10 m).
     ///
-    /// Uses parry's contact query: parry 0.25's cuboid–cuboid `distance` applies the relative
-    /// pose twice and overestimates the gap.
+    /// Uses parry's contact query: parry 0.25's cuboid–cuboid `distance` overestimates the gap
+    /// (it applies the relative pose twice; dimforge/parry#431).
     pub fn wall_clearance_m(&self) -> f64 {
         let robot = &self.colliders[self.robot_collider];
         let mut nearest = f64::INFINITY;
