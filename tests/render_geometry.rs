@@ -62,8 +62,8 @@ fn centroid(
 
 #[test]
 fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
-    let world = common::world(WORLD);
-    let mut renderer = common::renderer(WORLD);
+    let world = common::render::world_file(WORLD);
+    let mut renderer = common::render::renderer(WORLD);
     // Body poses and head angles (pan, tilt, nod in degrees), panned ±30° and nodded.
     let cases = [
         ((-0.6, 0.1, 5.0), (0.0, 0.0, 0.0)),
@@ -84,7 +84,8 @@ fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
     let mut worst: f64 = 0.0;
     let (mut sum, mut count) = (0.0, 0);
     for ((x, y, yaw), (pan, tilt, nod)) in cases {
-        let camera = common::camera_at(&world, x, y, yaw, common::head_deg(pan, tilt, nod));
+        let camera =
+            common::render::camera_at(&world, x, y, yaw, common::render::head_deg(pan, tilt, nod));
         let patches: Vec<Patch> = targets
             .iter()
             .map(|&(u, v, z)| {
@@ -143,8 +144,8 @@ fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
 
 #[test]
 fn robot_camera_depth_at_known_wall_points_is_right_within_one_percent() {
-    let world = common::world(WORLD);
-    let mut renderer = common::renderer(WORLD);
+    let world = common::render::world_file(WORLD);
+    let mut renderer = common::render::renderer(WORLD);
     renderer.set_patches(&[]);
     let wall_face_x = 0.99;
     let wall_top = 0.4;
@@ -154,7 +155,8 @@ fn robot_camera_depth_at_known_wall_points_is_right_within_one_percent() {
         ((0.3, 0.2, 20.0), (-30.0, -5.0, 10.0)),
         ((0.7, -0.3, -10.0), (30.0, 0.0, 20.0)),
     ] {
-        let camera = common::camera_at(&world, x, y, yaw, common::head_deg(pan, tilt, nod));
+        let camera =
+            common::render::camera_at(&world, x, y, yaw, common::render::head_deg(pan, tilt, nod));
         let state = SceneState {
             world_from_body: Isometry3::identity(),
             time_s: 0.0,
@@ -192,8 +194,8 @@ fn robot_camera_depth_at_known_wall_points_is_right_within_one_percent() {
 
 #[test]
 fn zenith_patches_and_the_robot_marker_land_where_the_pinhole_puts_them() {
-    let world = common::world(WORLD);
-    let mut renderer = common::renderer(WORLD);
+    let world = common::render::world_file(WORLD);
+    let mut renderer = common::render::renderer(WORLD);
     let z = &world.zenith_camera;
     // The test's own zenith pinhole: straight down from height_m, u along +x, v along −y.
     let f = z.width as f64 / 2.0 / (z.hfov_rad / 2.0).tan();
@@ -221,7 +223,7 @@ fn zenith_patches_and_the_robot_marker_land_where_the_pinhole_puts_them() {
         })
         .collect();
     renderer.set_patches(&patches);
-    let body = common::body_at(&world, 0.4, -0.5, 30.0);
+    let body = common::render::body_at(&world, 0.4, -0.5, 30.0);
     let img = renderer
         .render_zenith(&SceneState {
             world_from_body: body,

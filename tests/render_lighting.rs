@@ -10,8 +10,8 @@ use aibo_nav::world::{LightChange, Occluder, World};
 use nalgebra::{Isometry3, Vector3};
 
 fn renderer_for(world: &World) -> Renderer {
-    let g = common::gpu();
-    Renderer::new(&g.device, &g.queue, world, common::repo()).unwrap()
+    let g = common::render::gpu();
+    Renderer::new(&g.device, &g.queue, world, common::render::repo()).unwrap()
 }
 
 /// Ambient + directional shading of a flat reflectance on a surface with normal `n`.
@@ -33,11 +33,17 @@ fn srgb_encode(l: f64) -> f64 {
 
 #[test]
 fn robot_grey_is_linear_luminance_and_zenith_colour_is_srgb() {
-    let world = common::world("tests/worlds/geometry.ron");
-    let mut renderer = common::renderer("tests/worlds/geometry.ron");
+    let world = common::render::world_file("tests/worlds/geometry.ron");
+    let mut renderer = common::render::renderer("tests/worlds/geometry.ron");
     renderer.set_patches(&[]);
     // Facing the flat wall (reflectance 0.35, face normal −x) from 0.5 m.
-    let camera = common::camera_at(&world, 0.45, 0.0, 0.0, common::head_deg(0.0, 0.0, 15.0));
+    let camera = common::render::camera_at(
+        &world,
+        0.45,
+        0.0,
+        0.0,
+        common::render::head_deg(0.0, 0.0, 15.0),
+    );
     let state = SceneState {
         world_from_body: Isometry3::identity(),
         time_s: 0.0,
@@ -59,7 +65,7 @@ fn robot_grey_is_linear_luminance_and_zenith_colour_is_srgb() {
     );
 
     // The floor (reflectance 0.25) seen from above, sRGB-encoded.
-    let body = common::body_at(&world, -1.0, 0.5, 0.0);
+    let body = common::render::body_at(&world, -1.0, 0.5, 0.0);
     let top = renderer
         .render_zenith(&SceneState {
             world_from_body: body,
@@ -78,7 +84,7 @@ fn robot_grey_is_linear_luminance_and_zenith_colour_is_srgb() {
 
 #[test]
 fn the_light_schedule_scales_both_cameras() {
-    let mut world = common::world("tests/worlds/geometry.ron");
+    let mut world = common::render::world_file("tests/worlds/geometry.ron");
     world.lighting.schedule = vec![
         LightChange {
             t_s: 2.0,
@@ -90,8 +96,14 @@ fn the_light_schedule_scales_both_cameras() {
         },
     ];
     let mut renderer = renderer_for(&world);
-    let camera = common::camera_at(&world, 0.45, 0.0, 0.0, common::head_deg(0.0, 0.0, 15.0));
-    let body = common::body_at(&world, -1.0, 0.5, 0.0);
+    let camera = common::render::camera_at(
+        &world,
+        0.45,
+        0.0,
+        0.0,
+        common::render::head_deg(0.0, 0.0, 15.0),
+    );
+    let body = common::render::body_at(&world, -1.0, 0.5, 0.0);
     for (t, scale) in [(0.0, 1.0), (2.5, 0.5), (5.0, 1.2)] {
         let state = SceneState {
             world_from_body: body,
@@ -121,7 +133,7 @@ fn the_light_schedule_scales_both_cameras() {
 
 #[test]
 fn occluders_cross_the_zenith_view_and_not_the_robots() {
-    let mut world = common::world("tests/worlds/geometry.ron");
+    let mut world = common::render::world_file("tests/worlds/geometry.ron");
     world.occluders = vec![Occluder {
         size_m: (0.4, 0.3),
         height_m: 1.6,
@@ -131,9 +143,9 @@ fn occluders_cross_the_zenith_view_and_not_the_robots() {
     let mut renderer = renderer_for(&world);
     let zc = &world.zenith_camera;
     let f = zc.focal_px();
-    let body = common::body_at(&world, -1.2, 0.8, 0.0);
+    let body = common::render::body_at(&world, -1.2, 0.8, 0.0);
     // A robot camera looking at the wall, right under where the occluder passes.
-    let camera = common::camera_at(&world, 0.0, 0.0, 0.0, Default::default());
+    let camera = common::render::camera_at(&world, 0.0, 0.0, 0.0, Default::default());
     let mut robot_frames = Vec::new();
     for (t, x) in [
         (0.5, None),

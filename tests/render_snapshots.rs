@@ -11,13 +11,13 @@ use image::DynamicImage;
 const WORLD: &str = "worlds/tmaze.ron";
 
 fn robot_view(x: f64, y: f64, yaw_deg: f64) -> DynamicImage {
-    let world = common::world(WORLD);
-    let camera = common::camera_at(&world, x, y, yaw_deg, Default::default());
+    let world = common::render::world_file(WORLD);
+    let camera = common::render::camera_at(&world, x, y, yaw_deg, Default::default());
     let state = SceneState {
-        world_from_body: common::body_at(&world, x, y, yaw_deg),
+        world_from_body: common::render::body_at(&world, x, y, yaw_deg),
         time_s: 0.0,
     };
-    let frame = common::renderer(WORLD)
+    let frame = common::render::renderer(WORLD)
         .render_robot_image(&camera, &state)
         .unwrap();
     DynamicImage::ImageLuma8(
@@ -27,7 +27,7 @@ fn robot_view(x: f64, y: f64, yaw_deg: f64) -> DynamicImage {
 
 #[test]
 fn robot_camera_at_the_start_matches_its_snapshot() {
-    let world = common::world(WORLD);
+    let world = common::render::world_file(WORLD);
     assert_snapshot(
         "render_robot_start",
         &robot_view(
@@ -52,8 +52,8 @@ fn robot_camera_facing_the_junction_matches_its_snapshot() {
 fn robot_camera_30_cm_from_a_wall_matches_its_snapshot() {
     // Facing the stem's left wall (centre line y = 0.3, 2 cm thick: its face at y = 0.29) with
     // the camera 30 cm from the face.
-    let world = common::world(WORLD);
-    let offset = common::camera_at(&world, 0.0, 0.0, 90.0, Default::default())
+    let world = common::render::world_file(WORLD);
+    let offset = common::render::camera_at(&world, 0.0, 0.0, 90.0, Default::default())
         .translation
         .y;
     let y = 0.29 - 0.30 - offset;
@@ -66,9 +66,9 @@ fn robot_camera_30_cm_from_a_wall_matches_its_snapshot() {
 
 #[test]
 fn zenith_camera_at_the_start_matches_its_snapshot() {
-    let world = common::world(WORLD);
+    let world = common::render::world_file(WORLD);
     let state = SceneState {
-        world_from_body: common::body_at(
+        world_from_body: common::render::body_at(
             &world,
             world.start.x_m,
             world.start.y_m,
@@ -76,7 +76,9 @@ fn zenith_camera_at_the_start_matches_its_snapshot() {
         ),
         time_s: 0.0,
     };
-    let img = common::renderer(WORLD).render_zenith(&state).unwrap();
+    let img = common::render::renderer(WORLD)
+        .render_zenith(&state)
+        .unwrap();
     assert_snapshot(
         "render_zenith_start",
         &DynamicImage::ImageRgb8(img),

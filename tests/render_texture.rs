@@ -81,8 +81,8 @@ fn stem_walk_camera(world: &aibo_nav::world::World, frame: u32) -> Isometry3<f64
 
 #[test]
 fn frames_down_the_stem_are_textured_at_surf_scales_and_change_while_walking() {
-    let world = common::world("worlds/tmaze.ron");
-    let mut renderer = common::renderer("worlds/tmaze.ron");
+    let world = common::render::world_file("worlds/tmaze.ron");
+    let mut renderer = common::render::renderer("worlds/tmaze.ron");
     let mut frames = Vec::new();
     // 10.5 s of walking covers 1.68 m: from the start to 0.3 m before the crossbar wall.
     for k in (0..=315).step_by(10) {

@@ -9,7 +9,7 @@ use aibo_nav::world::World;
 use nalgebra::Isometry3;
 
 fn world_with_wall_texture(dir: &std::path::Path, file: &str) -> World {
-    let text = std::fs::read_to_string(common::repo().join("tests/worlds/geometry.ron"))
+    let text = std::fs::read_to_string(common::render::repo().join("tests/worlds/geometry.ron"))
         .unwrap()
         .replace("texture: Flat(0.35)", &format!("texture: File({file:?})"));
     let path = dir.join("world.ron");
@@ -30,10 +30,16 @@ fn a_wall_image_is_loaded_beside_the_world_and_reads_left_to_right() {
     });
     image.save(dir.path().join("wall.png")).unwrap();
     let world = world_with_wall_texture(dir.path(), "wall.png");
-    let g = common::gpu();
+    let g = common::render::gpu();
     let mut renderer = Renderer::new(&g.device, &g.queue, &world, dir.path()).unwrap();
     // Facing the wall (x = 0.99) from 0.55 m: its left half (y > 0) is on the image's left.
-    let camera = common::camera_at(&world, 0.45, 0.0, 0.0, common::head_deg(0.0, 0.0, 15.0));
+    let camera = common::render::camera_at(
+        &world,
+        0.45,
+        0.0,
+        0.0,
+        common::render::head_deg(0.0, 0.0, 15.0),
+    );
     let state = SceneState {
         world_from_body: Isometry3::identity(),
         time_s: 0.0,
@@ -47,7 +53,7 @@ fn a_wall_image_is_loaded_beside_the_world_and_reads_left_to_right() {
 fn a_missing_wall_image_is_refused_with_its_path() {
     let dir = tempfile::tempdir().unwrap();
     let world = world_with_wall_texture(dir.path(), "missing.png");
-    let g = common::gpu();
+    let g = common::render::gpu();
     match Renderer::new(&g.device, &g.queue, &world, dir.path()) {
         Err(e @ RenderError::TextureFile { .. }) => {
             assert!(

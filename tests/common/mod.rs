@@ -1,82 +1,59 @@
-//! Shared by the render tests: one device per test binary (lavapipe is slow to start), one
-//! renderer per world, and the camera pose of a robot standing on the plot.
+//! Helpers shared by the integration tests: world files, drives into memory.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
+
+use aibo_nav::recording::{DriveLimits, DriveOutcome, Script, TrajectoryWriter, drive};
+use aibo_nav::sim::Simulator;
+use aibo_nav::sim_robot::SimRobot;
+use aibo_nav::world::World;
+
+pub mod render;
 pub mod snapshot;
 
-use std::collections::BTreeMap;
-use std::path::Path;
-use std::sync::{Mutex, MutexGuard, OnceLock};
-
-use aibo_nav::render::{Gpu, Renderer, request_device};
-use aibo_nav::sim::{HeadJoints, body_from_camera, world_from_body};
-use aibo_nav::world::World;
-use nalgebra::Isometry3;
-
-/// The repository root (tests run from it, but be explicit).
-pub fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+/// A file of the repository.
+pub fn repo_path(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
-/// The device of this test binary.
-pub fn gpu() -> &'static Gpu {
-    static GPU: OnceLock<Gpu> = OnceLock::new();
-    GPU.get_or_init(|| {
-        request_device().expect("a graphics adapter (lavapipe: mesa-vulkan-drivers)")
-    })
+/// Loads `worlds/NAME.ron`.
+pub fn world(name: &str) -> World {
+    World::load(repo_path(&format!("worlds/{name}.ron"))).expect("committed world loads")
 }
 
-/// A world file relative to the repository root.
-pub fn world(relative: &str) -> World {
-    World::load(repo().join(relative)).expect("world loads")
+/// The text of `worlds/NAME.ron`.
+pub fn world_text(name: &str) -> String {
+    std::fs::read_to_string(repo_path(&format!("worlds/{name}.ron"))).expect("world file")
 }
 
-/// The renderer of a world file (relative to the repository root), built once per binary.
-pub fn renderer(relative: &str) -> MutexGuard<'static, Renderer> {
-    static RENDERERS: OnceLock<Mutex<BTreeMap<String, &'static Mutex<Renderer>>>> = OnceLock::new();
-    let map = RENDERERS.get_or_init(|| Mutex::new(BTreeMap::new()));
-    let slot = {
-        let mut map = map.lock().unwrap_or_else(|e| e.into_inner());
-        *map.entry(relative.to_string()).or_insert_with(|| {
-            let path = repo().join(relative);
-            let world = World::load(&path).expect("world loads");
-            let g = gpu();
-            let r = Renderer::new(&g.device, &g.queue, &world, path.parent().unwrap())
-                .expect("renderer builds");
-            Box::leak(Box::new(Mutex::new(r)))
-        })
-    };
-    slot.lock().unwrap_or_else(|e| e.into_inner())
+/// Parses world text as if it were `name`.
+pub fn parse(text: &str) -> Result<World, aibo_nav::world::WorldError> {
+    World::from_ron_str(text, Path::new("test.ron"))
 }
 
-/// The body frame of a robot standing at (x, y, yaw) with the walk's height and pitch.
-pub fn body_at(world: &World, x_m: f64, y_m: f64, yaw_deg: f64) -> Isometry3<f64> {
-    world_from_body(
-        x_m,
-        y_m,
-        world.robot.body_height_m,
-        yaw_deg.to_radians(),
-        world.robot.body_pitch_rad,
-        0.0,
+/// Drives the simulator with a script; returns the CSV bytes, the outcome and the simulator.
+pub fn drive_script(world: &World, seed: u64, script: &str) -> (Vec<u8>, DriveOutcome, Simulator) {
+    let script = Script::parse(script).expect("script parses");
+    let mut robot = SimRobot::new(Simulator::new(world, seed).expect("simulator"));
+    let mut writer = TrajectoryWriter::new(Vec::new()).expect("header");
+    let outcome = drive(
+        &mut robot,
+        &mut script.player(),
+        &mut writer,
+        DriveLimits::default(),
     )
+    .expect("drive");
+    let (bytes, _) = writer.finish().expect("finish");
+    (bytes, outcome, robot.into_simulator())
 }
 
-/// Head joints from degrees (pan, tilt, nod).
-pub fn head_deg(pan: f64, tilt: f64, nod: f64) -> HeadJoints {
-    HeadJoints {
-        pan_rad: pan.to_radians(),
-        tilt_rad: tilt.to_radians(),
-        nod_rad: nod.to_radians(),
-    }
+/// Signed lateral offset of (x, y) from the line through (x0, y0) with heading `yaw0`.
+pub fn lateral_offset_m(start: (f64, f64, f64), x: f64, y: f64) -> f64 {
+    let (x0, y0, yaw0) = start;
+    -(x - x0) * yaw0.sin() + (y - y0) * yaw0.cos()
 }
 
-/// The camera of a robot standing at (x, y, yaw) with its head at `head`.
-pub fn camera_at(
-    world: &World,
-    x_m: f64,
-    y_m: f64,
-    yaw_deg: f64,
-    head: HeadJoints,
-) -> Isometry3<f64> {
-    body_at(world, x_m, y_m, yaw_deg) * body_from_camera(head)
+/// Angle difference a − b wrapped to (−π, π].
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    aibo_nav::sim::wrap_angle(a - b)
 }

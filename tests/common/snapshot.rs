@@ -31,7 +31,9 @@ pub const RENDER_TOLERANCE: Tolerance = Tolerance {
 };
 
 fn reference_path(name: &str) -> PathBuf {
-    super::repo().join("snapshots").join(format!("{name}.png"))
+    super::render::repo()
+        .join("snapshots")
+        .join(format!("{name}.png"))
 }
 
 /// Compares `actual` with `snapshots/NAME.png` (or writes it when asked to).
