@@ -3,10 +3,12 @@
 
 mod common;
 
-use aibo_nav::render::SceneState;
-use aibo_nav::robot::GrayFrame;
-use aibo_nav::sim::world_from_body;
-use nalgebra::Isometry3;
+use aibo_nav::render::Renderer;
+use aibo_nav::robot::{GrayFrame, Robot, WalkCommand};
+use aibo_nav::sim::Simulator;
+use aibo_nav::sim_robot::SimRobot;
+
+const WORLD: &str = "worlds/tmaze.ron";
 
 /// The image blurred by a 4 × 4 box ("valid" part only: (w − 3) × (h − 3)).
 fn box_blur_4(frame: &GrayFrame) -> (usize, usize, Vec<f64>) {
@@ -62,39 +64,41 @@ fn mean_abs_diff(a: &GrayFrame, b: &GrayFrame) -> f64 {
         / a.pixels().len() as f64
 }
 
-/// The camera along a walk down the stem at full speed (0.16 m/s, 30 frames/s), with the gait's
-/// bob, sway and roll at the trot period.
-fn stem_walk_camera(world: &aibo_nav::world::World, frame: u32) -> Isometry3<f64> {
-    let t = frame as f64 / 30.0;
-    let phase = 2.0 * std::f64::consts::PI * t / world.walk.gait_period_s;
-    let x = world.start.x_m + 0.16 * t;
-    let body = world_from_body(
-        x,
-        world.walk.sway_m * libm::sin(phase),
-        world.robot.body_height_m + world.walk.bob_m * libm::sin(2.0 * phase),
-        0.0,
-        world.robot.body_pitch_rad,
-        world.walk.roll_rad * libm::sin(phase),
+/// Frames of the simulated robot walking down the stem at full speed (no noise, so that it stays
+/// in the corridor), every `step` frames from frame 0: the renderer is posed by the simulator's
+/// head chain and gait.
+fn stem_drive_frames(frames: u32, step: usize) -> Vec<(u32, GrayFrame)> {
+    let world = common::render::world_file(WORLD).without_noise();
+    let g = common::render::gpu();
+    let renderer = Renderer::new(
+        &g.device,
+        &g.queue,
+        &world,
+        &common::render::repo().join("worlds"),
+    )
+    .unwrap();
+    let mut robot = SimRobot::with_renderer(Simulator::new(&world, 0).unwrap(), renderer);
+    let mut out = Vec::new();
+    for k in 0..=frames {
+        let observation = robot.next_observation().unwrap();
+        assert_eq!(observation.frame, k);
+        if (k as usize).is_multiple_of(step) {
+            out.push((k, observation.image.unwrap()));
+        }
+        robot.send_walk(WalkCommand::new(1.0, 0.0, 0.0)).unwrap();
+    }
+    let truth = robot.ground_truth().unwrap();
+    assert!(
+        truth.x_m > 0.3 && !truth.in_contact && truth.contact_onsets == 0,
+        "walked down the stem: {truth}"
     );
-    body * aibo_nav::sim::body_from_camera(Default::default())
+    out
 }
 
 #[test]
 fn frames_down_the_stem_are_textured_at_surf_scales_and_change_while_walking() {
-    let world = common::render::world_file("worlds/tmaze.ron");
-    let mut renderer = common::render::renderer("worlds/tmaze.ron");
-    let mut frames = Vec::new();
     // 10.5 s of walking covers 1.68 m: from the start to 0.3 m before the crossbar wall.
-    for k in (0..=315).step_by(10) {
-        let state = SceneState {
-            world_from_body: Isometry3::identity(),
-            time_s: k as f64 / 30.0,
-        };
-        let frame = renderer
-            .render_robot_image(&stem_walk_camera(&world, k), &state)
-            .unwrap();
-        frames.push((k, frame));
-    }
+    let frames = stem_drive_frames(315, 10);
     let mut report = String::new();
     let mut failures = Vec::new();
     for (k, frame) in &frames {

@@ -9,7 +9,7 @@ use anyhow::Context;
 
 use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
 use crate::sim::Simulator;
-use crate::sim_robot::SimRobot;
+use crate::sim_robot::{FrameRecorder, SimRobot};
 use crate::world::{DEFAULT_WORLD, World};
 
 /// Arguments of `drive`.
@@ -32,6 +32,11 @@ pub struct Args {
     /// Folder for trajectory.csv and summary.json (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Also render every frame: DIR/frames/robot_00000.png (robot camera, linear grey),
+    /// DIR/frames/zenith_00000.png (zenith camera, sRGB), … (frame k = row k of
+    /// trajectory.csv), and DIR/zenith.gif (the zenith view at 10 fps with the path drawn).
+    #[arg(long)]
+    pub frames: bool,
     /// Print summary.json instead of a short human summary.
     #[arg(long)]
     pub json: bool,
@@ -46,7 +51,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let sim =
         Simulator::new(&world, args.seed).with_context(|| format!("{}", args.world.display()))?;
-    let mut robot = SimRobot::new(sim);
+    let mut robot = if args.frames {
+        let gpu = crate::render::request_device()?;
+        let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
+        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
+        SimRobot::with_renderer(sim, renderer)
+    } else {
+        SimRobot::new(sim)
+    };
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
@@ -56,13 +68,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         script: args.script.clone(),
     };
     let started = Instant::now();
-    let (summary, files) = record_drive(
-        &mut robot,
-        &mut script.player(),
-        &args.out,
-        inputs,
-        DriveLimits::default(),
-    )?;
+    let (summary, files, frames) = if args.frames {
+        let mut recorder = FrameRecorder::new(&mut robot, &args.out)?;
+        let (summary, files) = record_drive(
+            &mut recorder,
+            &mut script.player(),
+            &args.out,
+            inputs,
+            DriveLimits::default(),
+        )?;
+        (summary, files, Some(recorder.finish()?))
+    } else {
+        let (summary, files) = record_drive(
+            &mut robot,
+            &mut script.player(),
+            &args.out,
+            inputs,
+            DriveLimits::default(),
+        )?;
+        (summary, files, None)
+    };
     let text = if args.json {
         summary.to_json()
     } else {
@@ -84,7 +109,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.path_length_m,
             files.trajectory.display(),
             files.summary.display(),
-        )
+        ) + &frames
+            .map(|f| {
+                format!(
+                    "wrote {} robot and {} zenith frames to {}\nwrote {} ({} frames at 10 fps)\n",
+                    f.frames,
+                    f.frames,
+                    f.frames_dir.display(),
+                    f.gif.display(),
+                    f.gif_frames
+                )
+            })
+            .unwrap_or_default()
     };
     super::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)

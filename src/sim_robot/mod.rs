@@ -1,0 +1,157 @@
+//! `SimRobot`: the simulator (and, once attached, the renderer) behind the `Robot` interface.
+//!
+//! ```text
+//!   send_walk / send_head ──▶ Simulator::apply_walk / apply_head (the walk and head servers)
+//!   next_observation      ──▶ Simulator::step_frame, then Simulator::observation
+//!                             (+ the camera image, where a renderer is attached: posed by
+//!                              Simulator::world_from_camera, the gait's bob, sway and roll
+//!                              included)
+//!   ground_truth          ──▶ Simulator::ground_truth (always Some)
+//!   render_zenith         ──▶ the zenith camera's view of the current frame (renderer only)
+//! ```
+//!
+//! The first [`next_observation`](Robot::next_observation) returns frame 0 at t = 0 without
+//! stepping, so that a log's row 0 is the start pose before any command; every later call
+//! advances one camera frame (1/30 s) and returns it.
+//!
+//! [`FrameRecorder`] wraps a rendering `SimRobot` and writes every frame's robot and zenith
+//! images (`aibo-nav drive --frames`).
+
+mod frames;
+
+pub use frames::{FrameRecorder, FramesError, FramesWritten, draw_path};
+
+use crate::render::{RenderError, Renderer, RobotView, SceneState};
+use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
+use crate::sim::Simulator;
+
+/// The simulated ERS-7 as a [`Robot`].
+#[derive(Debug)]
+pub struct SimRobot {
+    sim: Simulator,
+    /// Whether frame 0 has been handed out (the next call steps).
+    started: bool,
+    /// The renderer of the simulator's world, when observations carry images.
+    renderer: Option<Renderer>,
+}
+
+impl SimRobot {
+    /// Wraps a simulator (physics only: observations carry no image).
+    pub fn new(sim: Simulator) -> Self {
+        Self {
+            sim,
+            started: false,
+            renderer: None,
+        }
+    }
+
+    /// Wraps a simulator with a renderer: every observation carries the robot camera's image.
+    /// The renderer must have been built from the simulator's world
+    /// (`Renderer::new(device, queue, sim.world(), world_dir)`).
+    pub fn with_renderer(sim: Simulator, renderer: Renderer) -> Self {
+        Self {
+            sim,
+            started: false,
+            renderer: Some(renderer),
+        }
+    }
+
+    /// The renderer, if one is attached.
+    pub fn renderer(&self) -> Option<&Renderer> {
+        self.renderer.as_ref()
+    }
+
+    /// Detaches and returns the renderer (to reuse it for another episode of the same world).
+    pub fn take_renderer(&mut self) -> Option<Renderer> {
+        self.renderer.take()
+    }
+
+    /// The moving parts of the scene now: the body pose (gait included) and simulated time.
+    pub fn scene_state(&self) -> SceneState {
+        SceneState {
+            world_from_body: self.sim.world_from_body(),
+            time_s: self.sim.time_s(),
+        }
+    }
+
+    /// The zenith camera's view of the current frame (the robot, the light of the schedule,
+    /// the occluders), or `None` without a renderer.
+    pub fn render_zenith(&mut self) -> Result<Option<image::RgbImage>, RenderError> {
+        let state = self.scene_state();
+        self.renderer
+            .as_mut()
+            .map(|r| r.render_zenith(&state))
+            .transpose()
+    }
+
+    /// The robot camera's view of the current frame with its depth (ground-truth
+    /// correspondences for experiments), or `None` without a renderer.
+    pub fn render_robot_view(&mut self) -> Result<Option<RobotView>, RenderError> {
+        let (state, camera) = (self.scene_state(), self.sim.world_from_camera());
+        self.renderer
+            .as_mut()
+            .map(|r| r.render_robot(&camera, &state))
+            .transpose()
+    }
+
+    /// The simulator, for ground truth, poses and the world.
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+
+    /// The simulator, mutable (teleports in experiments).
+    pub fn simulator_mut(&mut self) -> &mut Simulator {
+        &mut self.sim
+    }
+
+    /// Unwraps the simulator.
+    pub fn into_simulator(self) -> Simulator {
+        self.sim
+    }
+
+    /// The observation of the current frame: the simulator's sensors through the Tekkotsu
+    /// conversions, and the camera image. This is the one place a renderer fills
+    /// `Observation::image` (from `Simulator::world_from_camera` and the world).
+    fn observe(&mut self) -> Result<Observation, RobotError> {
+        let mut observation = self.sim.observation();
+        if let Some(renderer) = self.renderer.as_mut() {
+            let state = SceneState {
+                world_from_body: self.sim.world_from_body(),
+                time_s: self.sim.time_s(),
+            };
+            let image = renderer
+                .render_robot_image(&self.sim.world_from_camera(), &state)
+                .map_err(|e| RobotError::Backend {
+                    component: "render",
+                    reason: e.to_string(),
+                })?;
+            observation.image = Some(image);
+        }
+        Ok(observation)
+    }
+}
+
+impl Robot for SimRobot {
+    fn send_walk(&mut self, command: WalkCommand) -> Result<(), RobotError> {
+        self.sim.apply_walk(command);
+        Ok(())
+    }
+
+    fn send_head(&mut self, command: HeadCommand) -> Result<(), RobotError> {
+        self.sim.apply_head(command);
+        Ok(())
+    }
+
+    fn next_observation(&mut self) -> Result<Observation, RobotError> {
+        if self.started {
+            self.sim.step_frame();
+        } else {
+            self.started = true;
+        }
+        self.observe()
+    }
+
+    fn ground_truth(&self) -> Option<GroundTruth> {
+        Some(self.sim.ground_truth())
+    }
+}
