@@ -563,15 +563,18 @@ pub(crate) fn build_static_scene(
     Ok(StaticScene { textures, parts })
 }
 
-/// The robot's trunk box and its marker in the world (zenith view only).
+/// The robot's box and its marker in the world (zenith view only): the footprint of the
+/// simulator's collider (`length_m` × `width_m`, centred `footprint_center_x_m` ahead of the
+/// body origin), `trunk_height_m` tall with its top at [`TRUNK_TOP_IN_BODY_M`].
 pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mesh: &mut Mesh) {
     let (hx, hy) = (body.length_m / 2.0, body.width_m / 2.0);
+    let cx = body.footprint_center_x_m;
     let (z0, z1) = (
         TRUNK_TOP_IN_BODY_M - body.trunk_height_m,
         TRUNK_TOP_IN_BODY_M,
     );
     let corners: [Point3<f64>; 8] = std::array::from_fn(|i| {
-        let x = if i & 1 == 1 { hx } else { -hx };
+        let x = cx + if i & 1 == 1 { hx } else { -hx };
         let y = if i & 2 == 2 { hy } else { -hy };
         let z = if i & 4 == 4 { z1 } else { z0 };
         world_from_body * Point3::new(x, y, z)
@@ -631,7 +634,11 @@ mod tests {
         let mut mesh = Mesh::default();
         robot_mesh(&body, &Isometry3::identity(), &mut mesh);
         // Every face's normal points away from the box centre.
-        let centre = Vector3::new(0.0, 0.0, TRUNK_TOP_IN_BODY_M - body.trunk_height_m / 2.0);
+        let centre = Vector3::new(
+            body.footprint_center_x_m,
+            0.0,
+            TRUNK_TOP_IN_BODY_M - body.trunk_height_m / 2.0,
+        );
         for quad in mesh.vertices.chunks(4).take(6) {
             let mid: Vector3<f64> = quad
                 .iter()
