@@ -79,6 +79,8 @@ struct Target {
     pipeline: wgpu::RenderPipeline,
     colour_readback: Readback,
     metric: Option<MetricDepth>,
+    /// One bind group per texture, with this camera's sampler.
+    materials: Vec<wgpu::BindGroup>,
 }
 
 /// The metric-depth attachment of a target and the pipeline that writes it.
@@ -177,7 +179,6 @@ pub struct Renderer {
     static_vertices: wgpu::Buffer,
     static_indices: wgpu::Buffer,
     batches: Vec<Batch>,
-    materials: Vec<wgpu::BindGroup>,
     white: usize,
     patches: DynamicMesh,
     movers: DynamicMesh,
@@ -291,39 +292,56 @@ impl Renderer {
             bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
             immediate_size: 0,
         });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("trilinear, repeating"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            address_mode_w: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
-        let materials: Vec<wgpu::BindGroup> = scene
+        // The robot camera samples trilinearly (its views are oblique and the vision code
+        // should not see mip seams); the zenith camera looks straight down at nearly constant
+        // scale, where the nearest mip level, filtered bilinearly, looks the same and is cheaper.
+        let sampler = |label: &str, mipmap_filter: wgpu::MipmapFilterMode| {
+            device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(label),
+                address_mode_u: wgpu::AddressMode::Repeat,
+                address_mode_v: wgpu::AddressMode::Repeat,
+                address_mode_w: wgpu::AddressMode::Repeat,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter,
+                ..Default::default()
+            })
+        };
+        let robot_sampler = sampler("trilinear, repeating", wgpu::MipmapFilterMode::Linear);
+        let zenith_sampler = sampler(
+            "bilinear, nearest mip, repeating",
+            wgpu::MipmapFilterMode::Nearest,
+        );
+        let views: Vec<wgpu::TextureView> = scene
             .textures
             .iter()
             .enumerate()
             .map(|(i, t)| {
-                let view = upload_texture(device, queue, t, i)
-                    .create_view(&wgpu::TextureViewDescriptor::default());
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("material"),
-                    layout: &material_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: wgpu::BindingResource::TextureView(&view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: wgpu::BindingResource::Sampler(&sampler),
-                        },
-                    ],
-                })
+                upload_texture(device, queue, t, i)
+                    .create_view(&wgpu::TextureViewDescriptor::default())
             })
             .collect();
+        let materials_with = |sampler: &wgpu::Sampler| -> Vec<wgpu::BindGroup> {
+            views
+                .iter()
+                .map(|view| {
+                    device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("material"),
+                        layout: &material_layout,
+                        entries: &[
+                            wgpu::BindGroupEntry {
+                                binding: 0,
+                                resource: wgpu::BindingResource::TextureView(view),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 1,
+                                resource: wgpu::BindingResource::Sampler(sampler),
+                            },
+                        ],
+                    })
+                })
+                .collect()
+        };
 
         let mut vertices: Vec<Vertex> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
@@ -352,7 +370,7 @@ impl Renderer {
             usage: wgpu::BufferUsages::INDEX,
         });
 
-        let robot = Target::new(
+        let mut robot = Target::new(
             device,
             &shader,
             &layout,
@@ -363,7 +381,7 @@ impl Renderer {
             "fs_gray",
             true,
         );
-        let zenith = Target::new(
+        let mut zenith = Target::new(
             device,
             &shader,
             &layout,
@@ -374,6 +392,8 @@ impl Renderer {
             "fs_color",
             false,
         );
+        robot.materials = materials_with(&robot_sampler);
+        zenith.materials = materials_with(&zenith_sampler);
         let movers_vertices = 24 + 8 + 4 * world.occluders.len();
         let movers_indices = 36 + 12 + 6 * world.occluders.len();
         let movers = DynamicMesh::new(
@@ -400,7 +420,6 @@ impl Renderer {
             static_vertices,
             static_indices,
             batches,
-            materials,
             white: 0,
             patches,
             movers,
@@ -575,10 +594,10 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.static_vertices.slice(..));
             pass.set_index_buffer(self.static_indices.slice(..), wgpu::IndexFormat::Uint32);
             for b in &self.batches {
-                pass.set_bind_group(1, &self.materials[b.material], &[]);
+                pass.set_bind_group(1, &t.materials[b.material], &[]);
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
             }
-            pass.set_bind_group(1, &self.materials[self.white], &[]);
+            pass.set_bind_group(1, &t.materials[self.white], &[]);
             let mut dynamic = vec![&self.patches];
             if with_movers {
                 dynamic.push(&self.movers);
@@ -791,6 +810,7 @@ impl Target {
             camera_group,
             pipeline,
             metric,
+            materials: Vec::new(),
         }
     }
 }
