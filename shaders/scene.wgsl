@@ -29,29 +29,27 @@ struct VertexIn {
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) normal: vec3<f32>,
+    // Tint times the light falling on the surface. Every surface of the scene is a flat quad
+    // with one normal, so shading at the vertices is exact and saves the fragments the work.
+    @location(0) lit_tint: vec3<f32>,
     @location(1) uv: vec2<f32>,
-    @location(2) tint: vec3<f32>,
     // Camera-frame z (metres along the optical axis): clip w of the reverse-z pinhole.
-    @location(3) view_z: f32,
+    @location(2) view_z: f32,
 };
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
     var out: VertexOut;
     out.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
-    out.normal = v.normal;
+    let diffuse = max(dot(normalize(v.normal), camera.to_light.xyz), 0.0);
+    out.lit_tint = v.tint * (camera.light.x + camera.light.y * diffuse);
     out.uv = v.uv;
-    out.tint = v.tint;
     out.view_z = out.clip.w;
     return out;
 }
 
 fn shade(in: VertexOut) -> vec3<f32> {
-    let reflectance = textureSample(albedo, albedo_sampler, in.uv).rgb * in.tint;
-    let n = normalize(in.normal);
-    let diffuse = max(dot(n, camera.to_light.xyz), 0.0);
-    return reflectance * (camera.light.x + camera.light.y * diffuse);
+    return textureSample(albedo, albedo_sampler, in.uv).rgb * in.lit_tint;
 }
 
 fn luminance(in: VertexOut) -> vec4<f32> {
