@@ -16,9 +16,16 @@ struct Camera {
     light: vec4<f32>,
 };
 
+// Where a mesh is: identity for the static scene, the body pose for the robot, a translation
+// for each occluder (a dynamic offset into one buffer of models).
+struct Model {
+    world_from_local: mat4x4<f32>,
+};
+
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var albedo: texture_2d<f32>;
 @group(1) @binding(1) var albedo_sampler: sampler;
+@group(2) @binding(0) var<uniform> model: Model;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -40,8 +47,9 @@ struct VertexOut {
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
     var out: VertexOut;
-    out.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
-    let diffuse = max(dot(normalize(v.normal), camera.to_light.xyz), 0.0);
+    out.clip = camera.clip_from_world * (model.world_from_local * vec4<f32>(v.position, 1.0));
+    let normal = (model.world_from_local * vec4<f32>(v.normal, 0.0)).xyz;
+    let diffuse = max(dot(normalize(normal), camera.to_light.xyz), 0.0);
     out.lit_tint = v.tint * (camera.light.x + camera.light.y * diffuse);
     out.uv = v.uv;
     out.view_z = out.clip.w;

@@ -1,6 +1,6 @@
 //! The renderer: everything on the device is made once in [`Renderer::new`]; a frame only
-//! writes the camera's uniforms (and, for the zenith view, the moving robot and occluders),
-//! draws, and reads back.
+//! writes uniforms (the camera's, and for the zenith view the robot's and the occluders' model
+//! matrices), draws, and reads back.
 
 use std::path::Path;
 
@@ -13,10 +13,10 @@ use super::readback::{Readback, read_back};
 use super::scene::{
     Mesh, Patch, Vertex, build_static_scene, occluder_mesh, patch_mesh, robot_mesh,
 };
-use super::schedule::light_scale_at;
+use super::schedule::{light_scale_at, occluder_position_at};
 use super::texture::TextureImage;
 use crate::robot::GrayFrame;
-use crate::world::{Lighting, Occluder, RobotBody, World};
+use crate::world::{Lighting, Occluder, World};
 
 /// Near plane of the robot camera (metres): the head can touch a wall.
 pub const ROBOT_NEAR_M: f64 = 0.005;
@@ -181,19 +181,20 @@ pub struct Renderer {
     batches: Vec<Batch>,
     white: usize,
     patches: DynamicMesh,
-    movers: DynamicMesh,
+    /// The robot's box and marker in its body frame (zenith view only).
+    robot_batch: Batch,
+    /// Each occluder's rectangle about its own origin (zenith view only).
+    occluder_batches: Vec<Batch>,
+    /// Model matrices: slot 0 identity, slot 1 the robot, slot 2 + i occluder i.
+    models: wgpu::Buffer,
+    model_group: wgpu::BindGroup,
+    model_stride: u32,
     lighting: Lighting,
     occluders: Vec<Occluder>,
-    body: RobotBody,
 }
 
 fn uniform_of(clip_from_world: &Matrix4<f64>, lighting: &Lighting, time_s: f64) -> CameraUniform {
-    let mut m = [[0.0f32; 4]; 4];
-    for (c, column) in m.iter_mut().enumerate() {
-        for (r, v) in column.iter_mut().enumerate() {
-            *v = clip_from_world[(r, c)] as f32;
-        }
-    }
+    let m = mat4_f32(clip_from_world);
     let (x, y, z) = lighting.direction;
     let scale = light_scale_at(lighting, time_s);
     CameraUniform {
@@ -287,9 +288,26 @@ impl Renderer {
                 },
             ],
         });
+        let model_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("model"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(MODEL_BYTES),
+                },
+                count: None,
+            }],
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene"),
-            bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+            bind_group_layouts: &[
+                Some(&camera_layout),
+                Some(&material_layout),
+                Some(&model_layout),
+            ],
             immediate_size: 0,
         });
         // The robot camera samples trilinearly (its views are oblique and the vision code
@@ -359,6 +377,29 @@ impl Renderer {
             vertices.extend_from_slice(&mesh.vertices);
             indices.extend(mesh.indices.iter().map(|i| i + base));
         }
+        let mut append = |mesh: &Mesh| {
+            let base = vertices.len() as u32;
+            let batch = Batch {
+                material: 0,
+                first_index: indices.len() as u32,
+                index_count: mesh.indices.len() as u32,
+            };
+            vertices.extend_from_slice(&mesh.vertices);
+            indices.extend(mesh.indices.iter().map(|i| i + base));
+            batch
+        };
+        let mut robot_local = Mesh::default();
+        robot_mesh(&world.robot, &Isometry3::identity(), &mut robot_local);
+        let robot_batch = append(&robot_local);
+        let occluder_batches: Vec<Batch> = world
+            .occluders
+            .iter()
+            .map(|o| {
+                let mut mesh = Mesh::default();
+                occluder_mesh(o, &mut mesh);
+                append(&mesh)
+            })
+            .collect();
         let static_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("static vertices"),
             contents: bytemuck::cast_slice(&vertices),
@@ -394,14 +435,31 @@ impl Renderer {
         );
         robot.materials = materials_with(&robot_sampler);
         zenith.materials = materials_with(&zenith_sampler);
-        let movers_vertices = 24 + 8 + 4 * world.occluders.len();
-        let movers_indices = 36 + 12 + 6 * world.occluders.len();
-        let movers = DynamicMesh::new(
-            device,
-            "robot and occluders",
-            movers_vertices,
-            movers_indices,
+        let model_stride = (MODEL_BYTES as u32)
+            .next_multiple_of(device.limits().min_uniform_buffer_offset_alignment);
+        let models = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("models"),
+            size: model_stride as u64 * (2 + world.occluders.len() as u64),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        queue.write_buffer(
+            &models,
+            0,
+            bytemuck::cast_slice(&mat4_f32(&Matrix4::identity())),
         );
+        let model_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("models"),
+            layout: &model_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &models,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(MODEL_BYTES),
+                }),
+            }],
+        });
         let patches = DynamicMesh::new(device, "patches", 64, 96);
 
         let memory = pollster::block_on(scope_memory.pop());
@@ -422,10 +480,13 @@ impl Renderer {
             batches,
             white: 0,
             patches,
-            movers,
+            robot_batch,
+            occluder_batches,
+            models,
+            model_group,
+            model_stride,
             lighting: world.lighting.clone(),
             occluders: world.occluders.clone(),
-            body: world.robot.clone(),
         })
     }
 
@@ -490,17 +551,33 @@ impl Renderer {
     /// Renders the zenith camera (sRGB): the plot from above with the robot at
     /// `state.world_from_body`, the occluders and the light of `state.time_s`.
     pub fn render_zenith(&mut self, state: &SceneState) -> Result<image::RgbImage, RenderError> {
-        let mut movers = Mesh::default();
-        robot_mesh(&self.body, &state.world_from_body, &mut movers);
-        occluder_mesh(&self.occluders, state.time_s, &mut movers);
-        self.movers
-            .write(&self.device, &self.queue, "robot and occluders", &movers);
+        let robot = mat4_f32(&state.world_from_body.to_homogeneous());
+        self.queue.write_buffer(
+            &self.models,
+            self.model_stride as u64,
+            bytemuck::cast_slice(&robot),
+        );
+        let mut present = Vec::new();
+        for (i, o) in self.occluders.iter().enumerate() {
+            if let Some((x, y)) = occluder_position_at(o, state.time_s) {
+                let at = mat4_f32(&Matrix4::new_translation(&nalgebra::Vector3::new(
+                    x, y, o.height_m,
+                )));
+                let slot = 2 + i as u32;
+                self.queue.write_buffer(
+                    &self.models,
+                    (slot * self.model_stride) as u64,
+                    bytemuck::cast_slice(&at),
+                );
+                present.push(i);
+            }
+        }
         let clip_from_world = self.zenith.pinhole.clip_from_camera(self.zenith.near_m)
             * self.world_from_zenith.inverse().to_homogeneous();
         let uniform = uniform_of(&clip_from_world, &self.lighting, state.time_s);
         self.queue
             .write_buffer(&self.zenith.uniform, 0, bytemuck::bytes_of(&uniform));
-        let mut encoder = self.encode(&self.zenith, None, true);
+        let mut encoder = self.encode(&self.zenith, None, Some(&present));
         self.zenith.colour_readback.encode_copy(
             &mut encoder,
             &self.zenith.colour,
@@ -532,7 +609,7 @@ impl Renderer {
             .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
         let t = &self.robot;
         let metric = t.metric.as_ref().filter(|_| with_depth);
-        let mut encoder = self.encode(t, metric, false);
+        let mut encoder = self.encode(t, metric, None);
         t.colour_readback
             .encode_copy(&mut encoder, &t.colour, wgpu::TextureAspect::All);
         if let Some(m) = metric {
@@ -548,12 +625,12 @@ impl Renderer {
     }
 
     /// Records the render pass of one target: the static scene, the patches and, for the
-    /// zenith view, the robot and the occluders.
+    /// zenith view (`movers` given: the occluders present), the robot and those occluders.
     fn encode(
         &self,
         t: &Target,
         metric: Option<&MetricDepth>,
-        with_movers: bool,
+        movers: Option<&[usize]>,
     ) -> wgpu::CommandEncoder {
         let mut encoder = self
             .device
@@ -591,6 +668,7 @@ impl Renderer {
             });
             pass.set_pipeline(metric.map_or(&t.pipeline, |m| &m.pipeline));
             pass.set_bind_group(0, &t.camera_group, &[]);
+            pass.set_bind_group(2, &self.model_group, &[0]);
             pass.set_vertex_buffer(0, self.static_vertices.slice(..));
             pass.set_index_buffer(self.static_indices.slice(..), wgpu::IndexFormat::Uint32);
             for b in &self.batches {
@@ -598,18 +676,39 @@ impl Renderer {
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
             }
             pass.set_bind_group(1, &t.materials[self.white], &[]);
-            let mut dynamic = vec![&self.patches];
-            if with_movers {
-                dynamic.push(&self.movers);
+            let draw = |pass: &mut wgpu::RenderPass<'_>, b: &Batch, slot: u32| {
+                pass.set_bind_group(2, &self.model_group, &[slot * self.model_stride]);
+                pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
+            };
+            if let Some(occluders) = movers {
+                draw(&mut pass, &self.robot_batch, 1);
+                for &i in occluders {
+                    draw(&mut pass, &self.occluder_batches[i], 2 + i as u32);
+                }
             }
-            for d in dynamic.into_iter().filter(|d| d.index_count > 0) {
-                pass.set_vertex_buffer(0, d.vertices.slice(..));
-                pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..d.index_count, 0, 0..1);
+            if self.patches.index_count > 0 {
+                pass.set_bind_group(2, &self.model_group, &[0]);
+                pass.set_vertex_buffer(0, self.patches.vertices.slice(..));
+                pass.set_index_buffer(self.patches.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..self.patches.index_count, 0, 0..1);
             }
         }
         encoder
     }
+}
+
+/// Bytes of one model matrix.
+const MODEL_BYTES: u64 = 64;
+
+/// A matrix as WGSL's column-major `mat4x4<f32>`.
+fn mat4_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
+    let mut out = [[0.0f32; 4]; 4];
+    for (c, column) in out.iter_mut().enumerate() {
+        for (r, v) in column.iter_mut().enumerate() {
+            *v = m[(r, c)] as f32;
+        }
+    }
+    out
 }
 
 fn gray_frame(p: Pinhole, grey: Vec<u8>) -> Result<GrayFrame, RenderError> {

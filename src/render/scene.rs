@@ -25,7 +25,6 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rayon::prelude::*;
 
 use super::error::RenderError;
-use super::schedule::occluder_position_at;
 use super::texture::{Canvas, Pattern, TextureImage, material_rng, paint};
 use crate::world::{Occluder, RobotBody, Texture, World};
 
@@ -593,18 +592,13 @@ pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mes
     }
 }
 
-/// The occluders present at `t_s`, as horizontal rectangles (zenith view only).
-pub(crate) fn occluder_mesh(occluders: &[Occluder], t_s: f64, mesh: &mut Mesh) {
-    for o in occluders {
-        if let Some((x, y)) = occluder_position_at(o, t_s) {
-            let (hx, hy) = (o.size_m.0 / 2.0, o.size_m.1 / 2.0);
-            let z = o.height_m;
-            let c = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
-                .map(|(dx, dy)| Point3::new(x + dx, y + dy, z));
-            let g = o.grey as f32;
-            mesh.flat_quad(c, Vector3::z(), [0.5, 0.5], [g; 3]);
-        }
-    }
+/// An occluder as a horizontal rectangle centred on its own origin (zenith view only; the
+/// renderer places it at its path's position and height).
+pub(crate) fn occluder_mesh(occluder: &Occluder, mesh: &mut Mesh) {
+    let (hx, hy) = (occluder.size_m.0 / 2.0, occluder.size_m.1 / 2.0);
+    let c = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)].map(|(x, y)| Point3::new(x, y, 0.0));
+    let g = occluder.grey as f32;
+    mesh.flat_quad(c, Vector3::z(), [0.5, 0.5], [g; 3]);
 }
 
 /// Calibration patches (both cameras).
