@@ -8,7 +8,8 @@
 //!   primary backends (Vulkan, Metal, DX12). On a machine without a GPU, Mesa's lavapipe is a
 //!   Vulkan adapter of type CPU.
 //! - `WGPU_ADAPTER_NAME` — a case-insensitive substring of the adapter's name (e.g. `llvmpipe`);
-//!   if it matches nothing the error lists the adapters that exist.
+//!   if it matches nothing the error lists the adapters that exist. (wgpu's own
+//!   `util::initialize_adapter_from_env` panics in that case, hence the few lines here.)
 //! - `WGPU_POWER_PREF` is not needed: without a name, the adapter is chosen by type, discrete GPU
 //!   first, then integrated, virtual, CPU; ties keep wgpu's enumeration order.
 

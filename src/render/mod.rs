@@ -27,6 +27,11 @@
 //!
 //! This module uses `world` and `robot` types only; composing a camera pose from the head
 //! chain is the caller's business (`sim::world_from_body` ∘ `sim::body_from_camera`).
+//!
+//! Errors: a missing adapter, a refused device, an unusable texture file or a world the renderer
+//! cannot draw (lens distortion) are [`RenderError`]s; device errors while building the scene are
+//! caught in error scopes and returned too. A device error while drawing a frame would be a bug
+//! in this module, and wgpu's default handler panics on it.
 
 mod camera;
 mod depth;
