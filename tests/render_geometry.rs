@@ -289,3 +289,106 @@ fn zenith_patches_and_the_robot_marker_land_where_the_pinhole_puts_them() {
     eprintln!("{report}");
     assert!(worst <= 1.0, "worst error {worst:.2} px\n{report}");
 }
+
+#[test]
+fn with_a_lens_patches_land_where_the_distorted_pinhole_puts_them() {
+    let mut world = common::render::world_file(WORLD);
+    // A stronger barrel than Tekkotsu's calibration (−0.147, 0.385, −0.0035, 0.00013, 0), whose
+    // terms nearly cancel at the corners: here the corners move by several pixels.
+    let k = [-0.3, 0.12, 0.002, -0.001, 0.0];
+    world.robot_camera.distortion = Some(k);
+    let g = common::render::gpu();
+    let mut renderer =
+        aibo_nav::render::Renderer::new(&g.device, &g.queue, &world, common::render::repo())
+            .unwrap();
+    // The test's own lens: OpenCV's Brown–Conrady with (k1, k2, p1, p2, k3).
+    let c = world.robot_camera.clone();
+    let project = |camera: &Isometry3<f64>, p: &Point3<f64>| {
+        let q = camera.inverse_transform_point(p);
+        let (x, y) = (q.x / q.z, q.y / q.z);
+        let r2 = x * x + y * y;
+        let radial = 1.0 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
+        let xd = x * radial + 2.0 * k[2] * x * y + k[3] * (r2 + 2.0 * x * x);
+        let yd = y * radial + k[2] * (r2 + 2.0 * y * y) + 2.0 * k[3] * x * y;
+        (c.cx + c.fx * xd, c.cy + c.fy * yd)
+    };
+    let mut report = String::new();
+    let (mut worst, mut max_bend): (f64, f64) = (0.0, 0.0);
+    for ((x, y, yaw), (pan, tilt, nod)) in [
+        ((-0.6, 0.1, 5.0), (30.0, 0.0, 0.0)),
+        ((-0.5, 0.3, 10.0), (-30.0, -20.0, 25.0)),
+    ] {
+        let camera =
+            common::render::camera_at(&world, x, y, yaw, common::render::head_deg(pan, tilt, nod));
+        // Ideal-pinhole targets, the corners included, where the lens bends most.
+        let patches: Vec<Patch> = [
+            (14.0, 12.0, 0.6),
+            (195.0, 15.0, 0.7),
+            (104.0, 84.0, 0.6),
+            (16.0, 146.0, 0.3),
+            (192.0, 148.0, 0.3),
+        ]
+        .iter()
+        .map(|&(u, v, z)| {
+            let mut depth = z;
+            let mut centre = back_project(&world, &camera, u, v, depth);
+            while centre.z < 0.05 {
+                depth *= 0.8;
+                centre = back_project(&world, &camera, u, v, depth);
+            }
+            Patch {
+                centre_m: centre,
+                normal: camera.translation.vector - centre.coords,
+                size_m: 10.0 * depth / c.fx,
+                colour: [1.0; 3],
+            }
+        })
+        .collect();
+        renderer.set_patches(&patches);
+        let view = renderer
+            .render_robot(
+                &camera,
+                &SceneState {
+                    world_from_body: Isometry3::identity(),
+                    time_s: 0.0,
+                },
+            )
+            .unwrap();
+        let img = &view.image;
+        for p in &patches {
+            let expected = project(&camera, &p.centre_m);
+            let ideal = pinhole_from_world(&world, &camera, &p.centre_m);
+            let bend = ((ideal.0 - expected.0).powi(2) + (ideal.1 - expected.1).powi(2)).sqrt();
+            let (u, v, n) = centroid(
+                |i, j| img.get(i, j) as f64,
+                (img.width(), img.height()),
+                expected,
+                10.0,
+                70.0,
+            );
+            let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+            report += &format!(
+                "head ({pan}, {tilt}, {nod})°: expected ({:.2}, {:.2}) (the lens moved it {bend:.1} px), centroid ({u:.2}, {v:.2}) of {n} px\n",
+                expected.0, expected.1
+            );
+            assert!(n >= 50, "patch not seen\n{report}");
+            worst = worst.max(err);
+            max_bend = max_bend.max(bend);
+            // The depth travels with the lens: the patch's centre pixel has its depth.
+            let (i, j) = (expected.0 as u32, expected.1 as u32);
+            let q = camera.inverse_transform_point(&p.centre_m);
+            let got = view.depth_m[(j * img.width() + i) as usize] as f64;
+            assert!(
+                ((got - q.z) / q.z).abs() < 0.01,
+                "depth {got:.4} at ({i}, {j}), expected {:.4}",
+                q.z
+            );
+        }
+    }
+    eprintln!("{report}");
+    assert!(worst <= 1.0, "worst error {worst:.2} px\n{report}");
+    assert!(
+        max_bend >= 5.0,
+        "the lens must matter: {max_bend:.1} px\n{report}"
+    );
+}

@@ -14,8 +14,10 @@
 //! ```
 //!
 //! - Robot camera: the world file's pinhole (CONVENTIONS.md), 8-bit *linear* luminance
-//!   (`R8Unorm`, Rec. 709 weights), depth in metres along the optical axis. It never draws the
-//!   robot's own body, nor the occluders (which hang over the zenith view).
+//!   (`R8Unorm`, Rec. 709 weights), depth in metres along the optical axis; with
+//!   `robot_camera.distortion`, the image is bent by that Brown–Conrady lens
+//!   ([`BrownConrady`]). It never draws the robot's own body, nor the occluders (which hang
+//!   over the zenith view).
 //! - Zenith camera: 8-bit sRGB (`Rgba8UnormSrgb`), straight down from above the plot centre; it
 //!   shows the robot (a box with the red marker patch at the rear and the blue one near the head,
 //!   thesis Figure 3.6), the goal landmark's red/blue squares, the lights of the schedule and the
@@ -29,7 +31,7 @@
 //! chain is the caller's business (`sim::world_from_body` ∘ `sim::body_from_camera`).
 //!
 //! Errors: a missing adapter, a refused device, an unusable texture file or a world the renderer
-//! cannot draw (lens distortion) are [`RenderError`]s; device errors while building the scene are
+//! cannot draw (a lens that bends too much to invert) are [`RenderError`]s; device errors while building the scene are
 //! caught in error scopes and returned too. A device error while drawing a frame would be a bug
 //! in this module, and wgpu's default handler panics on it.
 
@@ -37,6 +39,7 @@ mod camera;
 mod depth;
 mod device;
 mod error;
+mod lens;
 pub mod readback;
 mod renderer;
 mod scene;
@@ -47,6 +50,7 @@ pub use camera::{Pinhole, world_from_zenith_camera};
 pub use depth::depth_to_mm_image;
 pub use device::{Gpu, request_device};
 pub use error::{NO_ADAPTER_MESSAGE, RenderError};
+pub use lens::BrownConrady;
 pub use renderer::{
     DEPTH_FORMAT, METRIC_DEPTH_FORMAT, ROBOT_FORMAT, ROBOT_NEAR_M, Renderer, RobotView, SceneState,
     ZENITH_FORMAT, ZENITH_NEAR_M,

@@ -9,6 +9,7 @@ use wgpu::util::DeviceExt;
 
 use super::camera::{Pinhole, world_from_zenith_camera};
 use super::error::RenderError;
+use super::lens::{BrownConrady, LensRemap, undistortion_map};
 use super::readback::{Readback, read_back};
 use super::scene::{
     Mesh, Patch, Vertex, build_static_scene, occluder_mesh, patch_mesh, robot_mesh,
@@ -174,6 +175,8 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     robot: Target,
+    /// The robot camera's lens, when the world gives distortion coefficients.
+    lens: Option<LensRemap>,
     zenith: Target,
     world_from_zenith: Isometry3<f64>,
     static_vertices: wgpu::Buffer,
@@ -218,14 +221,6 @@ impl Renderer {
         world: &World,
         world_dir: &Path,
     ) -> Result<Self, RenderError> {
-        if world.robot_camera.distortion.is_some() {
-            return Err(RenderError::Unsupported {
-                field: "robot_camera.distortion".into(),
-                message: "the renderer draws an ideal pinhole only; remove the distortion \
-                          coefficients (the default)"
-                    .into(),
-            });
-        }
         let max_dim = device.limits().max_texture_dimension_2d;
         for (field, w, h) in [
             (
@@ -246,6 +241,16 @@ impl Renderer {
                 });
             }
         }
+        // With a lens, the scene is drawn through a wider ideal pinhole and remapped (lens.rs).
+        let robot_output = Pinhole::robot(&world.robot_camera);
+        let (robot_pinhole, lens_map) = match world.robot_camera.distortion {
+            Some(coefficients) => {
+                let (wide, map) =
+                    undistortion_map(&robot_output, &BrownConrady { coefficients }, max_dim)?;
+                (wide, Some(map))
+            }
+            None => (robot_output, None),
+        };
         let scene = build_static_scene(world, world_dir, max_dim)?;
         let scope_validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let scope_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
@@ -416,7 +421,7 @@ impl Renderer {
             &shader,
             &layout,
             &camera_layout,
-            Pinhole::robot(&world.robot_camera),
+            robot_pinhole,
             ROBOT_NEAR_M,
             ROBOT_FORMAT,
             "fs_gray",
@@ -434,6 +439,19 @@ impl Renderer {
             false,
         );
         robot.materials = materials_with(&robot_sampler);
+        let lens = match (lens_map, robot.metric.as_ref()) {
+            (Some(map), Some(metric)) => Some(LensRemap::new(
+                device,
+                queue,
+                robot_output,
+                &map,
+                &robot.colour_view,
+                &metric.view,
+                ROBOT_FORMAT,
+                METRIC_DEPTH_FORMAT,
+            )),
+            _ => None,
+        };
         zenith.materials = materials_with(&zenith_sampler);
         let model_stride = (MODEL_BYTES as u32)
             .next_multiple_of(device.limits().min_uniform_buffer_offset_alignment);
@@ -473,6 +491,7 @@ impl Renderer {
             device: device.clone(),
             queue: queue.clone(),
             robot,
+            lens,
             zenith,
             world_from_zenith: world_from_zenith_camera(&world.zenith_camera),
             static_vertices,
@@ -490,9 +509,10 @@ impl Renderer {
         })
     }
 
-    /// The robot camera's pinhole.
+    /// The robot camera's pinhole (its intrinsics; with a lens, the image is distorted
+    /// around it as `robot_camera.distortion` says).
     pub fn robot_pinhole(&self) -> Pinhole {
-        self.robot.pinhole
+        self.lens.as_ref().map_or(self.robot.pinhole, |l| l.output)
     }
 
     /// The zenith camera's pinhole.
@@ -522,7 +542,7 @@ impl Renderer {
         state: &SceneState,
     ) -> Result<RobotView, RenderError> {
         let (grey, depth) = self.draw_robot(world_from_camera, state, true)?;
-        let p = self.robot.pinhole;
+        let p = self.robot_pinhole();
         let depth_bytes = depth.unwrap_or_default();
         let depth_m = depth_bytes
             .chunks_exact(4)
@@ -545,7 +565,7 @@ impl Renderer {
         state: &SceneState,
     ) -> Result<GrayFrame, RenderError> {
         let (grey, _) = self.draw_robot(world_from_camera, state, false)?;
-        gray_frame(self.robot.pinhole, grey)
+        gray_frame(self.robot_pinhole(), grey)
     }
 
     /// Renders the zenith camera (sRGB): the plot from above with the robot at
@@ -608,17 +628,33 @@ impl Renderer {
         self.queue
             .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
         let t = &self.robot;
-        let metric = t.metric.as_ref().filter(|_| with_depth);
+        // The lens remap reads the wide image's depth bits, so it needs them drawn too.
+        let metric = t
+            .metric
+            .as_ref()
+            .filter(|_| with_depth || self.lens.is_some());
         let mut encoder = self.encode(t, metric, None);
-        t.colour_readback
-            .encode_copy(&mut encoder, &t.colour, wgpu::TextureAspect::All);
-        if let Some(m) = metric {
-            m.readback
-                .encode_copy(&mut encoder, &m.texture, wgpu::TextureAspect::All);
+        let all = wgpu::TextureAspect::All;
+        let mut readbacks = Vec::new();
+        if let Some(lens) = &self.lens {
+            lens.encode(&mut encoder, with_depth);
+            lens.gray_readback
+                .encode_copy(&mut encoder, &lens.gray, all);
+            readbacks.push(&lens.gray_readback);
+            if with_depth {
+                lens.depth_readback
+                    .encode_copy(&mut encoder, &lens.depth, all);
+                readbacks.push(&lens.depth_readback);
+            }
+        } else {
+            t.colour_readback.encode_copy(&mut encoder, &t.colour, all);
+            readbacks.push(&t.colour_readback);
+            if let Some(m) = metric {
+                m.readback.encode_copy(&mut encoder, &m.texture, all);
+                readbacks.push(&m.readback);
+            }
         }
         self.queue.submit(Some(encoder.finish()));
-        let mut readbacks = vec![&t.colour_readback];
-        readbacks.extend(metric.map(|m| &m.readback));
         let mut out = read_back(&self.device, &readbacks)?.into_iter();
         let grey = out.next().unwrap_or_default();
         Ok((grey, out.next()))
@@ -790,7 +826,9 @@ impl Target {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
         let depth = device.create_texture(&wgpu::TextureDescriptor {
@@ -872,7 +910,9 @@ impl Target {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: METRIC_DEPTH_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
                 view_formats: &[],
             });
             MetricDepth {
