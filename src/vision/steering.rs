@@ -1,0 +1,190 @@
+//! The steering angle of the thesis (Table 3.3, "Steering angle refinement") and the error
+//! increments of Table 2.2, 3(a)–(c).
+//!
+//! ```text
+//!  correspondences ─▶ motion vectors based at A ─▶ angles atan2(−dv, du)
+//!   ─▶ histogram of precision q ─▶ dominant angle o, confidence = #in its bin ÷ #vectors
+//!   ─▶ below min_confidence? refuse (no dominant angle)
+//!   ─▶ re-match inside maxDistance with angle within q of o ─▶ mean vector M:
+//!      dx = mean(u_B − u_A), dy = mean(v_B − v_A), M_A = atan2(−dy, dx), |M| = hypot(dx, dy)
+//! ```
+//!
+//! How this reads the thesis where it is terse:
+//!
+//! - q has no unit in the thesis; radians is the reading that gives a useful histogram (0.25 rad
+//!   ≈ 14°). The circle is cut into round(2π/q) equal bins (25 of 0.2513 rad), so that no bin is
+//!   a sliver.
+//! - min_confidence has no value in the thesis. Uniformly random angles put 1/25 = 4 % of the
+//!   vectors in a bin on average, and the fullest of 25 bins holds about 10 % of 100 random
+//!   vectors; a coherent shift whose angle falls on a bin border splits between two bins. The
+//!   default, 0.2, is twice the random maximum and still accepts a border-split shift with up to
+//!   half the vectors being outliers.
+//! - "Similarity is defined by q": a re-matched vector's angle lies within q of the dominant
+//!   bin's centre (so a shift split across a border is caught whole).
+//! - The mean angle and the module are those of the mean vector, as the issue's JSON fields
+//!   define them.
+//!
+//! Increments (Table 2.2 3(b)–(c)): Δex is the mean over the re-matched features of
+//! atan((u_B − cx)/fx) − atan((u_A − cx)/fx), Δey likewise in v: the change of the features'
+//! angles in CONVENTIONS.md's sense (Δex > 0: the scene moved right). The thesis's
+//! |M|·cos(M_A)·openingAngleH/resolutionH is the small-angle approximation of this. The
+//! controller accumulates them; this module does not.
+
+use serde::{Deserialize, Serialize};
+
+use super::camera::CameraIntrinsics;
+use super::correspondence::{Correspondence, CorrespondenceParams, WindowPairs};
+use super::motion::{BasePoints, motion_vectors};
+use super::surf::Features;
+
+/// Parameters of Table 3.3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SteeringParams {
+    /// Angular precision of the histogram and of "similar angle" (default: 0.25 rad; q).
+    pub precision_rad: f32,
+    /// Least share of vectors in the dominant bin (default: 0.2; minConfidence, see the module
+    /// docs for the choice).
+    pub min_confidence: f32,
+    /// Side of the square re-match window (default: 50 px; maxDistance).
+    pub max_distance_px: f32,
+    /// Fewest motion vectors to try (default: 3).
+    pub min_vectors: usize,
+}
+
+impl Default for SteeringParams {
+    fn default() -> Self {
+        Self {
+            precision_rad: 0.25,
+            min_confidence: 0.2,
+            max_distance_px: 50.0,
+            min_vectors: 3,
+        }
+    }
+}
+
+/// Why no steering angle came out of a pair.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SteeringRefusal {
+    /// Too few correspondences.
+    #[error("{vectors} motion vectors, fewer than {min}")]
+    TooFewVectors {
+        /// Motion vectors available.
+        vectors: usize,
+        /// The minimum.
+        min: usize,
+    },
+    /// No dominant angle (Table 3.3 step 6).
+    #[error("dominant angle confidence {confidence:.3} below {min:.3}")]
+    NoDominantAngle {
+        /// The dominant bin's share.
+        confidence: f32,
+        /// minConfidence.
+        min: f32,
+    },
+    /// The re-match found nothing.
+    #[error("no correspondence survived the re-match")]
+    EmptyRematch,
+}
+
+/// The steering estimate of one pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Steering {
+    /// Mean angle M_A = atan2(−dy, dx), counter-clockwise on screen (radians).
+    pub angle_rad: f32,
+    /// Module |M| of the mean vector (pixels).
+    pub magnitude_px: f32,
+    /// mean(u_B − u_A) over the re-matched correspondences (pixels).
+    pub dx_px: f32,
+    /// mean(v_B − v_A) (pixels, down).
+    pub dy_px: f32,
+    /// Share of the first vectors in the dominant bin.
+    pub confidence: f32,
+    /// Δex: mean change of the features' horizontal angle (radians; > 0 the scene moved right).
+    pub delta_ex_rad: f32,
+    /// Δey: mean change of the features' vertical angle (radians; > 0 the scene moved down).
+    pub delta_ey_rad: f32,
+    /// The re-matched correspondences.
+    pub inliers: Vec<Correspondence>,
+}
+
+/// Table 3.3 on the correspondences of a pair.
+pub fn estimate(
+    fa: &Features,
+    fb: &Features,
+    correspondences: &[Correspondence],
+    window: &WindowPairs,
+    matching: &CorrespondenceParams,
+    camera: &CameraIntrinsics,
+    params: &SteeringParams,
+) -> Result<Steering, SteeringRefusal> {
+    let vectors = motion_vectors(fa, fb, correspondences, BasePoints::Previous);
+    if vectors.len() < params.min_vectors.max(1) {
+        return Err(SteeringRefusal::TooFewVectors {
+            vectors: vectors.len(),
+            min: params.min_vectors.max(1),
+        });
+    }
+    let tau = std::f32::consts::TAU;
+    let bins = ((tau / params.precision_rad).round() as usize).max(1);
+    let width = tau / bins as f32;
+    let bin_of = |angle: f32| -> usize {
+        let a = if angle < 0.0 { angle + tau } else { angle };
+        ((a / width) as usize).min(bins - 1)
+    };
+    let angle_of = |d: [f32; 2]| libm::atan2f(-d[1], d[0]);
+    let mut histogram = vec![0usize; bins];
+    for v in &vectors {
+        histogram[bin_of(angle_of(v.direction()))] += 1;
+    }
+    // The fullest bin; ties to the lower bin.
+    let (dominant, &count) = histogram
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
+        .expect("at least one bin");
+    let confidence = count as f32 / vectors.len() as f32;
+    if confidence < params.min_confidence {
+        return Err(SteeringRefusal::NoDominantAngle {
+            confidence,
+            min: params.min_confidence,
+        });
+    }
+    let centre = (dominant as f32 + 0.5) * width;
+    let q = params.precision_rad;
+    let similar = |a: u32, b: u32| {
+        let ka = &fa.keypoints[a as usize];
+        let kb = &fb.keypoints[b as usize];
+        let angle = angle_of([kb.x - ka.x, kb.y - ka.y]);
+        let mut diff = (angle - centre).abs() % tau;
+        if diff > std::f32::consts::PI {
+            diff = tau - diff;
+        }
+        diff <= q
+    };
+    let inliers = window.correspond(matching, similar);
+    if inliers.is_empty() {
+        return Err(SteeringRefusal::EmptyRematch);
+    }
+    let n = inliers.len() as f64;
+    let (mut sdx, mut sdy, mut sex, mut sey) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for c in &inliers {
+        let ka = &fa.keypoints[c.a as usize];
+        let kb = &fb.keypoints[c.b as usize];
+        sdx += f64::from(kb.x - ka.x);
+        sdy += f64::from(kb.y - ka.y);
+        sex += f64::from(camera.ex_rad(kb.x) - camera.ex_rad(ka.x));
+        sey += f64::from(camera.ey_rad(kb.y) - camera.ey_rad(ka.y));
+    }
+    let (dx, dy) = ((sdx / n) as f32, (sdy / n) as f32);
+    Ok(Steering {
+        angle_rad: libm::atan2f(-dy, dx),
+        magnitude_px: dx.hypot(dy),
+        dx_px: dx,
+        dy_px: dy,
+        confidence,
+        delta_ex_rad: (sex / n) as f32,
+        delta_ey_rad: (sey / n) as f32,
+        inliers,
+    })
+}

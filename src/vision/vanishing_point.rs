@@ -1,0 +1,542 @@
+//! The vanishing point of the thesis (Table 3.1, "Vanishing Point refinement") and its average
+//! over the last h frames (Table 2.2, 3(c)–(f)).
+//!
+//! ```text
+//!  correspondences ─▶ motion vectors (base points by motion) ─▶ ray intersections C
+//!   ─▶ cells of p × p px ─▶ confidence = #points ÷ #vectors, ranked ─▶ cut at a drop > fs
+//!   ─▶ more than maxHypothesis? refuse (a uniform spread)
+//!   ─▶ per hypothesis: re-match inside maxDistance, directed at it ─▶ steps 3–7 again
+//!   ─▶ keep the most confident first hypothesis ─▶ (px, py) ─▶ average of the last h ─▶ ex, ey
+//! ```
+//!
+//! How this reads the thesis where it is terse:
+//!
+//! - Step 3: a motion vector is a ray from its base through its tip; two rays intersect only
+//!   ahead of both bases (this is what the base points are for). Near-parallel pairs
+//!   (|sin| < 10⁻³) are skipped.
+//! - Step 4: "coarse intersection points with precision p" are cells ⌊x/p⌋, ⌊y/p⌋ of a p × p grid.
+//! - Step 6: "a difference in confidence greater than fs between f_i and f_(i+1)" is read as a
+//!   relative drop, f_i − f_(i+1) > fs·f_i: the hypotheses are the clusters ranked before the
+//!   first such drop (all of them when there is none, which then usually exceeds
+//!   maxHypothesis and is refused as a uniform spread).
+//! - Step 7: the centre of mass of a cluster's points is biased towards the inside of its cell
+//!   when the true point lies near a cell border; the centre is therefore re-estimated as the
+//!   mean of the points inside a p × p square about it (three mean-shift steps). The refined
+//!   confidence is the share of points inside that square.
+//! - Step 8(a): the re-match keeps candidates inside a square of side maxDistance about the
+//!   keypoint of A whose motion vector points at the hypothesis: the tip lies ahead of the base
+//!   (along the direction to the hypothesis, less `direction_slack_px`) and within
+//!   `direction_slack_px + along·tan(direction_tolerance_rad)` of that direction.
+//! - Step 8(d) says "if (conf < maxConfidence)", which would keep the least confident
+//!   hypothesis and never update from maxConfidence = 0; what is meant is the opposite: keep the
+//!   hypothesis whose re-matched first cluster is the most confident (`conf > maxConfidence`).
+//!
+//! Errors from the averaged point: ex = atan((px − cx)/fx), ey = atan((py − cy)/fy). The
+//! thesis's form (|hpx| − resolutionH/2)·openingAngleH/resolutionH is the small-angle
+//! approximation of this.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use super::correspondence::{Correspondence, CorrespondenceParams, WindowPairs};
+use super::motion::{BasePoints, MotionVector, motion_vectors};
+use super::surf::Features;
+
+/// Parameters of Table 3.1 and of the averaging of Table 2.2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VanishingPointParams {
+    /// Cell size of the coarse intersections (default: 40 px; Table 3.1 step 4, p).
+    pub precision_px: f32,
+    /// Relative drop in confidence that ends the hypotheses (default: 0.8; step 6, fs).
+    pub confidence_drop: f32,
+    /// More hypotheses than this: a uniform spread, no vanishing point (default: 8; step 8,
+    /// maxHypothesis).
+    pub max_hypotheses: usize,
+    /// Side of the square re-match window (default: 50 px; step 8(a), maxDistance; the
+    /// thesis's "50x50 bounding box").
+    pub max_distance_px: f32,
+    /// Angular tolerance of "directed to the hypothesis" (default: 0.25 rad, the thesis's q).
+    pub direction_tolerance_rad: f32,
+    /// Positional slack of "directed to the hypothesis", for keypoint noise (default: 0.5 px).
+    pub direction_slack_px: f32,
+    /// Fewest motion vectors to try (default: 4).
+    pub min_vectors: usize,
+    /// Number h of past vanishing points averaged (default: 8, about one gait cycle of
+    /// processed frames; Table 2.2 3(c), h).
+    pub history_len: usize,
+}
+
+impl Default for VanishingPointParams {
+    fn default() -> Self {
+        Self {
+            precision_px: 40.0,
+            confidence_drop: 0.8,
+            max_hypotheses: 8,
+            max_distance_px: 50.0,
+            direction_tolerance_rad: 0.25,
+            direction_slack_px: 0.5,
+            min_vectors: 4,
+            history_len: 8,
+        }
+    }
+}
+
+/// Which way the robot walks: it fixes the base points (Table 3.1 steps 1–2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WalkDirection {
+    /// Forward: the image expands; vectors based at B.
+    Forward,
+    /// Backward: the image contracts; vectors based at A.
+    Backward,
+}
+
+impl WalkDirection {
+    /// The base points of this direction.
+    pub fn base_points(self) -> BasePoints {
+        match self {
+            WalkDirection::Forward => BasePoints::Current,
+            WalkDirection::Backward => BasePoints::Previous,
+        }
+    }
+}
+
+/// A hypothesis (Table 3.1 step 7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hypothesis {
+    /// Its position (pixels of A).
+    pub point: [f32; 2],
+    /// Intersections in its cell.
+    pub cell_points: usize,
+    /// Intersections in the p × p square about the refined position.
+    pub window_points: usize,
+    /// Confidence: intersections in the refined square ÷ motion vectors.
+    pub confidence: f32,
+}
+
+/// Why no vanishing point came out of a pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum VanishingPointRefusal {
+    /// Too few correspondences to intersect.
+    #[error("{vectors} motion vectors, fewer than {min}")]
+    TooFewVectors {
+        /// Motion vectors available.
+        vectors: usize,
+        /// The minimum.
+        min: usize,
+    },
+    /// No two vectors meet ahead of their bases.
+    #[error("no intersections")]
+    NoIntersections,
+    /// The intersections spread uniformly: more hypotheses than allowed (Table 3.1 step 8).
+    #[error("{hypotheses} hypotheses, more than {max}: a uniform spread")]
+    UniformSpread {
+        /// Hypotheses found.
+        hypotheses: usize,
+        /// maxHypothesis.
+        max: usize,
+    },
+    /// No hypothesis kept a cluster after its re-match.
+    #[error("no hypothesis survived its re-match")]
+    NoConsistentHypothesis,
+}
+
+/// The vanishing point of one pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VanishingPoint {
+    /// Position in A's pixels.
+    pub point: [f32; 2],
+    /// Confidence of the selected re-matched hypothesis.
+    pub confidence: f32,
+    /// Number of first-stage hypotheses (≤ maxHypothesis).
+    pub hypotheses: usize,
+    /// The re-matched correspondences of the selected hypothesis (the final set).
+    pub inliers: Vec<Correspondence>,
+}
+
+/// Table 3.1 on the correspondences of a pair.
+pub fn estimate(
+    fa: &Features,
+    fb: &Features,
+    correspondences: &[Correspondence],
+    direction: WalkDirection,
+    window: &WindowPairs,
+    matching: &CorrespondenceParams,
+    params: &VanishingPointParams,
+) -> Result<VanishingPoint, VanishingPointRefusal> {
+    let base = direction.base_points();
+    let vectors = motion_vectors(fa, fb, correspondences, base);
+    if vectors.len() < params.min_vectors {
+        return Err(VanishingPointRefusal::TooFewVectors {
+            vectors: vectors.len(),
+            min: params.min_vectors,
+        });
+    }
+    let first = hypotheses(&vectors, params);
+    if first.is_empty() {
+        return Err(VanishingPointRefusal::NoIntersections);
+    }
+    if first.len() > params.max_hypotheses {
+        return Err(VanishingPointRefusal::UniformSpread {
+            hypotheses: first.len(),
+            max: params.max_hypotheses,
+        });
+    }
+    let tan_tol = libm::tanf(params.direction_tolerance_rad);
+    let slack = params.direction_slack_px;
+    let mut best: Option<VanishingPoint> = None;
+    for h in &first {
+        let directed = |a: u32, b: u32| {
+            let ka = &fa.keypoints[a as usize];
+            let kb = &fb.keypoints[b as usize];
+            let (base_p, tip) = match base {
+                BasePoints::Current => ([kb.x, kb.y], [ka.x, ka.y]),
+                BasePoints::Previous => ([ka.x, ka.y], [kb.x, kb.y]),
+            };
+            is_directed_at(base_p, tip, h.point, tan_tol, slack)
+        };
+        let rematched = window.correspond(matching, directed);
+        let vectors2 = motion_vectors(fa, fb, &rematched, base);
+        if vectors2.len() < 2 {
+            continue;
+        }
+        let second = hypotheses(&vectors2, params);
+        let Some(top) = second.first() else { continue };
+        // Table 3.1 8(d), with the comparison the thesis means (see the module docs).
+        if best.as_ref().is_none_or(|b| top.confidence > b.confidence) {
+            best = Some(VanishingPoint {
+                point: top.point,
+                confidence: top.confidence,
+                hypotheses: first.len(),
+                inliers: rematched,
+            });
+        }
+    }
+    best.ok_or(VanishingPointRefusal::NoConsistentHypothesis)
+}
+
+/// Whether the vector from `base` to `tip` points at `target` (see the module docs, 8(a)).
+#[inline]
+fn is_directed_at(
+    base: [f32; 2],
+    tip: [f32; 2],
+    target: [f32; 2],
+    tan_tol: f32,
+    slack: f32,
+) -> bool {
+    let (dx, dy) = (tip[0] - base[0], tip[1] - base[1]);
+    let (ex, ey) = (target[0] - base[0], target[1] - base[1]);
+    let len = ex.hypot(ey);
+    if len < 1e-3 {
+        // The base sits on the target: any short motion is consistent with it.
+        return dx.hypot(dy) <= slack;
+    }
+    let along = (dx * ex + dy * ey) / len;
+    let perp = (dx * ey - dy * ex).abs() / len;
+    along >= -slack && perp <= slack + tan_tol * along.max(0.0)
+}
+
+/// Steps 3–7: intersections, cells, confidences, the cut at a drop, and the refined centres,
+/// strongest first.
+pub fn hypotheses(vectors: &[MotionVector], params: &VanishingPointParams) -> Vec<Hypothesis> {
+    let points = intersections(vectors);
+    if points.is_empty() {
+        return Vec::new();
+    }
+    let grid = Grid::new(points, params.precision_px);
+    // Rank cells by their number of points (ties by cell, so the order is total).
+    let mut ranked: Vec<usize> = (0..grid.cells.len()).collect();
+    ranked.sort_by(|&x, &y| {
+        let (cx, cy) = (&grid.cells[x], &grid.cells[y]);
+        (cy.end - cy.start)
+            .cmp(&(cx.end - cx.start))
+            .then(cx.key.cmp(&cy.key))
+    });
+    let count = |k: usize| {
+        let c = &grid.cells[ranked[k]];
+        (c.end - c.start) as f32
+    };
+    let mut n = ranked.len();
+    for k in 0..ranked.len() - 1 {
+        if count(k) - count(k + 1) > params.confidence_drop * count(k) {
+            n = k + 1;
+            break;
+        }
+    }
+    let n_vectors = vectors.len() as f32;
+    ranked[..n]
+        .iter()
+        .map(|&c| {
+            let cell = &grid.cells[c];
+            let com = grid.mean(cell.start, cell.end);
+            let (point, window_points) = grid.mean_shift(com, 3);
+            Hypothesis {
+                point,
+                cell_points: cell.end - cell.start,
+                window_points,
+                confidence: window_points as f32 / n_vectors,
+            }
+        })
+        .collect()
+}
+
+/// Intersections of the rays base + s·(tip − base), s ≥ 0, of every pair of vectors.
+pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
+    // Far-away intersections (near-parallel rays) carry no information at this image size.
+    const LIMIT: f32 = 1.0e5;
+    let rays: Vec<([f32; 2], [f32; 2])> = vectors
+        .iter()
+        .filter_map(|v| {
+            let d = v.direction();
+            let len = d[0].hypot(d[1]);
+            (len > 1e-6).then(|| (v.base, [d[0] / len, d[1] / len]))
+        })
+        .collect();
+    let mut out = Vec::with_capacity(rays.len() * rays.len().saturating_sub(1) / 4);
+    for (i, &(bi, di)) in rays.iter().enumerate() {
+        for &(bj, dj) in &rays[i + 1..] {
+            let cross = di[0] * dj[1] - di[1] * dj[0];
+            if cross.abs() < 1e-3 {
+                continue;
+            }
+            let (wx, wy) = (bj[0] - bi[0], bj[1] - bi[1]);
+            let s = (wx * dj[1] - wy * dj[0]) / cross;
+            let t = (wx * di[1] - wy * di[0]) / cross;
+            if s >= 0.0 && t >= 0.0 {
+                let p = [bi[0] + s * di[0], bi[1] + s * di[1]];
+                if p[0].abs() < LIMIT && p[1].abs() < LIMIT {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    key: (i32, i32),
+    start: usize,
+    end: usize,
+}
+
+/// Points sorted by their p × p cell.
+struct Grid {
+    points: Vec<[f32; 2]>,
+    cells: Vec<Cell>,
+    size: f32,
+}
+
+impl Grid {
+    fn new(mut points: Vec<[f32; 2]>, size: f32) -> Self {
+        let key = |p: &[f32; 2]| ((p[0] / size).floor() as i32, (p[1] / size).floor() as i32);
+        points.sort_unstable_by(|p, q| {
+            key(p)
+                .cmp(&key(q))
+                .then(p[0].total_cmp(&q[0]))
+                .then(p[1].total_cmp(&q[1]))
+        });
+        let mut cells: Vec<Cell> = Vec::new();
+        for (i, p) in points.iter().enumerate() {
+            let k = key(p);
+            match cells.last_mut() {
+                Some(c) if c.key == k => c.end = i + 1,
+                _ => cells.push(Cell {
+                    key: k,
+                    start: i,
+                    end: i + 1,
+                }),
+            }
+        }
+        Self {
+            points,
+            cells,
+            size,
+        }
+    }
+
+    fn mean(&self, start: usize, end: usize) -> [f32; 2] {
+        let (mut sx, mut sy) = (0.0f64, 0.0f64);
+        for p in &self.points[start..end] {
+            sx += f64::from(p[0]);
+            sy += f64::from(p[1]);
+        }
+        let n = (end - start) as f64;
+        [(sx / n) as f32, (sy / n) as f32]
+    }
+
+    /// Moves `centre` to the mean of the points in the cell-sized square about it, `steps`
+    /// times; returns it with the number of points in its square.
+    fn mean_shift(&self, mut centre: [f32; 2], steps: usize) -> ([f32; 2], usize) {
+        let half = self.size * 0.5;
+        let mut count = 0;
+        for step in 0..=steps {
+            let (mut sx, mut sy) = (0.0f64, 0.0f64);
+            count = 0;
+            let kx0 = ((centre[0] - half) / self.size).floor() as i32;
+            let ky0 = ((centre[1] - half) / self.size).floor() as i32;
+            for ky in ky0..=ky0 + 1 {
+                for kx in kx0..=kx0 + 1 {
+                    let Ok(c) = self.cells.binary_search_by(|c| c.key.cmp(&(kx, ky))) else {
+                        continue;
+                    };
+                    let c = self.cells[c];
+                    for p in &self.points[c.start..c.end] {
+                        if (p[0] - centre[0]).abs() <= half && (p[1] - centre[1]).abs() <= half {
+                            sx += f64::from(p[0]);
+                            sy += f64::from(p[1]);
+                            count += 1;
+                        }
+                    }
+                }
+            }
+            if count == 0 || step == steps {
+                break;
+            }
+            centre = [(sx / count as f64) as f32, (sy / count as f64) as f32];
+        }
+        (centre, count)
+    }
+}
+
+/// The last h vanishing points and their average (Table 2.2, 3(c)–(d)).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VanishingPointHistory {
+    capacity: usize,
+    points: VecDeque<[f32; 2]>,
+}
+
+impl VanishingPointHistory {
+    /// An empty history of `h` points (at least 1).
+    pub fn new(h: usize) -> Self {
+        Self {
+            capacity: h.max(1),
+            points: VecDeque::with_capacity(h.max(1)),
+        }
+    }
+
+    /// Adds the newest point, forgetting the oldest beyond h.
+    pub fn push(&mut self, point: [f32; 2]) {
+        if self.points.len() == self.capacity {
+            self.points.pop_front();
+        }
+        self.points.push_back(point);
+    }
+
+    /// The average of the stored points, `None` when empty.
+    pub fn average(&self) -> Option<[f32; 2]> {
+        if self.points.is_empty() {
+            return None;
+        }
+        let n = self.points.len() as f32;
+        let (sx, sy) = self
+            .points
+            .iter()
+            .fold((0.0f32, 0.0f32), |(x, y), p| (x + p[0], y + p[1]));
+        Some([sx / n, sy / n])
+    }
+
+    /// Number of stored points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether no point is stored.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Forgets every point.
+    pub fn clear(&mut self) {
+        self.points.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vector(base: [f32; 2], tip: [f32; 2]) -> MotionVector {
+        MotionVector {
+            base,
+            tip,
+            correspondence: Correspondence {
+                a: 0,
+                b: 0,
+                dist2: 0.0,
+            },
+        }
+    }
+
+    #[test]
+    fn rays_meet_only_ahead_of_both_bases() {
+        let a = vector([0.0, 0.0], [1.0, 0.0]);
+        let b = vector([5.0, -5.0], [5.0, -4.0]);
+        assert_eq!(intersections(&[a, b]), vec![[5.0, 0.0]]);
+        let behind = vector([5.0, -5.0], [5.0, -6.0]);
+        assert!(intersections(&[a, behind]).is_empty());
+    }
+
+    #[test]
+    fn vectors_converging_on_a_cell_corner_give_hypotheses_at_the_point() {
+        // The point sits on the corner (120, 80) of four cells; noisy tips spread the
+        // intersections over all four.
+        let target = [120.3f32, 79.6];
+        let vectors: Vec<MotionVector> = (0..36)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 36.0;
+                let base = [target[0] + 60.0 * a.cos(), target[1] + 50.0 * a.sin()];
+                let noise = 0.15 * ((k * 7 % 5) as f32 - 2.0);
+                let tip = [
+                    base[0] + 0.1 * (target[0] - base[0]) + noise,
+                    base[1] + 0.1 * (target[1] - base[1]) - noise,
+                ];
+                vector(base, tip)
+            })
+            .collect();
+        let h = hypotheses(&vectors, &VanishingPointParams::default());
+        assert!(!h.is_empty() && h.len() <= 4, "{h:?}");
+        let err = (h[0].point[0] - target[0]).hypot(h[0].point[1] - target[1]);
+        assert!(err < 1.0, "{h:?}");
+        // The refined square gathers more than the best cell alone.
+        assert!(h[0].window_points > h[0].cell_points, "{h:?}");
+    }
+
+    #[test]
+    fn the_history_averages_the_last_h_points() {
+        let mut h = VanishingPointHistory::new(2);
+        assert_eq!(h.average(), None);
+        h.push([0.0, 0.0]);
+        h.push([2.0, 4.0]);
+        h.push([4.0, 8.0]);
+        assert_eq!(h.average(), Some([3.0, 6.0]));
+        assert_eq!(h.len(), 2);
+    }
+
+    #[test]
+    fn directed_means_ahead_and_within_the_tolerance() {
+        let tan = 0.25f32.tan();
+        assert!(is_directed_at(
+            [0.0, 0.0],
+            [3.0, 0.2],
+            [50.0, 0.0],
+            tan,
+            0.5
+        ));
+        assert!(!is_directed_at(
+            [0.0, 0.0],
+            [-3.0, 0.0],
+            [50.0, 0.0],
+            tan,
+            0.5
+        ));
+        assert!(!is_directed_at(
+            [0.0, 0.0],
+            [3.0, 2.0],
+            [50.0, 0.0],
+            tan,
+            0.5
+        ));
+    }
+}

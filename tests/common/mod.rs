@@ -1,0 +1,230 @@
+//! Shared fixtures for the vision tests: seeded synthetic textures and exact warps of them.
+#![allow(dead_code)]
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A greyscale image in f32 (0–255), row-major.
+#[derive(Debug, Clone)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<f32>,
+}
+
+impl Image {
+    /// Rounds to 8 bits.
+    pub fn to_u8(&self) -> Vec<u8> {
+        self.pixels
+            .iter()
+            .map(|&p| p.round().clamp(0.0, 255.0) as u8)
+            .collect()
+    }
+
+    /// Bilinear sample at continuous pixel coordinates (pixel centres at i + 0.5), edges
+    /// replicated.
+    pub fn sample(&self, u: f32, v: f32) -> f32 {
+        let x = (u - 0.5).clamp(0.0, (self.width - 1) as f32);
+        let y = (v - 0.5).clamp(0.0, (self.height - 1) as f32);
+        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let p = |x: usize, y: usize| self.pixels[y * self.width + x];
+        let top = p(x0, y0) * (1.0 - fx) + p(x1, y0) * fx;
+        let bottom = p(x0, y1) * (1.0 - fx) + p(x1, y1) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }
+}
+
+/// A smooth random texture: a gradient, Gaussian blobs of many sizes, and soft-edged
+/// rectangles and ellipses, from a seeded ChaCha generator.
+pub fn texture(width: usize, height: usize, seed: u64) -> Image {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut pixels = vec![0.0f32; width * height];
+    let (gx, gy) = (
+        rng.random_range(-0.3..0.3f32),
+        rng.random_range(-0.3..0.3f32),
+    );
+    for y in 0..height {
+        for x in 0..width {
+            pixels[y * width + x] = 120.0 + gx * x as f32 + gy * y as f32;
+        }
+    }
+    let area = (width * height) as f32;
+    // Soft shapes.
+    let n_shapes = (area / 1500.0) as usize + 4;
+    for _ in 0..n_shapes {
+        let cx = rng.random_range(0.0..width as f32);
+        let cy = rng.random_range(0.0..height as f32);
+        let (a, b) = (
+            rng.random_range(4.0..22.0f32),
+            rng.random_range(4.0..22.0f32),
+        );
+        let angle = rng.random_range(0.0..std::f32::consts::PI);
+        let amp = rng.random_range(-70.0..70.0f32);
+        let ellipse = rng.random_bool(0.5);
+        let (c, s) = (angle.cos(), angle.sin());
+        let r = a.max(b) + 3.0;
+        let (x0, x1) = (
+            ((cx - r).floor().max(0.0)) as usize,
+            ((cx + r).ceil() as usize).min(width),
+        );
+        let (y0, y1) = (
+            ((cy - r).floor().max(0.0)) as usize,
+            ((cy + r).ceil() as usize).min(height),
+        );
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                let (p, q) = (c * dx + s * dy, -s * dx + c * dy);
+                // Signed distance (approximate), negative inside.
+                let d = if ellipse {
+                    ((p / a).powi(2) + (q / b).powi(2)).sqrt() * a.min(b) - a.min(b)
+                } else {
+                    (p.abs() - a).max(q.abs() - b)
+                };
+                let t = (0.5 - d / 1.5).clamp(0.0, 1.0);
+                pixels[y * width + x] += amp * t * t * (3.0 - 2.0 * t);
+            }
+        }
+    }
+    // Blobs.
+    let n_blobs = (area / 120.0) as usize;
+    for _ in 0..n_blobs {
+        let cx = rng.random_range(0.0..width as f32);
+        let cy = rng.random_range(0.0..height as f32);
+        let sigma = rng.random_range(1.2..6.0f32);
+        let amp = rng.random_range(-60.0..60.0f32);
+        add_blob(&mut pixels, width, height, cx, cy, sigma, amp);
+    }
+    for p in &mut pixels {
+        *p = p.clamp(0.0, 255.0);
+    }
+    Image {
+        width,
+        height,
+        pixels,
+    }
+}
+
+/// Adds a Gaussian blob of standard deviation `sigma` centred at (cx, cy), evaluated at the
+/// pixel centres.
+pub fn add_blob(
+    pixels: &mut [f32],
+    width: usize,
+    height: usize,
+    cx: f32,
+    cy: f32,
+    sigma: f32,
+    amp: f32,
+) {
+    let r = 4.0 * sigma;
+    let (x0, x1) = (
+        ((cx - r).floor().max(0.0)) as usize,
+        ((cx + r).ceil() as usize).min(width),
+    );
+    let (y0, y1) = (
+        ((cy - r).floor().max(0.0)) as usize,
+        ((cy + r).ceil() as usize).min(height),
+    );
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+            pixels[y * width + x] += amp * (-(dx * dx + dy * dy) / (2.0 * sigma * sigma)).exp();
+        }
+    }
+}
+
+/// A 2-D similarity/affine map of pixel coordinates: p' = A·p + t.
+#[derive(Debug, Clone, Copy)]
+pub struct Affine {
+    pub a: [[f32; 2]; 2],
+    pub t: [f32; 2],
+}
+
+impl Affine {
+    pub fn identity() -> Self {
+        Self {
+            a: [[1.0, 0.0], [0.0, 1.0]],
+            t: [0.0, 0.0],
+        }
+    }
+
+    /// Scaling by `zoom` about (cx, cy).
+    pub fn zoom_about(zoom: f32, cx: f32, cy: f32) -> Self {
+        Self {
+            a: [[zoom, 0.0], [0.0, zoom]],
+            t: [cx - zoom * cx, cy - zoom * cy],
+        }
+    }
+
+    /// A shift by (dx, dy).
+    pub fn shift(dx: f32, dy: f32) -> Self {
+        Self {
+            a: [[1.0, 0.0], [0.0, 1.0]],
+            t: [dx, dy],
+        }
+    }
+
+    /// Rotation by `angle_rad` counter-clockwise on screen and scaling by `zoom`, about (cx, cy).
+    pub fn rotate_zoom_about(angle_rad: f32, zoom: f32, cx: f32, cy: f32) -> Self {
+        // Counter-clockwise on screen with v down: (du, dv) → (c·du + s·dv, −s·du + c·dv).
+        let (s, c) = angle_rad.sin_cos();
+        let a = [[zoom * c, zoom * s], [-zoom * s, zoom * c]];
+        let t = [
+            cx - a[0][0] * cx - a[0][1] * cy,
+            cy - a[1][0] * cx - a[1][1] * cy,
+        ];
+        Self { a, t }
+    }
+
+    pub fn apply(&self, u: f32, v: f32) -> (f32, f32) {
+        (
+            self.a[0][0] * u + self.a[0][1] * v + self.t[0],
+            self.a[1][0] * u + self.a[1][1] * v + self.t[1],
+        )
+    }
+
+    pub fn inverse(&self) -> Self {
+        let [[a, b], [c, d]] = self.a;
+        let det = a * d - b * c;
+        let ai = [[d / det, -b / det], [-c / det, a / det]];
+        let t = [
+            -(ai[0][0] * self.t[0] + ai[0][1] * self.t[1]),
+            -(ai[1][0] * self.t[0] + ai[1][1] * self.t[1]),
+        ];
+        Self { a: ai, t }
+    }
+
+    /// The scale factor (square root of the determinant).
+    pub fn scale(&self) -> f32 {
+        (self.a[0][0] * self.a[1][1] - self.a[0][1] * self.a[1][0])
+            .abs()
+            .sqrt()
+    }
+}
+
+/// The image `src` seen through `map` (a pixel of the result at p shows `src` at map⁻¹(p)),
+/// `width × height`, bilinear, then `gain·x + offset` for a brightness change.
+pub fn warp(
+    src: &Image,
+    map: Affine,
+    width: usize,
+    height: usize,
+    gain: f32,
+    offset: f32,
+) -> Image {
+    let inv = map.inverse();
+    let mut pixels = vec![0.0f32; width * height];
+    for y in 0..height {
+        for x in 0..width {
+            let (u, v) = inv.apply(x as f32 + 0.5, y as f32 + 0.5);
+            pixels[y * width + x] = (gain * src.sample(u, v) + offset).clamp(0.0, 255.0);
+        }
+    }
+    Image {
+        width,
+        height,
+        pixels,
+    }
+}
