@@ -39,32 +39,43 @@ impl Image {
 /// A smooth random texture: a gradient, Gaussian blobs of many sizes, and soft-edged
 /// rectangles and ellipses, from a seeded ChaCha generator.
 pub fn texture(width: usize, height: usize, seed: u64) -> Image {
+    texture_scaled(width, height, seed, 1)
+}
+
+/// The texture of [`texture`] drawn `factor` times larger (`factor·width × factor·height`,
+/// every position and size scaled), for anti-aliased rendering with [`render`].
+pub fn texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> Image {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let k = factor as f32;
+    let (base_w, base_h) = (width, height);
+    let (width, height) = (width * factor, height * factor);
     let mut pixels = vec![0.0f32; width * height];
     let (gx, gy) = (
-        rng.random_range(-0.3..0.3f32),
-        rng.random_range(-0.3..0.3f32),
+        rng.random_range(-0.2..0.2f32) / k,
+        rng.random_range(-0.2..0.2f32) / k,
     );
     for y in 0..height {
         for x in 0..width {
-            pixels[y * width + x] = 120.0 + gx * x as f32 + gy * y as f32;
+            pixels[y * width + x] = 128.0
+                + gx * (x as f32 - width as f32 / 2.0)
+                + gy * (y as f32 - height as f32 / 2.0);
         }
     }
-    let area = (width * height) as f32;
+    let area = (base_w * base_h) as f32;
     // Soft shapes.
     let n_shapes = (area / 1500.0) as usize + 4;
     for _ in 0..n_shapes {
-        let cx = rng.random_range(0.0..width as f32);
-        let cy = rng.random_range(0.0..height as f32);
+        let cx = rng.random_range(0.0..base_w as f32) * k;
+        let cy = rng.random_range(0.0..base_h as f32) * k;
         let (a, b) = (
-            rng.random_range(4.0..22.0f32),
-            rng.random_range(4.0..22.0f32),
+            rng.random_range(4.0..22.0f32) * k,
+            rng.random_range(4.0..22.0f32) * k,
         );
         let angle = rng.random_range(0.0..std::f32::consts::PI);
         let amp = rng.random_range(-70.0..70.0f32);
         let ellipse = rng.random_bool(0.5);
         let (c, s) = (angle.cos(), angle.sin());
-        let r = a.max(b) + 3.0;
+        let r = a.max(b) + 3.0 * k;
         let (x0, x1) = (
             ((cx - r).floor().max(0.0)) as usize,
             ((cx + r).ceil() as usize).min(width),
@@ -83,17 +94,48 @@ pub fn texture(width: usize, height: usize, seed: u64) -> Image {
                 } else {
                     (p.abs() - a).max(q.abs() - b)
                 };
-                let t = (0.5 - d / 1.5).clamp(0.0, 1.0);
+                let t = (0.5 - d / (1.5 * k)).clamp(0.0, 1.0);
+                pixels[y * width + x] += amp * t * t * (3.0 - 2.0 * t);
+            }
+        }
+    }
+    // Strokes: thick soft line segments of random direction.
+    let n_strokes = (area / 700.0) as usize;
+    for _ in 0..n_strokes {
+        let (x0, y0) = (
+            rng.random_range(0.0..base_w as f32) * k,
+            rng.random_range(0.0..base_h as f32) * k,
+        );
+        let angle = rng.random_range(0.0..std::f32::consts::TAU);
+        let len = rng.random_range(6.0..30.0f32) * k;
+        let half = rng.random_range(0.8..3.5f32) * k;
+        let amp = rng.random_range(-60.0..60.0f32);
+        let (dx, dy) = (angle.cos(), angle.sin());
+        let r = len + half + 2.0 * k;
+        let (xa, xb) = (
+            ((x0 - r).floor().max(0.0)) as usize,
+            ((x0 + r).ceil() as usize).min(width),
+        );
+        let (ya, yb) = (
+            ((y0 - r).floor().max(0.0)) as usize,
+            ((y0 + r).ceil() as usize).min(height),
+        );
+        for y in ya..yb {
+            for x in xa..xb {
+                let (px, py) = (x as f32 + 0.5 - x0, y as f32 + 0.5 - y0);
+                let t = (px * dx + py * dy).clamp(0.0, len);
+                let d = (px - t * dx).hypot(py - t * dy) - half;
+                let t = (0.5 - d / (1.2 * k)).clamp(0.0, 1.0);
                 pixels[y * width + x] += amp * t * t * (3.0 - 2.0 * t);
             }
         }
     }
     // Blobs.
-    let n_blobs = (area / 120.0) as usize;
+    let n_blobs = (area / 300.0) as usize;
     for _ in 0..n_blobs {
-        let cx = rng.random_range(0.0..width as f32);
-        let cy = rng.random_range(0.0..height as f32);
-        let sigma = rng.random_range(1.2..6.0f32);
+        let cx = rng.random_range(0.0..base_w as f32) * k;
+        let cy = rng.random_range(0.0..base_h as f32) * k;
+        let sigma = rng.random_range(1.2..6.0f32) * k;
         let amp = rng.random_range(-60.0..60.0f32);
         add_blob(&mut pixels, width, height, cx, cy, sigma, amp);
     }
@@ -225,6 +267,89 @@ pub fn warp(
     Image {
         width,
         height,
+        pixels,
+    }
+}
+
+/// Renders `hi` (a texture drawn `factor` times larger) seen through `map` at `width × height`:
+/// each pixel averages `factor × factor` bilinear samples (anti-aliased, so that a zoom-out
+/// does not alias), then `gain·x + offset`.
+pub fn render(
+    hi: &Image,
+    factor: usize,
+    map: Affine,
+    width: usize,
+    height: usize,
+    gain: f32,
+    offset: f32,
+) -> Image {
+    let inv = map.inverse();
+    let k = factor as f32;
+    let mut pixels = vec![0.0f32; width * height];
+    for y in 0..height {
+        for x in 0..width {
+            let mut sum = 0.0;
+            for sy in 0..factor {
+                for sx in 0..factor {
+                    let (u, v) = inv.apply(
+                        x as f32 + (sx as f32 + 0.5) / k,
+                        y as f32 + (sy as f32 + 0.5) / k,
+                    );
+                    sum += hi.sample(u * k, v * k);
+                }
+            }
+            pixels[y * width + x] = (gain * sum / (k * k) + offset).clamp(0.0, 255.0);
+        }
+    }
+    Image {
+        width,
+        height,
+        pixels,
+    }
+}
+
+/// A texture of smooth anisotropic Gaussian blobs of many sizes, orientations and contrasts
+/// (the structures SURF's Hessian responds to), drawn `factor` times larger.
+pub fn blob_texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> Image {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let k = factor as f32;
+    let (w, h) = (width * factor, height * factor);
+    let mut pixels = vec![128.0f32; w * h];
+    let n = (width * height) as f32 / 90.0;
+    for _ in 0..n as usize {
+        let cx = rng.random_range(-10.0..width as f32 + 10.0) * k;
+        let cy = rng.random_range(-10.0..height as f32 + 10.0) * k;
+        // Log-uniform sizes, 1.5 to 9 px, elongation up to 3.
+        let s = libm::expf(rng.random_range(libm::logf(1.5)..libm::logf(9.0))) * k;
+        let e = rng.random_range(1.0..3.0f32);
+        let (sa, sb) = (s * e.sqrt(), s / e.sqrt());
+        let angle = rng.random_range(0.0..std::f32::consts::PI);
+        let amp = rng.random_range(-70.0..70.0f32);
+        let (c, sn) = (angle.cos(), angle.sin());
+        let r = 3.5 * sa;
+        let (x0, x1) = (
+            ((cx - r).floor().max(0.0)) as usize,
+            ((cx + r).ceil().max(0.0) as usize).min(w),
+        );
+        let (y0, y1) = (
+            ((cy - r).floor().max(0.0)) as usize,
+            ((cy + r).ceil().max(0.0) as usize).min(h),
+        );
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                let (p, q) = (c * dx + sn * dy, -sn * dx + c * dy);
+                pixels[y * w + x] +=
+                    amp * (-(p * p / (2.0 * sa * sa) + q * q / (2.0 * sb * sb))).exp();
+            }
+        }
+    }
+    for p in &mut pixels {
+        *p = p.clamp(0.0, 255.0);
+    }
+    Image {
+        width: w,
+        height: h,
         pixels,
     }
 }

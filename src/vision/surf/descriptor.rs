@@ -1,47 +1,55 @@
-//! The SURF descriptor (Bay et al. 2008, §4.2).
+//! The SURF descriptor (Bay et al. 2008, §4.2), on a patch resampled in the keypoint's frame.
 //!
 //! A square window of side 20s (s the keypoint's scale), turned to the keypoint's orientation,
-//! is split into 4 × 4 sub-regions of 5 × 5 samples each. At every sample, Haar responses of
-//! size 2s are taken along the image axes and turned into the window's frame (dx along the
-//! window's x, dy along its y), weighted by a Gaussian of σ = 3.3s about the keypoint. Each
-//! sub-region contributes (Σdx, Σdy, Σ|dx|, Σ|dy|): 64 values; the extended descriptor splits
-//! the sums of dx and |dx| by the sign of dy, and those of dy and |dy| by the sign of dx: 128
-//! values. The vector is normalised to unit length (invariance to contrast).
+//! is split into 4 × 4 sub-regions of 5 × 5 samples each. At every sample the Haar responses of
+//! size 2s along the window's axes, dx and dy, are weighted by a Gaussian of σ = 3.3s about the
+//! keypoint. Each sub-region contributes (Σdx, Σdy, Σ|dx|, Σ|dy|): 64 values; the extended
+//! descriptor splits the sums of dx and |dx| by the sign of dy, and those of dy and |dy| by the
+//! sign of dx: 128 values. The vector is normalised to unit length (invariance to contrast).
+//!
+//! The responses are taken in the window's own frame, as the paper defines them, rather than as
+//! axis-aligned box filters turned afterwards: the window is resampled on a 21 × 21 lattice of
+//! spacing s, each lattice value being the mean of an s × s box about the lattice point
+//! (bilinear in a box-filtered image, so positions and scales are continuous), and the Haar
+//! response of a sample is the difference of its 2 × 2 lattice neighbours (a 2s × 2s wavelet).
+//! This is the area resampling OpenCV's SURF (the thesis's) performs before its Haar filters.
 //!
 //! ```text
 //!   window frame (orientation θ counter-clockwise on screen):
 //!     e_x = ( cos θ, −sin θ)   e_y = ( sin θ, cos θ )   in image (u, v)
-//!   sample (i, j), i, j ∈ {−9.5, …, 9.5}:   p = keypoint + s·(i·e_x + j·e_y)
-//!   sub-region (col, row) = (⌊(i + 10)/5⌋, ⌊(j + 10)/5⌋), stored row-major
+//!   lattice (i, j) ∈ 0..=20:  p = keypoint + s·((i − 10)·e_x + (j − 10)·e_y)
+//!   sample (i, j) ∈ 0..20 sits between lattice points i, i+1 and j, j+1:
+//!     dx = L(i+1, j) + L(i+1, j+1) − L(i, j) − L(i, j+1)
+//!     dy = L(i, j+1) + L(i+1, j+1) − L(i, j) − L(i+1, j)
+//!   sub-region (col, row) = (⌊i/5⌋, ⌊j/5⌋), stored row-major
 //! ```
 
-use super::haar::HaarSampler;
 use super::integral::IntegralImage;
+use super::lattice::BoxImages;
 
 /// Samples per side of the window.
 const SIDE: usize = 20;
+/// Lattice points per side.
+const LATTICE: usize = SIDE + 1;
 
-/// The sample offsets and Gaussian weights of the descriptor window, precomputed once.
+/// The Gaussian weights of the descriptor samples, precomputed once.
 #[derive(Debug, Clone)]
 pub struct DescriptorPattern {
-    /// (i, j, weight, sub-region index) per sample.
-    samples: Vec<(f32, f32, f32, u8)>,
+    weights: [f32; SIDE * SIDE],
 }
 
 impl Default for DescriptorPattern {
     fn default() -> Self {
-        let mut samples = Vec::with_capacity(SIDE * SIDE);
+        let mut weights = [0.0f32; SIDE * SIDE];
         let sigma = 3.3f32;
         for row in 0..SIDE {
             for col in 0..SIDE {
                 let i = col as f32 - 9.5;
                 let j = row as f32 - 9.5;
-                let w = libm::expf(-(i * i + j * j) / (2.0 * sigma * sigma));
-                let region = (row / 5) * 4 + col / 5;
-                samples.push((i, j, w, region as u8));
+                weights[row * SIDE + col] = libm::expf(-(i * i + j * j) / (2.0 * sigma * sigma));
             }
         }
-        Self { samples }
+        Self { weights }
     }
 }
 
@@ -49,9 +57,11 @@ impl DescriptorPattern {
     /// Writes the descriptor of the keypoint at `point` (u, v), scale `scale`, orientation
     /// `orientation_rad` (counter-clockwise on screen) into `out` (64 or 128 values, as
     /// `extended` says), normalised to unit length (all zeros on a flat patch).
+    #[allow(clippy::too_many_arguments)]
     pub fn describe(
         &self,
         ii: &IntegralImage,
+        boxes: &mut BoxImages,
         point: [f32; 2],
         scale: f32,
         orientation_rad: f32,
@@ -59,33 +69,54 @@ impl DescriptorPattern {
         out: &mut [f32],
     ) {
         let [x, y] = point;
-        let r = scale.round().max(1.0) as usize;
-        let haar = HaarSampler::new(ii, r);
         let (sin, cos) = (libm::sinf(orientation_rad), libm::cosf(orientation_rad));
-        // Window axes in image coordinates, scaled by s.
+        // Lattice steps in image coordinates.
         let (ex_u, ex_v) = (cos * scale, -sin * scale);
         let (ey_u, ey_v) = (sin * scale, cos * scale);
+        let mut lattice = [0.0f32; LATTICE * LATTICE];
+        let origin = [x - 10.0 * (ex_u + ey_u), y - 10.0 * (ex_v + ey_v)];
+        boxes.sample_lattice(
+            ii,
+            origin,
+            [ex_u, ex_v],
+            [ey_u, ey_v],
+            LATTICE,
+            scale,
+            &mut lattice,
+        );
         let mut acc = [[0.0f32; 8]; 16];
-        for &(i, j, w, region) in &self.samples {
-            let u = x + i * ex_u + j * ey_u;
-            let v = y + i * ex_v + j * ey_v;
-            let (hx, hy) = haar.at(u, v);
-            // Responses in the window's frame: projections on e_x and e_y.
-            let dx = w * (hx * cos - hy * sin);
-            let dy = w * (hx * sin + hy * cos);
-            let a = &mut acc[region as usize];
-            if extended {
-                let k = if dy < 0.0 { 0 } else { 2 };
-                a[k] += dx;
-                a[k + 1] += dx.abs();
-                let k = if dx < 0.0 { 4 } else { 6 };
-                a[k] += dy;
-                a[k + 1] += dy.abs();
-            } else {
-                a[0] += dx;
-                a[1] += dy;
-                a[2] += dx.abs();
-                a[3] += dy.abs();
+        for row in 0..SIDE {
+            let top = &lattice[row * LATTICE..(row + 1) * LATTICE];
+            let bottom = &lattice[(row + 1) * LATTICE..(row + 2) * LATTICE];
+            let weights = &self.weights[row * SIDE..(row + 1) * SIDE];
+            let region_row = (row / 5) * 4;
+            for col in 0..SIDE {
+                let (tl, tr, bl, br) = (top[col], top[col + 1], bottom[col], bottom[col + 1]);
+                let w = weights[col];
+                let dx = w * ((tr + br) - (tl + bl));
+                let dy = w * ((bl + br) - (tl + tr));
+                let a = &mut acc[region_row + col / 5];
+                if extended {
+                    // Branch-free split by sign: the signs are as good as random.
+                    let ny = f32::from(u8::from(dy < 0.0));
+                    let py = 1.0 - ny;
+                    let nx = f32::from(u8::from(dx < 0.0));
+                    let px = 1.0 - nx;
+                    let (adx, ady) = (dx.abs(), dy.abs());
+                    a[0] += dx * ny;
+                    a[1] += adx * ny;
+                    a[2] += dx * py;
+                    a[3] += adx * py;
+                    a[4] += dy * nx;
+                    a[5] += ady * nx;
+                    a[6] += dy * px;
+                    a[7] += ady * px;
+                } else {
+                    a[0] += dx;
+                    a[1] += dy;
+                    a[2] += dx.abs();
+                    a[3] += dy.abs();
+                }
             }
         }
         let per_region = if extended { 8 } else { 4 };

@@ -19,9 +19,9 @@
 
 mod descriptor;
 mod detect;
-mod haar;
 mod hessian;
 mod integral;
+mod lattice;
 mod orientation;
 
 pub use detect::filter_size;
@@ -34,6 +34,7 @@ use crate::robot::GrayFrame;
 
 use descriptor::DescriptorPattern;
 use hessian::{HessianScratch, ResponseLayer};
+use lattice::BoxImages;
 use orientation::OrientationPattern;
 
 /// Border of replicated pixels around the integral image, for the samples of keypoints near
@@ -169,6 +170,7 @@ pub struct Surf {
     scratch: HessianScratch,
     orientation: OrientationPattern,
     descriptor: DescriptorPattern,
+    boxes: BoxImages,
 }
 
 impl Surf {
@@ -182,6 +184,7 @@ impl Surf {
             scratch: HessianScratch::default(),
             orientation: OrientationPattern::default(),
             descriptor: DescriptorPattern::default(),
+            boxes: BoxImages::default(),
         })
     }
 
@@ -197,6 +200,50 @@ impl Surf {
             frame.height() as usize,
             frame.pixels(),
         )
+    }
+
+    /// Describes given keypoints (their position, scale and orientation as they are) of
+    /// `width × height` row-major 8-bit pixels, like OpenCV's `compute`.
+    pub fn describe_pixels(
+        &mut self,
+        width: usize,
+        height: usize,
+        pixels: &[u8],
+        keypoints: &[Keypoint],
+    ) -> Features {
+        assert_eq!(
+            pixels.len(),
+            width * height,
+            "pixel buffer does not match the size"
+        );
+        let dim = self.params.descriptor_len();
+        let mut features = Features {
+            width: width as u32,
+            height: height as u32,
+            keypoints: keypoints.to_vec(),
+            descriptors: vec![0.0; keypoints.len() * dim],
+            descriptor_len: dim,
+        };
+        if width == 0 || height == 0 {
+            return features;
+        }
+        self.integral.rebuild(width, height, pixels, BORDER_PX);
+        self.boxes.invalidate();
+        for (k, out) in keypoints
+            .iter()
+            .zip(features.descriptors.chunks_exact_mut(dim))
+        {
+            self.descriptor.describe(
+                &self.integral,
+                &mut self.boxes,
+                [k.x, k.y],
+                k.scale,
+                k.orientation_rad,
+                self.params.extended,
+                out,
+            );
+        }
+        features
     }
 
     /// Detects and describes the keypoints of `width × height` row-major 8-bit pixels.
@@ -218,6 +265,7 @@ impl Surf {
             return features;
         }
         self.integral.rebuild(width, height, pixels, BORDER_PX);
+        self.boxes.invalidate();
         let detections = detect::detect(
             &self.integral,
             self.params.n_octaves,
@@ -238,10 +286,11 @@ impl Surf {
                 0.0
             } else {
                 self.orientation
-                    .orientation(&self.integral, d.x, d.y, scale)
+                    .orientation(&self.integral, &mut self.boxes, d.x, d.y, scale)
             };
             self.descriptor.describe(
                 &self.integral,
+                &mut self.boxes,
                 [d.x, d.y],
                 scale,
                 orientation_rad,

@@ -6,33 +6,44 @@
 //! orientation. Directions are binned into 72 bins of 5° before sliding, so that the window
 //! moves in 5° steps (the sum itself, and so the angle, is not quantised).
 //!
+//! The responses come from a 15 × 15 lattice of s × s box means about the keypoint (see
+//! [`super::lattice`]): positions and scales are continuous, not rounded to whole pixels, which
+//! halves the orientation error under rotation and scaling. A sample at ((i + ½)s, (j + ½)s)
+//! takes the 4 × 4 cells about it: dx = right two columns − left two, dy = lower two rows −
+//! upper two.
+//!
 //! The angle returned is counter-clockwise as seen on screen, from +u (CONVENTIONS.md):
 //! `atan2(−Σdy, Σdx)` with v pointing down.
 
-use super::haar::HaarSampler;
 use super::integral::IntegralImage;
+use super::lattice::BoxImages;
 
 const BINS: usize = 72;
 /// The window, π/3, in bins.
 const WINDOW_BINS: usize = BINS / 6;
 /// Sample radius in units of the scale.
 const RADIUS: i32 = 6;
+/// Lattice points per side: cells −7..=7 in units of the scale.
+const SIDE: usize = 15;
 
-/// Offsets (in units of the scale) and Gaussian weights of the orientation samples.
+/// Sample cells and Gaussian weights of the orientation samples.
 #[derive(Debug, Clone)]
 pub struct OrientationPattern {
-    samples: Vec<(f32, f32, f32)>,
+    /// (first column, first row) of each sample's 4 × 4 cells, and its weight.
+    samples: Vec<(usize, usize, f32)>,
 }
 
 impl Default for OrientationPattern {
     fn default() -> Self {
         let mut samples = Vec::new();
-        for j in -RADIUS..=RADIUS {
-            for i in -RADIUS..=RADIUS {
-                if i * i + j * j < RADIUS * RADIUS {
+        for j in -RADIUS..RADIUS {
+            for i in -RADIUS..RADIUS {
+                let (x, y) = (i as f32 + 0.5, j as f32 + 0.5);
+                let d2 = x * x + y * y;
+                if d2 < (RADIUS * RADIUS) as f32 {
                     // σ = 2 (in units of s).
-                    let w = libm::expf(-((i * i + j * j) as f32) / (2.0 * 4.0));
-                    samples.push((i as f32, j as f32, w));
+                    let w = libm::expf(-d2 / (2.0 * 4.0));
+                    samples.push(((i + 6) as usize, (j + 6) as usize, w));
                 }
             }
         }
@@ -43,13 +54,44 @@ impl Default for OrientationPattern {
 impl OrientationPattern {
     /// The orientation (radians, counter-clockwise on screen from +u) of a keypoint at (x, y)
     /// with scale `scale` (pixels).
-    pub fn orientation(&self, ii: &IntegralImage, x: f32, y: f32, scale: f32) -> f32 {
-        let r = (2.0 * scale).round().max(1.0) as usize;
-        let haar = HaarSampler::new(ii, r);
+    pub fn orientation(
+        &self,
+        ii: &IntegralImage,
+        boxes: &mut BoxImages,
+        x: f32,
+        y: f32,
+        scale: f32,
+    ) -> f32 {
+        let mut lattice = [0.0f32; SIDE * SIDE];
+        let half = (SIDE / 2) as f32;
+        boxes.sample_lattice(
+            ii,
+            [x - half * scale, y - half * scale],
+            [scale, 0.0],
+            [0.0, scale],
+            SIDE,
+            scale,
+            &mut lattice,
+        );
+        // 2-D prefix sums: rect(c0..c1, r0..r1) in four reads.
+        const P: usize = SIDE + 1;
+        let mut prefix = [0.0f32; P * P];
+        for r in 0..SIDE {
+            let mut run = 0.0f32;
+            for c in 0..SIDE {
+                run += lattice[r * SIDE + c];
+                prefix[(r + 1) * P + c + 1] = prefix[r * P + c + 1] + run;
+            }
+        }
+        let rect = |c0: usize, r0: usize, c1: usize, r1: usize| {
+            prefix[r1 * P + c1] - prefix[r0 * P + c1] - prefix[r1 * P + c0] + prefix[r0 * P + c0]
+        };
         let mut bins = [(0.0f32, 0.0f32); BINS];
         let to_bin = BINS as f32 / std::f32::consts::TAU;
-        for &(i, j, w) in &self.samples {
-            let (hx, hy) = haar.at(x + i * scale, y + j * scale);
+        for &(c, r, w) in &self.samples {
+            // Cells c..c+4, r..r+4 (exclusive ends).
+            let hx = rect(c + 2, r, c + 4, r + 4) - rect(c, r, c + 2, r + 4);
+            let hy = rect(c, r + 2, c + 4, r + 4) - rect(c, r, c + 4, r + 2);
             if hx == 0.0 && hy == 0.0 {
                 continue;
             }

@@ -1,0 +1,178 @@
+//! Lattices of box means: the image resampled on a regular (possibly turned) grid, each value
+//! the mean of a box about the grid point as wide as the grid's spacing (area resampling).
+//!
+//! Box widths of up to [`MAX_SMOOTHED_WIDTH`] pixels are sampled bilinearly in box-filtered
+//! copies of the image, built from the integral image on first use in each frame, so that
+//! positions are continuous; wider boxes are read from the integral image at the nearest pixel
+//! (an error below a tenth of the box). Beyond the image, values are those of the replicated
+//! border.
+
+use super::integral::IntegralImage;
+
+/// Box widths up to this are sampled bilinearly in precomputed box-filtered images; wider
+/// boxes are read from the integral image at the nearest pixel (an error below a tenth of the
+/// box).
+pub const MAX_SMOOTHED_WIDTH: usize = 4;
+
+/// Box-filtered copies of the image (box widths 1 to [`MAX_SMOOTHED_WIDTH`]), built on first
+/// use for each frame.
+#[derive(Debug, Clone, Default)]
+pub struct BoxImages {
+    images: [BoxImage; MAX_SMOOTHED_WIDTH],
+}
+
+#[derive(Debug, Clone, Default)]
+struct BoxImage {
+    ready: bool,
+    cols: usize,
+    rows: usize,
+    /// Border of the table: index k holds the box [k − border, k − border + width).
+    border: usize,
+    data: Vec<f32>,
+}
+
+impl BoxImages {
+    /// Forgets the images of the previous frame.
+    pub fn invalidate(&mut self) {
+        for im in &mut self.images {
+            im.ready = false;
+        }
+    }
+
+    fn get(&mut self, ii: &IntegralImage, width: usize) -> &BoxImage {
+        let im = &mut self.images[width - 1];
+        if !im.ready {
+            let border = ii.pad();
+            im.border = border;
+            im.cols = ii.width() + 2 * border + 1 - width;
+            im.rows = ii.height() + 2 * border + 1 - width;
+            im.data.clear();
+            im.data.resize(im.cols * im.rows, 0.0);
+            let inv = 1.0 / (width * width) as f32;
+            let data = ii.data();
+            let stride = ii.stride();
+            for r in 0..im.rows {
+                let top = &data[r * stride..];
+                let bottom = &data[(r + width) * stride..];
+                let out = &mut im.data[r * im.cols..(r + 1) * im.cols];
+                for (c, o) in out.iter_mut().enumerate() {
+                    let s = bottom[c + width]
+                        .wrapping_sub(bottom[c])
+                        .wrapping_sub(top[c + width])
+                        .wrapping_add(top[c]);
+                    *o = s as f32 * inv;
+                }
+            }
+            im.ready = true;
+        }
+        &self.images[width - 1]
+    }
+}
+
+impl BoxImage {
+    /// Bilinear value at continuous pixel coordinates (u, v), edges replicated.
+    #[inline(always)]
+    fn sample(&self, u: f32, v: f32, half_width: f32) -> f32 {
+        let t = u - half_width + self.border as f32;
+        let s = v - half_width + self.border as f32;
+        let x0 = (fast_floor(t).max(0) as usize).min(self.cols - 2);
+        let y0 = (fast_floor(s).max(0) as usize).min(self.rows - 2);
+        let fx = (t - x0 as f32).clamp(0.0, 1.0);
+        let fy = (s - y0 as f32).clamp(0.0, 1.0);
+        let k = y0 * self.cols + x0;
+        let d = &self.data;
+        let top = d[k] + fx * (d[k + 1] - d[k]);
+        let bottom = d[k + self.cols] + fx * (d[k + self.cols + 1] - d[k + self.cols]);
+        top + fy * (bottom - top)
+    }
+}
+
+/// ⌊x⌋ for |x| < 2²³ − 2¹⁴, without a call to the maths library.
+#[inline(always)]
+pub fn fast_floor(x: f32) -> i32 {
+    const OFFSET: f32 = 16384.0;
+    (x + OFFSET) as i32 - OFFSET as i32
+}
+
+impl BoxImages {
+    /// Fills `out` (`side × side`, row-major) with the box means at
+    /// `origin + i·step_i + j·step_j`, boxes of width round(`spacing`) (at least 1).
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample_lattice(
+        &mut self,
+        ii: &IntegralImage,
+        origin: [f32; 2],
+        step_i: [f32; 2],
+        step_j: [f32; 2],
+        side: usize,
+        spacing: f32,
+        out: &mut [f32],
+    ) {
+        debug_assert_eq!(out.len(), side * side);
+        let width = spacing.round().max(1.0) as usize;
+        let half = width as f32 * 0.5;
+        if width <= MAX_SMOOTHED_WIDTH {
+            let im = self.get(ii, width);
+            for (j, row) in out.chunks_exact_mut(side).enumerate() {
+                let (mut u, mut v) = (
+                    origin[0] + j as f32 * step_j[0],
+                    origin[1] + j as f32 * step_j[1],
+                );
+                for o in row {
+                    *o = im.sample(u, v, half);
+                    u += step_i[0];
+                    v += step_i[1];
+                }
+            }
+        } else {
+            let w = width as isize;
+            let pad = ii.pad() as isize;
+            let (lo_x, hi_x) = (-pad, (ii.width() as isize + pad - w).max(-pad));
+            let (lo_y, hi_y) = (-pad, (ii.height() as isize + pad - w).max(-pad));
+            let inv = 1.0 / (width * width) as f32;
+            for (j, row) in out.chunks_exact_mut(side).enumerate() {
+                let (mut u, mut v) = (
+                    origin[0] + j as f32 * step_j[0],
+                    origin[1] + j as f32 * step_j[1],
+                );
+                for o in row {
+                    let x0 = (fast_floor(u - half + 0.5) as isize).clamp(lo_x, hi_x);
+                    let y0 = (fast_floor(v - half + 0.5) as isize).clamp(lo_y, hi_y);
+                    *o = ii.box_sum(x0, y0, x0 + w, y0 + w) as f32 * inv;
+                    u += step_i[0];
+                    v += step_i[1];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_floor_is_floor() {
+        for x in [-3.5f32, -3.0, -0.25, 0.0, 0.75, 2.0, 123.999] {
+            assert_eq!(fast_floor(x), x.floor() as i32, "{x}");
+        }
+    }
+
+    #[test]
+    fn box_images_hold_box_means_and_sample_bilinearly() {
+        let (w, h) = (12usize, 9usize);
+        let pixels: Vec<u8> = (0..w * h).map(|k| (k % w * 10 + k / w * 3) as u8).collect();
+        let mut ii = IntegralImage::default();
+        ii.rebuild(w, h, &pixels, 4);
+        let mut boxes = BoxImages::default();
+        // Width 1: the pixels themselves at their centres.
+        let im = boxes.get(&ii, 1);
+        assert_eq!(im.sample(3.5, 2.5, 0.5), f32::from(pixels[2 * w + 3]));
+        // Between two pixel centres: the mean (the image is linear in u inside).
+        assert!((im.sample(4.0, 2.5, 0.5) - 35.0 - 6.0).abs() < 1e-4);
+        // Width 2: a 2 × 2 mean, centred on a pixel corner.
+        let im = boxes.get(&ii, 2);
+        let want = (ii.box_sum(4, 3, 6, 5) as f32) / 4.0;
+        assert!((im.sample(5.0, 4.0, 1.0) - want).abs() < 1e-4);
+    }
+}
