@@ -84,39 +84,59 @@ impl DescriptorPattern {
             scale,
             &mut lattice,
         );
+        // Per band of five sample rows: the eight sums of every sample column (contiguous, so
+        // the loop vectorises), then the sums of each sub-region's five columns.
         let mut acc = [[0.0f32; 8]; 16];
-        for row in 0..SIDE {
-            let top = &lattice[row * LATTICE..(row + 1) * LATTICE];
-            let bottom = &lattice[(row + 1) * LATTICE..(row + 2) * LATTICE];
-            let weights = &self.weights[row * SIDE..(row + 1) * SIDE];
-            let region_row = (row / 5) * 4;
-            for col in 0..SIDE {
-                let (tl, tr, bl, br) = (top[col], top[col + 1], bottom[col], bottom[col + 1]);
-                let w = weights[col];
-                let dx = w * ((tr + br) - (tl + bl));
-                let dy = w * ((bl + br) - (tl + tr));
-                let a = &mut acc[region_row + col / 5];
-                if extended {
-                    // Branch-free split by sign: the signs are as good as random.
-                    let ny = f32::from(u8::from(dy < 0.0));
-                    let py = 1.0 - ny;
-                    let nx = f32::from(u8::from(dx < 0.0));
-                    let px = 1.0 - nx;
-                    let (adx, ady) = (dx.abs(), dy.abs());
-                    a[0] += dx * ny;
-                    a[1] += adx * ny;
-                    a[2] += dx * py;
-                    a[3] += adx * py;
-                    a[4] += dy * nx;
-                    a[5] += ady * nx;
-                    a[6] += dy * px;
-                    a[7] += ady * px;
-                } else {
-                    a[0] += dx;
-                    a[1] += dy;
-                    a[2] += dx.abs();
-                    a[3] += dy.abs();
+        for band in 0..4 {
+            let mut columns = [[0.0f32; SIDE]; 8];
+            for row in band * 5..band * 5 + 5 {
+                let top: &[f32; LATTICE] = lattice[row * LATTICE..(row + 1) * LATTICE]
+                    .try_into()
+                    .unwrap();
+                let bottom: &[f32; LATTICE] = lattice[(row + 1) * LATTICE..(row + 2) * LATTICE]
+                    .try_into()
+                    .unwrap();
+                let weights: &[f32; SIDE] = self.weights[row * SIDE..(row + 1) * SIDE]
+                    .try_into()
+                    .unwrap();
+                for col in 0..SIDE {
+                    let (tl, tr, bl, br) = (top[col], top[col + 1], bottom[col], bottom[col + 1]);
+                    let w = weights[col];
+                    let dx = w * ((tr + br) - (tl + bl));
+                    let dy = w * ((bl + br) - (tl + tr));
+                    // dx where dy < 0 (else 0), dy where dx < 0: the sign splits, branch-free.
+                    let dx_neg = if dy < 0.0 { dx } else { 0.0 };
+                    let dy_neg = if dx < 0.0 { dy } else { 0.0 };
+                    columns[0][col] += dx_neg;
+                    columns[1][col] += dx_neg.abs();
+                    columns[2][col] += dx - dx_neg;
+                    columns[3][col] += dx.abs() - dx_neg.abs();
+                    columns[4][col] += dy_neg;
+                    columns[5][col] += dy_neg.abs();
+                    columns[6][col] += dy - dy_neg;
+                    columns[7][col] += dy.abs() - dy_neg.abs();
                 }
+            }
+            for region_col in 0..4 {
+                let a = &mut acc[band * 4 + region_col];
+                for (q, column) in columns.iter().enumerate() {
+                    a[q] = column[region_col * 5..region_col * 5 + 5].iter().sum();
+                }
+            }
+        }
+        if !extended {
+            // (Σdx, Σdy, Σ|dx|, Σ|dy|) from the split sums.
+            for a in &mut acc {
+                *a = [
+                    a[0] + a[2],
+                    a[4] + a[6],
+                    a[1] + a[3],
+                    a[5] + a[7],
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ];
             }
         }
         let per_region = if extended { 8 } else { 4 };

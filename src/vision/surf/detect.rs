@@ -35,7 +35,8 @@ pub struct Detection {
 /// A discrete maximum before refinement.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    response: f32,
+    /// Response bits (high half) and the reversed order of discovery (low half).
+    key: u64,
     octave: u16,
     layer: u16,
     i: u32,
@@ -74,22 +75,26 @@ pub fn detect(
             );
         }
     }
-    // Strongest first; ties broken by position in the scale space so the order is total.
-    candidates.sort_unstable_by(|a, b| {
-        b.response
-            .total_cmp(&a.response)
-            .then(a.octave.cmp(&b.octave))
-            .then(a.layer.cmp(&b.layer))
-            .then(a.j.cmp(&b.j))
-            .then(a.i.cmp(&b.i))
-    });
+    // Strongest first; ties in the order of discovery, so the order is total. Only
+    // the head of the list is sorted: a few refinements fail, so twice the keypoints wanted
+    // nearly always suffice, and the rest is sorted only when they do not.
+    let order = |a: &Candidate, b: &Candidate| b.key.cmp(&a.key);
+    let head = (2 * max_keypoints + 16).min(candidates.len());
+    if head < candidates.len() {
+        candidates.select_nth_unstable_by(head, order);
+    }
+    candidates[..head].sort_unstable_by(order);
     let mut detections = Vec::with_capacity(max_keypoints.min(candidates.len()));
-    for c in candidates {
-        if detections.len() >= max_keypoints {
-            break;
+    let mut sorted_all = head == candidates.len();
+    let mut k = 0;
+    while k < candidates.len() && detections.len() < max_keypoints {
+        if k == head && !sorted_all {
+            candidates[head..].sort_unstable_by(order);
+            sorted_all = true;
         }
-        let layers = &octaves[c.octave as usize];
-        if let Some(d) = refine(ii, layers, c) {
+        let c = candidates[k];
+        k += 1;
+        if let Some(d) = refine(ii, &octaves[c.octave as usize], c) {
             detections.push(d);
         }
     }
@@ -120,44 +125,56 @@ fn find_maxima(
         return;
     }
     let gw = mid.grid_width;
+    let m = &mid.data;
+    let n = i1 - i0 + 1;
+    let mut flags = vec![0u8; n];
     for j in j0..=j1 {
         let row = j * gw;
-        for i in i0..=i1 {
+        // A branch-free first pass over the row (it vectorises): above the threshold and above
+        // the four nearest neighbours in the same layer.
+        {
+            let centre = &m[row + i0 - 1..row + i1 + 2];
+            let up = &m[row - gw + i0..row - gw + i1 + 1];
+            let down = &m[row + gw + i0..row + gw + i1 + 1];
+            for t in 0..n {
+                let v = centre[t + 1];
+                flags[t] = u8::from(
+                    (v > threshold)
+                        & (v > centre[t])
+                        & (v > centre[t + 2])
+                        & (v > up[t])
+                        & (v > down[t]),
+                );
+            }
+        }
+        for (t, _) in flags.iter().enumerate().filter(|(_, f)| **f != 0) {
+            let i = i0 + t;
             let k = row + i;
-            let v = mid.data[k];
-            if v <= threshold {
-                continue;
-            }
-            let m = &mid.data;
-            // Same layer first: it rejects most samples.
-            if v <= m[k - 1] || v <= m[k + 1] {
-                continue;
-            }
+            let v = m[k];
             let (up, down) = (k - gw, k + gw);
-            if v <= m[up - 1] || v <= m[up] || v <= m[up + 1] {
+            if v <= m[up - 1] || v <= m[up + 1] || v <= m[down - 1] || v <= m[down + 1] {
                 continue;
             }
-            if v <= m[down - 1] || v <= m[down] || v <= m[down + 1] {
-                continue;
-            }
-            let is_max = [&below.data, &above.data].iter().all(|d| {
-                [
-                    up - 1,
-                    up,
-                    up + 1,
-                    k - 1,
-                    k,
-                    k + 1,
-                    down - 1,
-                    down,
-                    down + 1,
-                ]
+            let neighbours = [
+                up - 1,
+                up,
+                up + 1,
+                k - 1,
+                k,
+                k + 1,
+                down - 1,
+                down,
+                down + 1,
+            ];
+            let is_max = neighbours
                 .iter()
-                .all(|&n| v > d[n])
-            });
+                .all(|&q| v > below.data[q] && v > above.data[q]);
             if is_max {
+                // Strongest first, then in order of discovery (octave, layer, row, column): one
+                // integer key. Responses are > 0, so their bits order like the values.
+                let seq = out.len() as u32;
                 out.push(Candidate {
-                    response: v,
+                    key: (u64::from(v.to_bits()) << 32) | u64::from(u32::MAX - seq),
                     octave: octave as u16,
                     layer: layer as u16,
                     i: i as u32,

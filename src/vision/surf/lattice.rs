@@ -14,6 +14,9 @@ use super::integral::IntegralImage;
 /// box).
 pub const MAX_SMOOTHED_WIDTH: usize = 4;
 
+/// Longest lattice side [`BoxImages::sample_lattice`] takes.
+pub const MAX_SIDE: usize = 32;
+
 /// Box-filtered copies of the image (box widths 1 to [`MAX_SMOOTHED_WIDTH`]), built on first
 /// use for each frame.
 #[derive(Debug, Clone, Default)]
@@ -87,6 +90,15 @@ impl BoxImage {
     }
 }
 
+/// ⌊x⌋, or ⌊x⌋ − 1 when x is a whole number, for 0 ≤ x < 2²²: round(x − ½) by the float
+/// addition trick (exact, safe, and it vectorises). Either value gives the same bilinear blend,
+/// the fraction then being 1.
+#[inline(always)]
+fn floor_in_range(x: f32) -> i32 {
+    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2²³: the sum's low mantissa bits hold the integer.
+    ((x - 0.5) + MAGIC).to_bits() as i32 - MAGIC.to_bits() as i32
+}
+
 /// ⌊x⌋ for |x| < 2²³ − 2¹⁴, without a call to the maths library.
 #[inline(always)]
 pub fn fast_floor(x: f32) -> i32 {
@@ -113,6 +125,58 @@ impl BoxImages {
         let half = width as f32 * 0.5;
         if width <= MAX_SMOOTHED_WIDTH {
             let im = self.get(ii, width);
+            let far = (side - 1) as f32;
+            let corners = [
+                origin,
+                [origin[0] + far * step_i[0], origin[1] + far * step_i[1]],
+                [origin[0] + far * step_j[0], origin[1] + far * step_j[1]],
+                [
+                    origin[0] + far * (step_i[0] + step_j[0]),
+                    origin[1] + far * (step_i[1] + step_j[1]),
+                ],
+            ];
+            // Table coordinates of a pixel position: u − half + border.
+            let shift = im.border as f32 - half;
+            let inside = corners.iter().all(|c| {
+                let (t, s) = (c[0] + shift, c[1] + shift);
+                t >= 0.0 && s >= 0.0 && t < (im.cols - 1) as f32 && s < (im.rows - 1) as f32
+            });
+            if inside {
+                // The lattice is a parallelogram: inside at its corners, inside everywhere. Per
+                // row: indices and fractions (vectorised), the four reads, the blend.
+                let (cols, d) = (im.cols, &im.data[..]);
+                let mut index = [0i32; MAX_SIDE];
+                let mut fx = [0.0f32; MAX_SIDE];
+                let mut fy = [0.0f32; MAX_SIDE];
+                let mut corner = [[0.0f32; MAX_SIDE]; 4];
+                debug_assert!(side <= MAX_SIDE);
+                let cols_i = cols as i32;
+                for (j, row) in out.chunks_exact_mut(side).enumerate() {
+                    let t0 = origin[0] + j as f32 * step_j[0] + shift;
+                    let s0 = origin[1] + j as f32 * step_j[1] + shift;
+                    for k in 0..MAX_SIDE {
+                        let t = t0 + k as f32 * step_i[0];
+                        let s = s0 + k as f32 * step_i[1];
+                        let (x0, y0) = (floor_in_range(t), floor_in_range(s));
+                        fx[k] = t - x0 as f32;
+                        fy[k] = s - y0 as f32;
+                        index[k] = y0 * cols_i + x0;
+                    }
+                    for k in 0..side {
+                        let i = index[k] as usize;
+                        corner[0][k] = d[i];
+                        corner[1][k] = d[i + 1];
+                        corner[2][k] = d[i + cols];
+                        corner[3][k] = d[i + cols + 1];
+                    }
+                    for (k, o) in row.iter_mut().enumerate() {
+                        let top = corner[0][k] + fx[k] * (corner[1][k] - corner[0][k]);
+                        let bottom = corner[2][k] + fx[k] * (corner[3][k] - corner[2][k]);
+                        *o = top + fy[k] * (bottom - top);
+                    }
+                }
+                return;
+            }
             for (j, row) in out.chunks_exact_mut(side).enumerate() {
                 let (mut u, mut v) = (
                     origin[0] + j as f32 * step_j[0],

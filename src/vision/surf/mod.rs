@@ -37,9 +37,10 @@ use hessian::{HessianScratch, ResponseLayer};
 use lattice::BoxImages;
 use orientation::OrientationPattern;
 
-/// Border of replicated pixels around the integral image, for the samples of keypoints near
-/// the edge (pixels).
-const BORDER_PX: usize = 32;
+/// Border of replicated pixels around the integral image (pixels). Samples further out are
+/// clamped to the border, which replicates the edge just the same; a wider border would only
+/// spend memory bandwidth.
+const BORDER_PX: usize = 8;
 
 /// SURF parameters; the defaults are the thesis's OpenCV setting (§4, p. 47).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -26,28 +26,29 @@ const RADIUS: i32 = 6;
 /// Lattice points per side: cells −7..=7 in units of the scale.
 const SIDE: usize = 15;
 
-/// Sample cells and Gaussian weights of the orientation samples.
+/// Samples per side of the square that holds the disc.
+const GRID: usize = 2 * RADIUS as usize;
+
+/// Gaussian weights of the orientation samples on a 12 × 12 grid (0 outside the disc).
 #[derive(Debug, Clone)]
 pub struct OrientationPattern {
-    /// (first column, first row) of each sample's 4 × 4 cells, and its weight.
-    samples: Vec<(usize, usize, f32)>,
+    weights: [[f32; GRID]; GRID],
 }
 
 impl Default for OrientationPattern {
     fn default() -> Self {
-        let mut samples = Vec::new();
-        for j in -RADIUS..RADIUS {
-            for i in -RADIUS..RADIUS {
-                let (x, y) = (i as f32 + 0.5, j as f32 + 0.5);
+        let mut weights = [[0.0f32; GRID]; GRID];
+        for (j, row) in weights.iter_mut().enumerate() {
+            for (i, w) in row.iter_mut().enumerate() {
+                let (x, y) = (i as f32 - 5.5, j as f32 - 5.5);
                 let d2 = x * x + y * y;
                 if d2 < (RADIUS * RADIUS) as f32 {
                     // σ = 2 (in units of s).
-                    let w = libm::expf(-d2 / (2.0 * 4.0));
-                    samples.push(((i + 6) as usize, (j + 6) as usize, w));
+                    *w = libm::expf(-d2 / (2.0 * 4.0));
                 }
             }
         }
-        Self { samples }
+        Self { weights }
     }
 }
 
@@ -73,37 +74,42 @@ impl OrientationPattern {
             scale,
             &mut lattice,
         );
-        // 2-D prefix sums: rect(c0..c1, r0..r1) in four reads.
+        // 2-D prefix sums of the cells: rect(c0..c1, r0..r1) in four reads.
         const P: usize = SIDE + 1;
-        let mut prefix = [0.0f32; P * P];
+        let mut prefix = [[0.0f32; P]; P];
         for r in 0..SIDE {
             let mut run = 0.0f32;
             for c in 0..SIDE {
                 run += lattice[r * SIDE + c];
-                prefix[(r + 1) * P + c + 1] = prefix[r * P + c + 1] + run;
+                prefix[r + 1][c + 1] = prefix[r][c + 1] + run;
             }
         }
-        let rect = |c0: usize, r0: usize, c1: usize, r1: usize| {
-            prefix[r1 * P + c1] - prefix[r0 * P + c1] - prefix[r1 * P + c0] + prefix[r0 * P + c0]
-        };
         let mut bins = [(0.0f32, 0.0f32); BINS];
         let to_bin = BINS as f32 / std::f32::consts::TAU;
-        for &(c, r, w) in &self.samples {
-            // Cells c..c+4, r..r+4 (exclusive ends).
-            let hx = rect(c + 2, r, c + 4, r + 4) - rect(c, r, c + 2, r + 4);
-            let hy = rect(c, r + 2, c + 4, r + 4) - rect(c, r, c + 4, r + 2);
-            if hx == 0.0 && hy == 0.0 {
-                continue;
+        for (r, weights) in self.weights.iter().enumerate() {
+            // Sample (c, r) takes cells c..c+4, r..r+4: right half − left half, lower − upper.
+            let (p0, p2, p4) = (&prefix[r], &prefix[r + 2], &prefix[r + 4]);
+            let mut gx = [0.0f32; GRID];
+            let mut gy = [0.0f32; GRID];
+            let mut angle = [0.0f32; GRID];
+            for c in 0..GRID {
+                let hx = (p4[c + 4] - p0[c + 4]) - 2.0 * (p4[c + 2] - p0[c + 2]) + (p4[c] - p0[c]);
+                let hy = (p4[c + 4] - p4[c]) - 2.0 * (p2[c + 4] - p2[c]) + (p0[c + 4] - p0[c]);
+                gx[c] = hx * weights[c];
+                gy[c] = hy * weights[c];
+                // Screen angle in [0, 2π).
+                let a = fast_atan2(-gy[c], gx[c]);
+                angle[c] = if a < 0.0 {
+                    a + std::f32::consts::TAU
+                } else {
+                    a
+                };
             }
-            let (gx, gy) = (hx * w, hy * w);
-            // Screen angle of the response in [0, 2π).
-            let mut a = fast_atan2(-gy, gx);
-            if a < 0.0 {
-                a += std::f32::consts::TAU;
+            for c in 0..GRID {
+                let b = ((angle[c] * to_bin) as usize).min(BINS - 1);
+                bins[b].0 += gx[c];
+                bins[b].1 += gy[c];
             }
-            let b = ((a * to_bin) as usize).min(BINS - 1);
-            bins[b].0 += gx;
-            bins[b].1 += gy;
         }
         // Slide the window round the circle with a running sum.
         let (mut sx, mut sy) = (0.0f32, 0.0f32);
@@ -134,25 +140,17 @@ impl OrientationPattern {
 #[inline(always)]
 pub fn fast_atan2(y: f32, x: f32) -> f32 {
     use std::f32::consts::{FRAC_PI_2, PI};
+    // Branch-free (selects), so that loops over it vectorise.
     let (ax, ay) = (x.abs(), y.abs());
-    if ax == 0.0 && ay == 0.0 {
-        return 0.0;
-    }
-    let (num, den, swapped) = if ay > ax {
-        (ax, ay, true)
-    } else {
-        (ay, ax, false)
-    };
-    let t = num / den;
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    let t = if hi > 0.0 { lo / hi } else { 0.0 };
     let t2 = t * t;
     // Abramowitz & Stegun 4.4.49: |error| ≤ 1e-5 on [0, 1].
     let p = t
         * (0.999_866
             + t2 * (-0.330_299_5 + t2 * (0.180_141 + t2 * (-0.085_133 + t2 * 0.020_835_1))));
-    let mut a = if swapped { FRAC_PI_2 - p } else { p };
-    if x < 0.0 {
-        a = PI - a;
-    }
+    let a = if ay > ax { FRAC_PI_2 - p } else { p };
+    let a = if x < 0.0 { PI - a } else { a };
     if y < 0.0 { -a } else { a }
 }
 
