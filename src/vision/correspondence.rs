@@ -34,6 +34,11 @@ pub struct CorrespondenceParams {
     /// Search B only inside a square of this side about each keypoint of A (pixels); `None` for
     /// the whole image (default: none, as the thesis's first matching).
     pub window_px: Option<f32>,
+    /// Largest descriptor distance (Euclidean, unit-length descriptors) of a match made inside a
+    /// window (default: 0.5). Among the few candidates of a window the ratio test has few
+    /// rivals and passes by chance; between frames of one scene, correspondences lie below
+    /// 0.25 (90 %), between unrelated frames guided matches lie near 0.8.
+    pub window_max_distance: f32,
 }
 
 impl Default for CorrespondenceParams {
@@ -42,6 +47,7 @@ impl Default for CorrespondenceParams {
             ratio: 0.8,
             mutual: true,
             window_px: None,
+            window_max_distance: 0.5,
         }
     }
 }
@@ -192,8 +198,9 @@ impl WindowPairs {
         self.b.is_empty()
     }
 
-    /// Correspondences among the candidate pairs that `accept(a, b)` admits: the ratio test and
-    /// the mutual check run over the admitted candidates only.
+    /// Correspondences among the candidate pairs that `accept(a, b)` admits and whose distance
+    /// is at most `window_max_distance`: the ratio test and the mutual check run over the
+    /// admitted candidates only.
     pub fn correspond(
         &self,
         params: &CorrespondenceParams,
@@ -202,10 +209,11 @@ impl WindowPairs {
         let na = self.start.len() - 1;
         let mut a_to_b = vec![NearestTwo::NONE; na];
         let mut b_to_a = vec![NearestTwo::NONE; self.count_b];
+        let max2 = params.window_max_distance * params.window_max_distance;
         for (a, n) in a_to_b.iter_mut().enumerate() {
             let range = self.start[a] as usize..self.start[a + 1] as usize;
             for (&b, &d2) in self.b[range.clone()].iter().zip(&self.dist2[range]) {
-                if accept(a as u32, b) {
+                if d2 <= max2 && accept(a as u32, b) {
                     n.offer(b, d2);
                     b_to_a[b as usize].offer(a as u32, d2);
                 }

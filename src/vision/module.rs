@@ -182,7 +182,8 @@ pub struct PairReport {
     pub correspondences: Vec<Correspondence>,
     /// Correspondences ÷ keypoints of the image with fewer (thesis §4).
     pub correspondence_ratio: f64,
-    /// The final set after refinement (the correspondences themselves when there is none).
+    /// The final set after refinement: the correspondences themselves with motion none (no
+    /// refinement), empty when the estimator refused the pair.
     pub inliers: Vec<Correspondence>,
     /// What the KD-tree searches cost (`None` for exhaustive search).
     pub search: Option<SearchStats>,
@@ -413,6 +414,9 @@ impl VisionModule {
                 }
             }
         };
+        if matches!(estimate, Estimate::Refused { .. }) {
+            pair.inliers.clear();
+        }
         timing.refine_s += t1.elapsed().as_secs_f64();
         (pair, estimate)
     }

@@ -61,7 +61,7 @@ pub struct VanishingPointParams {
     pub direction_tolerance_rad: f32,
     /// Positional slack of "directed to the hypothesis", for keypoint noise (default: 0.5 px).
     pub direction_slack_px: f32,
-    /// Fewest motion vectors to try (default: 4).
+    /// Fewest motion vectors to try, before and after a re-match (default: 4).
     pub min_vectors: usize,
     /// Number h of past vanishing points averaged (default: 8, about one gait cycle of
     /// processed frames; Table 2.2 3(c), h).
@@ -198,7 +198,7 @@ pub fn estimate(
         };
         let rematched = window.correspond(matching, directed);
         let vectors2 = motion_vectors(fa, fb, &rematched, base);
-        if vectors2.len() < 2 {
+        if vectors2.len() < params.min_vectors.max(2) {
             continue;
         }
         let second = hypotheses(&vectors2, params);

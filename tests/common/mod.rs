@@ -284,6 +284,22 @@ pub fn render(
     offset: f32,
 ) -> Image {
     let inv = map.inverse();
+    let mut out = render_with(hi, factor, |u, v| inv.apply(u, v), width, height);
+    for p in &mut out.pixels {
+        *p = (gain * *p + offset).clamp(0.0, 255.0);
+    }
+    out
+}
+
+/// Renders `hi` (drawn `factor` times larger) at `width × height`, where output position
+/// (u, v) shows the drawing at `source(u, v)` (in the drawing's unscaled pixels), anti-aliased.
+pub fn render_with(
+    hi: &Image,
+    factor: usize,
+    source: impl Fn(f32, f32) -> (f32, f32),
+    width: usize,
+    height: usize,
+) -> Image {
     let k = factor as f32;
     let mut pixels = vec![0.0f32; width * height];
     for y in 0..height {
@@ -291,14 +307,14 @@ pub fn render(
             let mut sum = 0.0;
             for sy in 0..factor {
                 for sx in 0..factor {
-                    let (u, v) = inv.apply(
+                    let (u, v) = source(
                         x as f32 + (sx as f32 + 0.5) / k,
                         y as f32 + (sy as f32 + 0.5) / k,
                     );
                     sum += hi.sample(u * k, v * k);
                 }
             }
-            pixels[y * width + x] = (gain * sum / (k * k) + offset).clamp(0.0, 255.0);
+            pixels[y * width + x] = (sum / (k * k)).clamp(0.0, 255.0);
         }
     }
     Image {
@@ -308,48 +324,34 @@ pub fn render(
     }
 }
 
-/// A texture of smooth anisotropic Gaussian blobs of many sizes, orientations and contrasts
-/// (the structures SURF's Hessian responds to), drawn `factor` times larger.
-pub fn blob_texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> Image {
+/// An observation of a level, still robot (head straight, gravity straight down) carrying
+/// `image` as its camera frame.
+pub fn observation(frame: u32, image: &Image) -> aibo_nav::robot::Observation {
+    aibo_nav::robot::Observation {
+        frame,
+        timestamp_ms: frame * 33,
+        head: Default::default(),
+        ir: Default::default(),
+        accel_m_per_s2: [0.0, 0.0, -9.81],
+        image: Some(
+            aibo_nav::robot::GrayFrame::new(image.width as u32, image.height as u32, image.to_u8())
+                .expect("sizes match"),
+        ),
+    }
+}
+
+/// `image` plus seeded Gaussian noise of standard deviation `sigma` grey levels.
+pub fn with_noise(image: &Image, sigma: f32, seed: u64) -> Image {
+    use rand_distr::{Distribution, Normal};
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let k = factor as f32;
-    let (w, h) = (width * factor, height * factor);
-    let mut pixels = vec![128.0f32; w * h];
-    let n = (width * height) as f32 / 90.0;
-    for _ in 0..n as usize {
-        let cx = rng.random_range(-10.0..width as f32 + 10.0) * k;
-        let cy = rng.random_range(-10.0..height as f32 + 10.0) * k;
-        // Log-uniform sizes, 1.5 to 9 px, elongation up to 3.
-        let s = libm::expf(rng.random_range(libm::logf(1.5)..libm::logf(9.0))) * k;
-        let e = rng.random_range(1.0..3.0f32);
-        let (sa, sb) = (s * e.sqrt(), s / e.sqrt());
-        let angle = rng.random_range(0.0..std::f32::consts::PI);
-        let amp = rng.random_range(-70.0..70.0f32);
-        let (c, sn) = (angle.cos(), angle.sin());
-        let r = 3.5 * sa;
-        let (x0, x1) = (
-            ((cx - r).floor().max(0.0)) as usize,
-            ((cx + r).ceil().max(0.0) as usize).min(w),
-        );
-        let (y0, y1) = (
-            ((cy - r).floor().max(0.0)) as usize,
-            ((cy + r).ceil().max(0.0) as usize).min(h),
-        );
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
-                let (p, q) = (c * dx + sn * dy, -sn * dx + c * dy);
-                pixels[y * w + x] +=
-                    amp * (-(p * p / (2.0 * sa * sa) + q * q / (2.0 * sb * sb))).exp();
-            }
-        }
-    }
-    for p in &mut pixels {
-        *p = p.clamp(0.0, 255.0);
-    }
+    let normal = Normal::new(0.0f32, sigma).expect("valid sigma");
     Image {
-        width: w,
-        height: h,
-        pixels,
+        width: image.width,
+        height: image.height,
+        pixels: image
+            .pixels
+            .iter()
+            .map(|p| (p + normal.sample(&mut rng)).clamp(0.0, 255.0))
+            .collect(),
     }
 }
