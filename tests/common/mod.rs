@@ -355,3 +355,48 @@ pub fn with_noise(image: &Image, sigma: f32, seed: u64) -> Image {
             .collect(),
     }
 }
+/// A texture of smooth anisotropic Gaussian blobs of many sizes, orientations and contrasts
+/// (the structures SURF's Hessian responds to), drawn `factor` times larger.
+pub fn blob_texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> Image {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let k = factor as f32;
+    let (w, h) = (width * factor, height * factor);
+    let mut pixels = vec![128.0f32; w * h];
+    let n = (width * height) as f32 / 90.0;
+    for _ in 0..n as usize {
+        let cx = rng.random_range(-10.0..width as f32 + 10.0) * k;
+        let cy = rng.random_range(-10.0..height as f32 + 10.0) * k;
+        // Log-uniform sizes, 1.5 to 9 px, elongation up to 3.
+        let s = libm::expf(rng.random_range(libm::logf(1.5)..libm::logf(9.0))) * k;
+        let e = rng.random_range(1.0..3.0f32);
+        let (sa, sb) = (s * e.sqrt(), s / e.sqrt());
+        let angle = rng.random_range(0.0..std::f32::consts::PI);
+        let amp = rng.random_range(-70.0..70.0f32);
+        let (c, sn) = (angle.cos(), angle.sin());
+        let r = 3.5 * sa;
+        let (x0, x1) = (
+            ((cx - r).floor().max(0.0)) as usize,
+            ((cx + r).ceil().max(0.0) as usize).min(w),
+        );
+        let (y0, y1) = (
+            ((cy - r).floor().max(0.0)) as usize,
+            ((cy + r).ceil().max(0.0) as usize).min(h),
+        );
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                let (p, q) = (c * dx + sn * dy, -sn * dx + c * dy);
+                pixels[y * w + x] +=
+                    amp * (-(p * p / (2.0 * sa * sa) + q * q / (2.0 * sb * sb))).exp();
+            }
+        }
+    }
+    for p in &mut pixels {
+        *p = p.clamp(0.0, 255.0);
+    }
+    Image {
+        width: w,
+        height: h,
+        pixels,
+    }
+}
