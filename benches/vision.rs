@@ -2,7 +2,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{Surf, SurfParams};

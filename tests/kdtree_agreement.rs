@@ -4,6 +4,7 @@
 //! descriptors (so 250 leaves are 5 % of it), a counter shows that no query scans more leaves
 //! than its budget, and the agreement there is reported.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{

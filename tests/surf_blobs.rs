@@ -7,6 +7,7 @@
 //! the continuous integrals of the filter lobes over the blob (erf), independently of the
 //! discrete implementation, and converted with σ = 1.2·L/9.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{Surf, SurfParams};

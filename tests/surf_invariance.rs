@@ -8,6 +8,7 @@
 //! structure SURF's Hessian detects), rendered anti-aliased from a 4× larger drawing, so that
 //! the zoom-out does not alias.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{Features, Surf, SurfParams, nearest_two_both_ways};

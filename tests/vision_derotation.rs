@@ -3,6 +3,7 @@
 //! out of the flow, so that the focus of expansion lands on the true heading (and does not
 //! without derotation).
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::robot::HeadAngles;

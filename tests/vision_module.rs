@@ -3,6 +3,7 @@
 //! vanishing points are averaged over the last h and forgotten when the motion changes,
 //! unrelated frames are refused, and the RANSAC baseline spans its frames.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use std::sync::Arc;

@@ -3,6 +3,7 @@
 //! of CONVENTIONS.md (dx = mean(u_B − u_A), angle = atan2(−dy, dx)). Each frame carries its own
 //! pixel noise, so that the keypoints of A and B are not copies of each other.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{Estimate, Motion, VisionModule, VisionParams};

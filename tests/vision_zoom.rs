@@ -2,6 +2,7 @@
 //! three points at least 30 px from the centre puts the vanishing point (the thesis's Table 3.1)
 //! and the focus of expansion (the RANSAC baseline) within 3 px of each point.
 
+#[path = "vision_common/mod.rs"]
 mod common;
 
 use aibo_nav::vision::{Estimate, EstimatorKind, Motion, VisionModule, VisionParams};
