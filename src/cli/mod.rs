@@ -6,6 +6,9 @@ use clap::{Parser, Subcommand};
 
 mod check_world;
 mod drive;
+mod features;
+mod gray_image;
+mod vision;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -24,6 +27,11 @@ pub enum Command {
     CheckWorld(check_world::Args),
     /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
     Drive(drive::Args),
+    /// The vision step on a pair of images: keypoints, matches, correspondences, and the
+    /// vanishing point (forward/backward) or steering angle (turn).
+    Vision(vision::Args),
+    /// The SURF keypoints of an image.
+    Features(features::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -32,6 +40,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
         Command::Drive(args) => drive::run(args),
+        Command::Vision(args) => vision::run(args),
+        Command::Features(args) => features::run(args),
     };
     match result {
         Ok(code) => code,
