@@ -1,22 +1,121 @@
-//! Criterion benchmarks of the vision module on 208×160 frames (one core).
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Criterion benchmarks of the vision module on a 208×160 frame pair, one thread:
+//! `surf_208x160` (SURF of one frame), `match_kdtree` and `match_exhaustive` (the matching of a
+//! pair, both directions, ratio test and mutual check; the KD-tree's time includes building the
+//! new frame's tree), `vanishing_point` (Table 3.1 from the correspondences) and `vision_step`
+//! (the whole Table 2.2 step: SURF of the new frame, its tree, matching, the vanishing point).
+//!
+//! The pair is two frames of the committed rendered sequence (`snapshots/vision/frames/`), or,
+//! where it is missing, a synthetic texture and its 3 % zoom.
+
 use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
 
 #[path = "../tests/vision_common/mod.rs"]
 mod common;
 
-use aibo_nav::vision::{Surf, SurfParams};
+use aibo_nav::robot::GrayFrame;
+use aibo_nav::vision::{
+    CorrespondenceParams, KdTree, KdTreeParams, Motion, PhaseTimings, SearchScratch, Surf,
+    SurfParams, VanishingPointParams, VisionModule, VisionParams, WalkDirection, WindowPairs,
+    correspondences, estimate_vanishing_point, nearest_two_both_ways,
+};
 
-fn surf(c: &mut Criterion) {
-    let texture = common::texture(208, 160, 3);
-    let pixels = texture.to_u8();
+/// The benchmark pair (A, B) and where it came from.
+fn frame_pair() -> (GrayFrame, GrayFrame, &'static str) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("snapshots/vision/frames");
+    let load = |name: &str| -> Option<GrayFrame> {
+        let img = image::open(dir.join(name)).ok()?.into_luma8();
+        GrayFrame::new(img.width(), img.height(), img.into_raw()).ok()
+    };
+    if let (Some(a), Some(b)) = (load("forward_000.png"), load("forward_003.png")) {
+        return (a, b, "rendered T-maze frames");
+    }
+    let drawing = common::texture_scaled(248, 200, 3, 2);
+    let a = common::render(
+        &drawing,
+        2,
+        common::Affine::shift(-20.0, -20.0),
+        208,
+        160,
+        1.0,
+        0.0,
+    );
+    let z = common::Affine::zoom_about(1.03, 110.0, 75.0);
+    let zoomed = common::Affine {
+        a: z.a,
+        t: [1.03 * -20.0 + z.t[0], 1.03 * -20.0 + z.t[1]],
+    };
+    let b = common::render(&drawing, 2, zoomed, 208, 160, 1.0, 0.0);
+    let frame = |i: &common::Image| GrayFrame::new(208, 160, i.to_u8()).unwrap();
+    (frame(&a), frame(&b), "synthetic texture")
+}
+
+fn benches(c: &mut Criterion) {
+    let (a, b, source) = frame_pair();
     let mut surf = Surf::new(SurfParams::default()).unwrap();
-    let n = surf.extract_pixels(208, 160, &pixels).len();
-    eprintln!("surf_208x160: {n} keypoints");
-    c.bench_function("surf_208x160", |b| {
-        b.iter(|| black_box(surf.extract_pixels(208, 160, black_box(&pixels))))
+    let fa = surf.extract(&a);
+    let fb = surf.extract(&b);
+    let dim = fa.descriptor_len;
+    eprintln!(
+        "vision benches on {source}: {} and {} keypoints",
+        fa.len(),
+        fb.len()
+    );
+
+    c.bench_function("surf_208x160", |bench| {
+        bench.iter(|| black_box(surf.extract(black_box(&b))))
+    });
+
+    let params = CorrespondenceParams::default();
+    let kd = KdTreeParams::default();
+    let tree_a = KdTree::build(&fa.descriptors, dim, kd.leaf_size);
+    let mut scratch = SearchScratch::default();
+    c.bench_function("match_kdtree", |bench| {
+        bench.iter(|| {
+            let tree_b = KdTree::build(&fb.descriptors, dim, kd.leaf_size);
+            let (ab, _) = tree_b.nearest_two_all(&fa.descriptors, &kd, &mut scratch);
+            let (ba, _) = tree_a.nearest_two_all(&fb.descriptors, &kd, &mut scratch);
+            black_box(correspondences(&ab, &ba, &params))
+        })
+    });
+    c.bench_function("match_exhaustive", |bench| {
+        bench.iter(|| {
+            let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+            black_box(correspondences(&ab, &ba, &params))
+        })
+    });
+
+    let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+    let corrs = correspondences(&ab, &ba, &params);
+    let vp = VanishingPointParams::default();
+    c.bench_function("vanishing_point", |bench| {
+        bench.iter(|| {
+            let window = WindowPairs::new(&fa, &fb, vp.max_distance_px);
+            black_box(estimate_vanishing_point(
+                &fa,
+                &fb,
+                &corrs,
+                WalkDirection::Forward,
+                &window,
+                &params,
+                &vp,
+            ))
+        })
+    });
+
+    let mut module = VisionModule::new(VisionParams::default()).unwrap();
+    let identity = nalgebra::Rotation3::identity();
+    let frame_a = module.extract(0, &a, identity);
+    c.bench_function("vision_step", |bench| {
+        bench.iter(|| {
+            let frame_b = module.extract(1, black_box(&b), identity);
+            let mut timing = PhaseTimings::default();
+            black_box(module.compare(&frame_a, &frame_b, Motion::Forward, &mut timing))
+        })
     });
 }
 
-criterion_group!(benches, surf);
-criterion_main!(benches);
+criterion_group!(vision, benches);
+criterion_main!(vision);

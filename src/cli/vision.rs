@@ -35,9 +35,9 @@ pub enum MotionArg {
 /// The nearest-neighbour search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum MatcherArg {
-    /// Best-bin-first KD-tree, 250 leaves (the thesis's).
+    /// Best-bin-first KD-tree, 250 leaves, 5 neighbours (the thesis's).
     Kdtree,
-    /// Exhaustive search.
+    /// Exhaustive search (the default).
     Exhaustive,
 }
 
@@ -60,8 +60,8 @@ pub struct Args {
     /// The motion between them.
     #[arg(long, value_enum)]
     pub motion: MotionArg,
-    /// The matcher.
-    #[arg(long, value_enum, default_value = "kdtree")]
+    /// The matcher (exhaustive search is exact and faster at a frame's few hundred keypoints).
+    #[arg(long, value_enum, default_value = "exhaustive")]
     pub matcher: MatcherArg,
     /// The heading estimator (forward and backward).
     #[arg(long, value_enum, default_value = "thesis")]

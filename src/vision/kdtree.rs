@@ -24,7 +24,8 @@ use std::collections::BinaryHeap;
 
 use serde::{Deserialize, Serialize};
 
-use super::matching::{NearestTwo, squared_distance};
+use super::dot::{DotKernel, KernelTask, with_best_kernel};
+use super::matching::{NearestTwo, distance_from_dot, dot};
 
 /// Parameters of the tree and of its search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -72,6 +73,8 @@ pub struct KdTree {
     points: Vec<f32>,
     /// Original index of each reordered descriptor.
     indices: Vec<u32>,
+    /// Squared norm of each reordered descriptor (distances as in exhaustive search).
+    norms: Vec<f32>,
     leaf_count: usize,
 }
 
@@ -156,6 +159,7 @@ impl KdTree {
             nodes: Vec::with_capacity(2 * n / leaf_size + 1),
             points: Vec::with_capacity(n * dim),
             indices: Vec::with_capacity(n),
+            norms: Vec::with_capacity(n),
             leaf_count: 0,
         };
         if n == 0 {
@@ -181,9 +185,10 @@ impl KdTree {
         if end - start <= leaf_size {
             let first = self.indices.len() as u32;
             for &k in &order[start..end] {
+                let p = &data[k as usize * dim..(k as usize + 1) * dim];
                 self.indices.push(k);
-                self.points
-                    .extend_from_slice(&data[k as usize * dim..(k as usize + 1) * dim]);
+                self.norms.push(Scalar.dot(p, p));
+                self.points.extend_from_slice(p);
             }
             self.nodes.push(Node {
                 dim: LEAF,
@@ -265,6 +270,19 @@ impl KdTree {
         max_leaves: usize,
         scratch: &'s mut SearchScratch,
     ) -> (&'s [Neighbour], usize, usize) {
+        self.knn_with(Scalar, query, k, max_leaves, scratch)
+    }
+
+    /// [`Self::knn`] with a dot-product kernel.
+    #[inline(always)]
+    fn knn_with<'s, K: DotKernel>(
+        &self,
+        kernel: K,
+        query: &[f32],
+        k: usize,
+        max_leaves: usize,
+        scratch: &'s mut SearchScratch,
+    ) -> (&'s [Neighbour], usize, usize) {
         debug_assert_eq!(query.len(), self.dim);
         let SearchScratch {
             heap,
@@ -278,6 +296,7 @@ impl KdTree {
             return (results, 0, 0);
         }
         let dim = self.dim;
+        let query_norm = kernel.dot(query, query);
         let mut leaves = 0usize;
         let mut distances = 0usize;
         heap.push(Queued {
@@ -304,7 +323,8 @@ impl KdTree {
                 if n.dim == LEAF {
                     for p in n.a..n.b {
                         let p = p as usize;
-                        let d2 = squared_distance(query, &self.points[p * dim..(p + 1) * dim]);
+                        let d = kernel.dot(query, &self.points[p * dim..(p + 1) * dim]);
+                        let d2 = distance_from_dot(query_norm, self.norms[p], d);
                         insert(
                             results,
                             k,
@@ -350,20 +370,58 @@ impl KdTree {
         params: &KdTreeParams,
         scratch: &mut SearchScratch,
     ) -> (Vec<NearestTwo>, SearchStats) {
+        with_best_kernel(AllQueries {
+            tree: self,
+            queries,
+            params,
+            scratch,
+        })
+    }
+}
+
+/// The plain dot product of [`super::matching::dot`] as a kernel.
+#[derive(Debug, Clone, Copy)]
+struct Scalar;
+
+impl DotKernel for Scalar {
+    #[inline(always)]
+    fn dot(self, a: &[f32], b: &[f32]) -> f32 {
+        dot(a, b)
+    }
+    #[inline(always)]
+    fn dot_1x4(self, q: &[f32], t: [&[f32]; 4]) -> [f32; 4] {
+        t.map(|r| dot(q, r))
+    }
+}
+
+struct AllQueries<'a> {
+    tree: &'a KdTree,
+    queries: &'a [f32],
+    params: &'a KdTreeParams,
+    scratch: &'a mut SearchScratch,
+}
+
+impl KernelTask for AllQueries<'_> {
+    type Output = (Vec<NearestTwo>, SearchStats);
+
+    #[inline(always)]
+    fn run<K: DotKernel>(self, kernel: K) -> Self::Output {
+        // Plain loops, no closures: a closure would be compiled without the kernel's
+        // instruction set, and its calls into the kernel would not inline.
         let mut stats = SearchStats::default();
-        let k = params.neighbours.max(2);
-        let out = queries
-            .chunks_exact(self.dim)
-            .map(|q| {
-                let (found, leaves, distances) = self.knn(q, k, params.max_leaves, scratch);
-                stats.add(leaves, distances);
-                let mut n = NearestTwo::NONE;
-                for f in found.iter().take(2) {
-                    n.offer(f.index, f.dist2);
-                }
-                n
-            })
-            .collect();
+        let k = self.params.neighbours.max(2);
+        let mut out = Vec::with_capacity(self.queries.len() / self.tree.dim.max(1));
+        for q in self.queries.chunks_exact(self.tree.dim) {
+            let (found, leaves, distances) =
+                self.tree
+                    .knn_with(kernel, q, k, self.params.max_leaves, self.scratch);
+            stats.add(leaves, distances);
+            let mut n = NearestTwo::NONE;
+            for f in found.iter().take(2) {
+                n.offer(f.index, f.dist2);
+            }
+            out.push(n);
+        }
         (out, stats)
     }
 }

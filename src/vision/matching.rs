@@ -1,13 +1,22 @@
 //! Exhaustive nearest-neighbour search over flat descriptor arrays (thesis §4.1, "exhaustive
 //! search").
 //!
-//! Descriptors are rows of one flat `f32` array (`n × dim`). The distance is the squared
-//! Euclidean one, summed in eight independent lanes and reduced in a fixed order, so the loop
-//! vectorises and gives the same bits on every x86-64 machine whatever the vector width (no
-//! fused multiply-add: Rust does not contract `a * b + c`).
+//! Descriptors are rows of one flat `f32` array (`n × dim`). The squared Euclidean distance is
+//! computed as |a|² + |b|² − 2·a·b, the dot products in eight independent lanes reduced in a
+//! fixed order, one query against four rows at a time (register blocking), so the loop
+//! vectorises and gives the same bits on every x86-64 machine whatever the vector width: the
+//! AVX2 path runs the same operations in the same order as the SSE2 one (no fused multiply-add:
+//! Rust does not contract `a * b + c`). The KD-tree computes its distances the same way, so the
+//! two searches agree to the bit.
 //!
 //! For the mutual check both directions are needed; [`nearest_two_both_ways`] fills the whole
 //! distance matrix once and reads the nearest neighbours of the rows and of the columns from it.
+
+#[cfg(not(target_arch = "x86_64"))]
+use super::dot::Portable;
+#[cfg(target_arch = "x86_64")]
+use super::dot::Sse2;
+use super::dot::{DotKernel, KernelTask, with_best_kernel};
 
 /// The two nearest neighbours of one query: the best match and the distance of the runner-up,
 /// for the ratio test.
@@ -48,7 +57,7 @@ impl NearestTwo {
     }
 }
 
-/// Squared Euclidean distance between two descriptors of equal length.
+/// Squared Euclidean distance between two descriptors of equal length, summed directly.
 #[inline(always)]
 pub fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
     debug_assert_eq!(a.len(), b.len());
@@ -66,24 +75,33 @@ pub fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
         let d = x - y;
         tail += d * d;
     }
-    ((lanes[0] + lanes[4]) + (lanes[1] + lanes[5]))
-        + ((lanes[2] + lanes[6]) + (lanes[3] + lanes[7]))
-        + tail
+    reduce(lanes) + tail
+}
+
+/// The lanes' sum in a fixed order.
+#[inline(always)]
+fn reduce(l: [f32; 8]) -> f32 {
+    ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7]))
+}
+
+/// The dot product of two descriptors, in the order every kernel of [`super::dot`] uses.
+#[inline]
+pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    return Sse2.dot(a, b);
+    #[cfg(not(target_arch = "x86_64"))]
+    return Portable.dot(a, b);
+}
+
+/// Squared distance from the norms and the dot product: |a|² + |b|² − 2·a·b (never below 0).
+#[inline(always)]
+pub fn distance_from_dot(norm_a: f32, norm_b: f32, dot: f32) -> f32 {
+    ((norm_a + norm_b) - 2.0 * dot).max(0.0)
 }
 
 /// The two nearest train descriptors of every query, by exhaustive search.
 pub fn nearest_two(queries: &[f32], train: &[f32], dim: usize) -> Vec<NearestTwo> {
-    assert!(dim > 0, "descriptor length must be positive");
-    queries
-        .chunks_exact(dim)
-        .map(|q| {
-            let mut n = NearestTwo::NONE;
-            for (j, t) in train.chunks_exact(dim).enumerate() {
-                n.offer(j as u32, squared_distance(q, t));
-            }
-            n
-        })
-        .collect()
+    nearest_two_both_ways(queries, train, dim).0
 }
 
 /// The two nearest neighbours in both directions: for each row of `a` among `b`, and for each
@@ -94,19 +112,57 @@ pub fn nearest_two_both_ways(
     dim: usize,
 ) -> (Vec<NearestTwo>, Vec<NearestTwo>) {
     assert!(dim > 0, "descriptor length must be positive");
-    let nb = b.len() / dim;
-    let mut a_to_b = Vec::with_capacity(a.len() / dim);
-    let mut b_to_a = vec![NearestTwo::NONE; nb];
-    for (i, q) in a.chunks_exact(dim).enumerate() {
-        let mut n = NearestTwo::NONE;
-        for (j, (t, back)) in b.chunks_exact(dim).zip(b_to_a.iter_mut()).enumerate() {
-            let d2 = squared_distance(q, t);
-            n.offer(j as u32, d2);
-            back.offer(i as u32, d2);
+    with_best_kernel(BothWays { a, b, dim })
+}
+
+struct BothWays<'a> {
+    a: &'a [f32],
+    b: &'a [f32],
+    dim: usize,
+}
+
+impl KernelTask for BothWays<'_> {
+    type Output = (Vec<NearestTwo>, Vec<NearestTwo>);
+
+    #[inline(always)]
+    fn run<K: DotKernel>(self, kernel: K) -> Self::Output {
+        let (a, b, dim) = (self.a, self.b, self.dim);
+        // Plain loops, no closures: a closure would be compiled without the kernel's
+        // instruction set, and its calls into the kernel would not inline.
+        let mut norms_a = Vec::with_capacity(a.len() / dim);
+        for d in a.chunks_exact(dim) {
+            norms_a.push(kernel.dot(d, d));
         }
-        a_to_b.push(n);
+        let mut norms_b = Vec::with_capacity(b.len() / dim);
+        for d in b.chunks_exact(dim) {
+            norms_b.push(kernel.dot(d, d));
+        }
+        let nb = norms_b.len();
+        let mut a_to_b = Vec::with_capacity(norms_a.len());
+        let mut b_to_a = vec![NearestTwo::NONE; nb];
+        let rows: Vec<&[f32]> = b.chunks_exact(dim).collect();
+        let blocks = nb / 4 * 4;
+        for (i, (q, &nq)) in a.chunks_exact(dim).zip(&norms_a).enumerate() {
+            let mut n = NearestTwo::NONE;
+            let mut j = 0;
+            while j < blocks {
+                let d = kernel.dot_1x4(q, [rows[j], rows[j + 1], rows[j + 2], rows[j + 3]]);
+                for (k, &dk) in d.iter().enumerate() {
+                    let d2 = distance_from_dot(nq, norms_b[j + k], dk);
+                    n.offer((j + k) as u32, d2);
+                    b_to_a[j + k].offer(i as u32, d2);
+                }
+                j += 4;
+            }
+            for j in blocks..nb {
+                let d2 = distance_from_dot(nq, norms_b[j], kernel.dot(q, rows[j]));
+                n.offer(j as u32, d2);
+                b_to_a[j].offer(i as u32, d2);
+            }
+            a_to_b.push(n);
+        }
+        (a_to_b, b_to_a)
     }
-    (a_to_b, b_to_a)
 }
 
 #[cfg(test)]
@@ -141,6 +197,14 @@ mod tests {
     }
 
     #[test]
+    fn the_dot_form_agrees_with_the_direct_distance() {
+        let a: Vec<f32> = (0..128).map(|k| (k as f32 * 0.37).sin() * 0.1).collect();
+        let b: Vec<f32> = (0..128).map(|k| (k as f32 * 0.11).cos() * 0.1).collect();
+        let d = distance_from_dot(dot(&a, &a), dot(&b, &b), dot(&a, &b));
+        assert!((d - squared_distance(&a, &b)).abs() < 1e-5);
+    }
+
+    #[test]
     fn both_ways_agrees_with_two_one_way_searches() {
         let a: Vec<f32> = (0..5 * 16)
             .map(|k| ((k * 7919) % 101) as f32 / 101.0)
@@ -151,5 +215,13 @@ mod tests {
         let (ab, ba) = nearest_two_both_ways(&a, &b, 16);
         assert_eq!(ab, nearest_two(&a, &b, 16));
         assert_eq!(ba, nearest_two(&b, &a, 16));
+        // The portable kernel gives the same bits as the dispatched one.
+        let portable = BothWays {
+            a: &a,
+            b: &b,
+            dim: 16,
+        }
+        .run(super::super::dot::Portable);
+        assert_eq!((ab, ba), portable);
     }
 }

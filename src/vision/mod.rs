@@ -16,6 +16,7 @@
 mod camera;
 mod correspondence;
 mod derotation;
+mod dot;
 mod kdtree;
 mod matching;
 mod module;

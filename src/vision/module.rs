@@ -5,7 +5,8 @@
 //!
 //! ```text
 //!  1. V_t: SURF of the frame, once (shared: the state's Bag of Words reads the same features)
-//!  2. M_t: matching of V_t against V_(t−1) (KD-tree or exhaustive), ratio test, mutual check
+//!  2. M_t: matching of V_t against V_(t−1) (exhaustive, or the thesis's KD-tree), ratio test,
+//!     mutual check
 //!  3. turning:          Table 3.3 ─▶ steering, increments Δex, Δey     (the controller adds them)
 //!     forward/backward: Table 3.1 ─▶ vanishing point ─▶ average of the last h ─▶ ex, ey
 //!                       or the derotated RANSAC focus over `baseline_frames` ─▶ ex, ey
@@ -82,7 +83,10 @@ pub enum EstimatorKind {
 pub struct VisionParams {
     /// SURF (default: the thesis's OpenCV setting).
     pub surf: SurfParams,
-    /// Matcher (default: KD-tree, as the thesis).
+    /// Matcher (default: exhaustive). The thesis chose its KD-tree for speed (§3.2, §4.1); here,
+    /// at a frame's few hundred 128-value descriptors, exhaustive search is exact and several
+    /// times faster than the best-bin-first tree at the thesis's 250 leaves (README,
+    /// benchmarks), so it is the default; `MatcherKind::KdTree` gives the thesis's matcher.
     pub matcher: MatcherKind,
     /// KD-tree parameters (default: 250 leaves, 5 neighbours).
     pub kdtree: KdTreeParams,
@@ -108,7 +112,7 @@ impl Default for VisionParams {
     fn default() -> Self {
         Self {
             surf: SurfParams::default(),
-            matcher: MatcherKind::KdTree,
+            matcher: MatcherKind::Exhaustive,
             kdtree: KdTreeParams::default(),
             correspondence: CorrespondenceParams::default(),
             vanishing_point: VanishingPointParams::default(),

@@ -16,9 +16,15 @@
 //!   (|sin| < 10⁻³) are skipped.
 //! - Step 4: "coarse intersection points with precision p" are cells ⌊x/p⌋, ⌊y/p⌋ of a p × p grid.
 //! - Step 6: "a difference in confidence greater than fs between f_i and f_(i+1)" is read as a
-//!   relative drop, f_i − f_(i+1) > fs·f_i: the hypotheses are the clusters ranked before the
-//!   first such drop (all of them when there is none, which then usually exceeds
-//!   maxHypothesis and is refused as a uniform spread).
+//!   difference of the confidences themselves, f_i − f_(i+1) > fs. Confidences are #points ÷
+//!   #vectors; with n vectors there are up to n(n − 1)/2 intersections, so they are not bounded
+//!   by 1: the cut falls after the clusters that stand out from the next by more than fs·n
+//!   intersections. A vanishing point gathers O(n²) intersections and stands out at once (also
+//!   when it lies on a cell corner and its points split between up to four cells: the cut comes
+//!   after the first, and step 7's refinement gathers the others); a uniform spread has no such
+//!   step, so every cluster counts, which exceeds maxHypothesis and is refused. (Read as a
+//!   relative drop, f_(i+1) < (1 − fs)·f_i, a point near a cell corner, whose cells hold 100 %,
+//!   21 %, 15 % and 7 % of the top count, would never be cut and would be refused.)
 //! - Step 7: the centre of mass of a cluster's points is biased towards the inside of its cell
 //!   when the true point lies near a cell border; the centre is therefore re-estimated as the
 //!   mean of the points inside a p × p square about it (three mean-shift steps). The refined
@@ -49,7 +55,8 @@ use super::surf::Features;
 pub struct VanishingPointParams {
     /// Cell size of the coarse intersections (default: 40 px; Table 3.1 step 4, p).
     pub precision_px: f32,
-    /// Relative drop in confidence that ends the hypotheses (default: 0.8; step 6, fs).
+    /// Drop in confidence (intersections ÷ vectors) between consecutive ranked clusters that
+    /// ends the hypotheses (default: 0.8; step 6, fs; see the module docs for the reading).
     pub confidence_drop: f32,
     /// More hypotheses than this: a uniform spread, no vanishing point (default: 8; step 8,
     /// maxHypothesis).
@@ -173,13 +180,13 @@ pub fn estimate(
             min: params.min_vectors,
         });
     }
-    let first = hypotheses(&vectors, params);
-    if first.is_empty() {
+    let (count, first) = hypotheses(&vectors, params, params.max_hypotheses);
+    if count == 0 {
         return Err(VanishingPointRefusal::NoIntersections);
     }
-    if first.len() > params.max_hypotheses {
+    if count > params.max_hypotheses {
         return Err(VanishingPointRefusal::UniformSpread {
-            hypotheses: first.len(),
+            hypotheses: count,
             max: params.max_hypotheses,
         });
     }
@@ -201,7 +208,7 @@ pub fn estimate(
         if vectors2.len() < params.min_vectors.max(2) {
             continue;
         }
-        let second = hypotheses(&vectors2, params);
+        let (_, second) = hypotheses(&vectors2, params, 1);
         let Some(top) = second.first() else { continue };
         // Table 3.1 8(d), with the comparison the thesis means (see the module docs).
         if best.as_ref().is_none_or(|b| top.confidence > b.confidence) {
@@ -238,11 +245,16 @@ fn is_directed_at(
 }
 
 /// Steps 3–7: intersections, cells, confidences, the cut at a drop, and the refined centres,
-/// strongest first.
-pub fn hypotheses(vectors: &[MotionVector], params: &VanishingPointParams) -> Vec<Hypothesis> {
+/// strongest first. Returns the number of hypotheses and the first `limit` of them (the others
+/// are counted, not refined: beyond maxHypothesis they only mean a refusal).
+pub fn hypotheses(
+    vectors: &[MotionVector],
+    params: &VanishingPointParams,
+    limit: usize,
+) -> (usize, Vec<Hypothesis>) {
     let points = intersections(vectors);
     if points.is_empty() {
-        return Vec::new();
+        return (0, Vec::new());
     }
     let grid = Grid::new(points, params.precision_px);
     // Rank cells by their number of points (ties by cell, so the order is total).
@@ -257,15 +269,15 @@ pub fn hypotheses(vectors: &[MotionVector], params: &VanishingPointParams) -> Ve
         let c = &grid.cells[ranked[k]];
         (c.end - c.start) as f32
     };
+    let n_vectors = vectors.len() as f32;
     let mut n = ranked.len();
     for k in 0..ranked.len() - 1 {
-        if count(k) - count(k + 1) > params.confidence_drop * count(k) {
+        if (count(k) - count(k + 1)) / n_vectors > params.confidence_drop {
             n = k + 1;
             break;
         }
     }
-    let n_vectors = vectors.len() as f32;
-    ranked[..n]
+    let refined = ranked[..n.min(limit)]
         .iter()
         .map(|&c| {
             let cell = &grid.cells[c];
@@ -278,13 +290,18 @@ pub fn hypotheses(vectors: &[MotionVector], params: &VanishingPointParams) -> Ve
                 confidence: window_points as f32 / n_vectors,
             }
         })
-        .collect()
+        .collect();
+    (n, refined)
 }
 
 /// Intersections of the rays base + s·(tip − base), s ≥ 0, of every pair of vectors.
 pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
     // Far-away intersections (near-parallel rays) carry no information at this image size.
     const LIMIT: f32 = 1.0e5;
+    debug_assert!(
+        vectors.len() < 2900,
+        "at most 2²² intersections are indexed"
+    );
     let rays: Vec<([f32; 2], [f32; 2])> = vectors
         .iter()
         .filter_map(|v| {
@@ -314,6 +331,15 @@ pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
     out
 }
 
+/// ⌊x⌋ for |x| < 2⁵⁰, without a call to the maths library.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    const OFFSET: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    let t = (x + OFFSET) as i64 - OFFSET as i64;
+    // x + 2⁵² rounds to an integer: step back where it rounded up.
+    if (t as f64) > x { t - 1 } else { t }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Cell {
     key: (i32, i32),
@@ -329,28 +355,96 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(mut points: Vec<[f32; 2]>, size: f32) -> Self {
-        let key = |p: &[f32; 2]| ((p[0] / size).floor() as i32, (p[1] / size).floor() as i32);
-        points.sort_unstable_by(|p, q| {
-            key(p)
-                .cmp(&key(q))
-                .then(p[0].total_cmp(&q[0]))
-                .then(p[1].total_cmp(&q[1]))
-        });
-        let mut cells: Vec<Cell> = Vec::new();
+    fn new(points: Vec<[f32; 2]>, size: f32) -> Self {
+        // Cells near the image (|cell| < DENSE) are counted in a dense table and their points
+        // placed by a counting sort; the few points further out are sorted. Cells end up in
+        // increasing (x, y) order, each cell's points in their input order.
+        const DENSE: i64 = 32;
+        let side = (2 * DENSE) as usize;
+        let inv = 1.0 / f64::from(size);
+        let cell = |p: &[f32; 2]| {
+            (
+                floor_i64(f64::from(p[0]) * inv),
+                floor_i64(f64::from(p[1]) * inv),
+            )
+        };
+        let dense_index = |(cx, cy): (i64, i64)| {
+            (cx.abs() < DENSE && cy.abs() < DENSE)
+                .then(|| (cx + DENSE) as usize * side + (cy + DENSE) as usize)
+        };
+        let mut counts = vec![0u32; side * side + 1];
+        let mut overflow: Vec<(i64, i64, u32)> = Vec::new();
+        let mut slots: Vec<u32> = Vec::with_capacity(points.len());
         for (i, p) in points.iter().enumerate() {
-            let k = key(p);
-            match cells.last_mut() {
-                Some(c) if c.key == k => c.end = i + 1,
-                _ => cells.push(Cell {
-                    key: k,
-                    start: i,
-                    end: i + 1,
-                }),
+            let c = cell(p);
+            match dense_index(c) {
+                Some(d) => {
+                    counts[d + 1] += 1;
+                    slots.push(d as u32);
+                }
+                None => {
+                    overflow.push((c.0, c.1, i as u32));
+                    slots.push(u32::MAX);
+                }
             }
         }
+        for d in 1..counts.len() {
+            counts[d] += counts[d - 1];
+        }
+        let mut fill = counts.clone();
+        let mut dense_points = vec![[0.0f32; 2]; counts[side * side] as usize];
+        for (p, &d) in points.iter().zip(&slots) {
+            if d != u32::MAX {
+                let at = &mut fill[d as usize];
+                dense_points[*at as usize] = *p;
+                *at += 1;
+            }
+        }
+        overflow.sort_unstable();
+        // Merge the dense cells (in index order, which is key order) and the overflow cells.
+        let mut sorted = Vec::with_capacity(points.len());
+        let mut cells: Vec<Cell> = Vec::new();
+        let mut push_cell = |key: (i32, i32),
+                             pts: &mut dyn Iterator<Item = [f32; 2]>,
+                             sorted: &mut Vec<[f32; 2]>| {
+            let start = sorted.len();
+            sorted.extend(pts);
+            cells.push(Cell {
+                key,
+                start,
+                end: sorted.len(),
+            });
+        };
+        let mut o = 0;
+        for d in 0..side * side {
+            let (lo, hi) = (counts[d] as usize, counts[d + 1] as usize);
+            if lo == hi {
+                continue;
+            }
+            let key = ((d / side) as i64 - DENSE, (d % side) as i64 - DENSE);
+            while o < overflow.len() && (overflow[o].0, overflow[o].1) < key {
+                let k = (overflow[o].0, overflow[o].1);
+                let start = o;
+                while o < overflow.len() && (overflow[o].0, overflow[o].1) == k {
+                    o += 1;
+                }
+                let mut it = overflow[start..o].iter().map(|e| points[e.2 as usize]);
+                push_cell((k.0 as i32, k.1 as i32), &mut it, &mut sorted);
+            }
+            let mut it = dense_points[lo..hi].iter().copied();
+            push_cell((key.0 as i32, key.1 as i32), &mut it, &mut sorted);
+        }
+        while o < overflow.len() {
+            let k = (overflow[o].0, overflow[o].1);
+            let start = o;
+            while o < overflow.len() && (overflow[o].0, overflow[o].1) == k {
+                o += 1;
+            }
+            let mut it = overflow[start..o].iter().map(|e| points[e.2 as usize]);
+            push_cell((k.0 as i32, k.1 as i32), &mut it, &mut sorted);
+        }
         Self {
-            points,
+            points: sorted,
             cells,
             size,
         }
@@ -374,8 +468,8 @@ impl Grid {
         for step in 0..=steps {
             let (mut sx, mut sy) = (0.0f64, 0.0f64);
             count = 0;
-            let kx0 = ((centre[0] - half) / self.size).floor() as i32;
-            let ky0 = ((centre[1] - half) / self.size).floor() as i32;
+            let kx0 = floor_i64(f64::from((centre[0] - half) / self.size)) as i32;
+            let ky0 = floor_i64(f64::from((centre[1] - half) / self.size)) as i32;
             for ky in ky0..=ky0 + 1 {
                 for kx in kx0..=kx0 + 1 {
                     let Ok(c) = self.cells.binary_search_by(|c| c.key.cmp(&(kx, ky))) else {
@@ -495,12 +589,41 @@ mod tests {
                 vector(base, tip)
             })
             .collect();
-        let h = hypotheses(&vectors, &VanishingPointParams::default());
-        assert!(!h.is_empty() && h.len() <= 4, "{h:?}");
+        let (n, h) = hypotheses(&vectors, &VanishingPointParams::default(), 8);
+        assert!((1..=4).contains(&n) && h.len() == n, "{h:?}");
         let err = (h[0].point[0] - target[0]).hypot(h[0].point[1] - target[1]);
         assert!(err < 1.0, "{h:?}");
         // The refined square gathers more than the best cell alone.
         assert!(h[0].window_points > h[0].cell_points, "{h:?}");
+    }
+
+    #[test]
+    fn the_grid_sorts_points_into_cells_in_key_order() {
+        let pts = vec![
+            [5.0, 5.0],
+            [-3.0, 2.0],
+            [4000.0, 1.0],
+            [6.0, 45.0],
+            [1.0, 1.0],
+            [-9000.0, -5.0],
+        ];
+        let g = Grid::new(pts, 10.0);
+        let keys: Vec<(i32, i32)> = g.cells.iter().map(|c| c.key).collect();
+        assert_eq!(keys, vec![(-900, -1), (-1, 0), (0, 0), (0, 4), (400, 0)]);
+        assert_eq!(
+            g.points,
+            vec![
+                [-9000.0, -5.0],
+                [-3.0, 2.0],
+                [5.0, 5.0],
+                [1.0, 1.0],
+                [6.0, 45.0],
+                [4000.0, 1.0]
+            ]
+        );
+        for x in [-2.5f64, -2.0, -0.0, 0.0, 0.3, 7.0, 1e9, -1e9] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
     }
 
     #[test]
