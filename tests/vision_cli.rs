@@ -124,7 +124,7 @@ fn vision_reports_every_listed_field() {
         "--motion",
         "turn",
         "--matcher",
-        "exhaustive",
+        "kdtree",
         "--json",
     ]);
     assert!(ok, "{err}");
