@@ -17,6 +17,16 @@
 //!
 //! Body frame x forward, y left, z up; pitch > 0 nose down; the optical frame +z forward, +x
 //! right, +y down (ARCHITECTURE.md).
+//!
+//! While walking, the accelerometer measures the gait's accelerations as well as gravity: the
+//! trot's lateral sway accelerates the body in phase with its roll, so that the roll read from
+//! one reading is more than twice the true one (in the simulator's gait, ±3.6° against ±1.5°),
+//! and a derotation with it turns the flow the wrong way by more than it was turned. The sway is
+//! periodic, so its accelerations cancel over a gait cycle: [`GravityFilter`] averages the
+//! readings over a window (by default one gait period, 20 frames), which keeps the slow changes
+//! of attitude (a slope, the walk's pitch as it starts) and drops the gait's oscillation. The
+//! oscillation itself is not observable from the accelerometer; over a baseline of one gait
+//! period it also cancels in the flow.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -52,10 +62,67 @@ pub fn level_from_camera(head: HeadAngles, roll_rad: f32, pitch_rad: f32) -> Rot
         * body_from_camera_rotation(head)
 }
 
-/// The measured attitude of the camera for an observation.
+/// The measured attitude of the camera for an observation, from its one accelerometer reading.
 pub fn measured_attitude(observation: &Observation) -> Rotation3<f32> {
     let (roll, pitch) = observation.gravity_roll_pitch_rad();
     level_from_camera(observation.head, roll, pitch)
+}
+
+/// Roll and pitch (radians) from a specific-force reading in Tekkotsu's axes (backward, left,
+/// downward), as [`Observation::gravity_roll_pitch_rad`] reads them.
+pub fn roll_pitch_from_accel(accel_m_per_s2: [f32; 3]) -> (f32, f32) {
+    let [b, l, d] = accel_m_per_s2;
+    let (fx, fy, fz) = (-b, l, -d);
+    (
+        libm::atan2f(fy, fz),
+        libm::atan2f(fx, libm::sqrtf(fy * fy + fz * fz)),
+    )
+}
+
+/// The mean of the last `window` accelerometer readings: gravity's direction with the gait's
+/// periodic accelerations averaged out (see the module docs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GravityFilter {
+    window: usize,
+    readings: std::collections::VecDeque<[f32; 3]>,
+}
+
+impl GravityFilter {
+    /// A filter over `window` readings (at least 1; 1 is no filtering).
+    pub fn new(window: usize) -> Self {
+        Self {
+            window: window.max(1),
+            readings: std::collections::VecDeque::with_capacity(window.max(1)),
+        }
+    }
+
+    /// Adds a reading and returns the mean of the stored ones.
+    pub fn push(&mut self, accel_m_per_s2: [f32; 3]) -> [f32; 3] {
+        if self.readings.len() == self.window {
+            self.readings.pop_front();
+        }
+        self.readings.push_back(accel_m_per_s2);
+        let n = self.readings.len() as f32;
+        let mut sum = [0.0f32; 3];
+        for r in &self.readings {
+            for (s, v) in sum.iter_mut().zip(r) {
+                *s += v;
+            }
+        }
+        sum.map(|s| s / n)
+    }
+
+    /// Forgets the readings.
+    pub fn clear(&mut self) {
+        self.readings.clear();
+    }
+
+    /// The camera's attitude for an observation: its head joints and the filtered gravity
+    /// (the observation's reading added to the filter first).
+    pub fn attitude(&mut self, observation: &Observation) -> Rotation3<f32> {
+        let (roll, pitch) = roll_pitch_from_accel(self.push(observation.accel_m_per_s2));
+        level_from_camera(observation.head, roll, pitch)
+    }
 }
 
 /// The rotation of camera B in camera A's frame, and its application to pixels.
@@ -96,6 +163,19 @@ impl Derotation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_filter_averages_out_a_periodic_acceleration() {
+        let mut f = GravityFilter::new(4);
+        let mut last = [0.0; 3];
+        for k in 0..12 {
+            let sway = if k % 2 == 0 { 0.4 } else { -0.4 };
+            last = f.push([2.0, sway, -9.6]);
+        }
+        assert_eq!(last, [2.0, 0.0, -9.6]);
+        let (roll, pitch) = roll_pitch_from_accel(last);
+        assert!(roll.abs() < 1e-6 && (pitch - (-2.0f32).atan2(9.6)).abs() < 1e-6);
+    }
 
     #[test]
     fn at_zero_joints_the_camera_looks_forward() {

@@ -35,7 +35,7 @@ use super::camera::CameraIntrinsics;
 use super::correspondence::{
     Correspondence, CorrespondenceParams, WindowPairs, correspondence_ratio, correspondences,
 };
-use super::derotation::{Derotation, measured_attitude};
+use super::derotation::{Derotation, GravityFilter};
 use super::kdtree::{KdTree, KdTreeParams, SearchScratch, SearchStats};
 use super::matching::{NearestTwo, nearest_two_both_ways};
 use super::ransac::{Flow, RansacParams, estimate_focus};
@@ -104,6 +104,9 @@ pub struct VisionParams {
     pub camera: CameraIntrinsics,
     /// Derotate the RANSAC flow with the measured rotation (default: true).
     pub derotate: bool,
+    /// Accelerometer readings averaged for the attitude (default: 20 frames, one gait period
+    /// of the stock trot; 1 reads each frame alone; see `vision::derotation`).
+    pub gravity_window_frames: usize,
     /// Seed of the RANSAC stream (default: 0).
     pub seed: u64,
 }
@@ -121,6 +124,7 @@ impl Default for VisionParams {
             estimator: EstimatorKind::Thesis,
             camera: CameraIntrinsics::default(),
             derotate: true,
+            gravity_window_frames: 20,
             seed: 0,
         }
     }
@@ -255,6 +259,7 @@ pub struct VisionModule {
     /// The last frames, oldest first (as many as the RANSAC baseline needs).
     history: VecDeque<Arc<FrameFeatures>>,
     vanishing_points: VanishingPointHistory,
+    gravity: GravityFilter,
     last_motion: Motion,
     rng: ChaCha8Rng,
 }
@@ -268,6 +273,7 @@ impl VisionModule {
         rng.set_stream(0x5641_4e49_5348_494e); // "VANISHIN"
         Ok(Self {
             vanishing_points: VanishingPointHistory::new(params.vanishing_point.history_len),
+            gravity: GravityFilter::new(params.gravity_window_frames),
             params,
             surf,
             scratch: SearchScratch::default(),
@@ -286,6 +292,7 @@ impl VisionModule {
     pub fn reset(&mut self) {
         self.history.clear();
         self.vanishing_points.clear();
+        self.gravity.clear();
         self.last_motion = Motion::None;
     }
 
@@ -322,7 +329,7 @@ impl VisionModule {
             frame: observation.frame,
         })?;
         let t0 = Instant::now();
-        let attitude = measured_attitude(observation);
+        let attitude = self.gravity.attitude(observation);
         let current = Arc::new(self.extract(observation.frame, image, attitude));
         let mut timing = PhaseTimings {
             surf_s: t0.elapsed().as_secs_f64(),

@@ -35,7 +35,9 @@ pub struct RansacParams {
     pub refit_rounds: usize,
     /// Fewest inliers for an answer (default: 6).
     pub min_inliers: usize,
-    /// Frames between A and B for the vision module (default: 10).
+    /// Frames between A and B for the vision module (default: 20, one gait period of the stock
+    /// trot: the gait's sway and roll come back to the same phase, so the window's displacement
+    /// is the walking direction and the gait's rotation cancels in the flow).
     pub baseline_frames: usize,
 }
 
@@ -47,7 +49,7 @@ impl Default for RansacParams {
             min_flow_px: 0.5,
             refit_rounds: 2,
             min_inliers: 6,
-            baseline_frames: 10,
+            baseline_frames: 20,
         }
     }
 }
