@@ -7,6 +7,9 @@ use clap::{Parser, Subcommand};
 mod check_world;
 mod drive;
 pub mod render;
+mod features;
+mod gray_image;
+mod vision;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -27,6 +30,11 @@ pub enum Command {
     Drive(drive::Args),
     /// Render one frame of the robot camera or the zenith camera at a given pose.
     Render(render::Args),
+    /// The vision step on a pair of images: keypoints, matches, correspondences, and the
+    /// vanishing point (forward/backward) or steering angle (turn).
+    Vision(vision::Args),
+    /// The SURF keypoints of an image.
+    Features(features::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -36,6 +44,8 @@ pub fn main() -> ExitCode {
         Command::CheckWorld(args) => check_world::run(args),
         Command::Drive(args) => drive::run(args),
         Command::Render(args) => render::run(args),
+        Command::Vision(args) => vision::run(args),
+        Command::Features(args) => features::run(args),
     };
     match result {
         Ok(code) => code,
