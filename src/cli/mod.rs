@@ -4,11 +4,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod act;
 mod check_world;
 mod drive;
-pub mod render;
+mod experiment;
 mod features;
 mod gray_image;
+pub mod render;
 mod vision;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
@@ -35,6 +37,13 @@ pub enum Command {
     Vision(vision::Args),
     /// The SURF keypoints of an image.
     Features(features::Args),
+    /// One action of the learning (FORWARD, BACKWARD, LEFT, RIGHT), closed loop by vision or
+    /// open loop, from the world's start pose; writes the files of drive (with a phase column)
+    /// and the outcome.
+    Act(act::Args),
+    /// An experiment of the thesis's chapter 4 in simulation (markdown table beside the
+    /// thesis's figures, DIR/NAME.json, DIR/NAME.csv).
+    Experiment(experiment::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -46,6 +55,8 @@ pub fn main() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),
+        Command::Act(args) => act::run(args),
+        Command::Experiment(args) => experiment::run(args),
     };
     match result {
         Ok(code) => code,

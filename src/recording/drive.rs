@@ -34,6 +34,25 @@ pub struct Commands {
 pub trait CommandSource {
     /// The commands to send after `observation`; `None` ends the episode.
     fn next_commands(&mut self, observation: &Observation) -> Option<Commands>;
+
+    /// Extra `trajectory.csv` columns this source fills, after the standard ones (default:
+    /// none; the closed-loop actions name `phase`).
+    fn extra_columns(&self) -> &[&'static str] {
+        &[]
+    }
+
+    /// The values of [`extra_columns`](Self::extra_columns) for the row being written: the
+    /// source's state while the command in force was carried out, i.e. before
+    /// [`next_commands`](Self::next_commands) sees that row's observation (default: none).
+    fn extra_values(&self) -> Vec<&str> {
+        Vec::new()
+    }
+
+    /// How the episode ended, in words, for `summary.json`'s `outcome` (default: `None`, and
+    /// the summary leaves the field out).
+    fn outcome(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Limits on an episode.
@@ -104,11 +123,14 @@ where
     loop {
         let truth = robot.ground_truth();
         writer
-            .write_row(&TrajectoryRow {
-                observation: &observation,
-                ground_truth: truth,
-                command: in_force,
-            })
+            .write_row_with(
+                &TrajectoryRow {
+                    observation: &observation,
+                    ground_truth: truth,
+                    command: in_force,
+                },
+                &source.extra_values(),
+            )
             .map_err(DriveError::Write)?;
         outcome.rows += 1;
         outcome.sim_time_s =
@@ -151,7 +173,8 @@ pub struct RecordedFiles {
 }
 
 /// Drives `robot` with `source` and writes `out_dir/trajectory.csv` and `out_dir/summary.json`
-/// (the folder is created). Returns the summary and the files' paths.
+/// (the folder is created). Returns the summary and the files' paths. The source's extra
+/// columns follow the standard ones in the CSV, and its outcome goes into the summary.
 pub fn record_drive<R, S>(
     robot: &mut R,
     source: &mut S,
@@ -173,7 +196,9 @@ where
     };
     std::fs::create_dir_all(out_dir).map_err(at(out_dir))?;
     let file = File::create(&files.trajectory).map_err(at(&files.trajectory))?;
-    let mut writer = TrajectoryWriter::new(BufWriter::new(file)).map_err(at(&files.trajectory))?;
+    let mut writer =
+        TrajectoryWriter::with_extra_columns(BufWriter::new(file), source.extra_columns())
+            .map_err(at(&files.trajectory))?;
     let outcome = drive(robot, source, &mut writer, limits).map_err(|e| match e {
         DriveError::Write(source) => DriveError::Io {
             path: files.trajectory.clone(),
@@ -186,7 +211,8 @@ where
         .map_err(|e| e.into_error())
         .and_then(|f| f.sync_all())
         .map_err(at(&files.trajectory))?;
-    let summary = Summary::new(inputs, &outcome, sha256);
+    let mut summary = Summary::new(inputs, &outcome, sha256);
+    summary.outcome = source.outcome();
     std::fs::write(&files.summary, summary.to_json()).map_err(at(&files.summary))?;
     Ok((summary, files))
 }

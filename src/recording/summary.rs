@@ -20,7 +20,8 @@
 //! ```
 //!
 //! `collisions` counts contact onsets (free → touching a wall); `final_pose` is `null` without
-//! ground truth. Numbers are rounded (positions to 1 µm, angles to 0.0001°) so the text is short
+//! ground truth. A command source that says how the episode ended (the actions of
+//! `aibo-nav act`) adds `"outcome"` after `trajectory_sha256`. Numbers are rounded (positions to 1 µm, angles to 0.0001°) so the text is short
 //! and stable.
 
 use serde::{Deserialize, Serialize};
@@ -84,6 +85,10 @@ pub struct Summary {
     pub path_length_m: f64,
     /// SHA-256 of `trajectory.csv`'s bytes (hex).
     pub trajectory_sha256: String,
+    /// How the episode ended, where the command source says (`aibo-nav act`: `completed`,
+    /// `vetoed`, `timed_out`, `lost_lock`); left out of the JSON otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outcome: Option<String>,
 }
 
 impl Summary {
@@ -108,6 +113,7 @@ impl Summary {
             contact_frames: outcome.contact_frames,
             path_length_m: round(outcome.path_length_m, 6),
             trajectory_sha256,
+            outcome: None,
         }
     }
 

@@ -12,6 +12,11 @@
 //! IR readings are clamped to the ERS-7 sensors' ranges (a nose against a wall reads the minimum,
 //! never "free"). Pose columns and `in_contact` are empty without ground truth. The writer hashes
 //! the bytes it writes (SHA-256) for `summary.json`.
+//!
+//! A command source may fill more columns after these
+//! ([`CommandSource::extra_columns`](super::CommandSource::extra_columns)): the closed-loop
+//! actions append `phase`. [`TrajectoryWriter::with_extra_columns`] names them in the header and
+//! [`TrajectoryWriter::write_row_with`] writes their values (text, written as given).
 
 use std::fmt::Write as _;
 use std::io::{self, Write};
@@ -44,25 +49,58 @@ pub struct TrajectoryWriter<W: Write> {
     hasher: Sha256,
     first_frame: Option<u32>,
     line: String,
+    /// Number of extra columns after the standard ones.
+    extra_columns: usize,
 }
 
 impl<W: Write> TrajectoryWriter<W> {
     /// A writer that has written the header.
     pub fn new(out: W) -> io::Result<Self> {
+        Self::with_extra_columns(out, &[])
+    }
+
+    /// A writer whose header names `extra` columns after the standard ones (each a plain
+    /// name: no comma, quote or line break).
+    pub fn with_extra_columns(out: W, extra: &[&str]) -> io::Result<Self> {
         let mut w = Self {
             out,
             hasher: Sha256::new(),
             first_frame: None,
             line: String::with_capacity(256),
+            extra_columns: extra.len(),
         };
         w.line.push_str(TRAJECTORY_HEADER);
+        for name in extra {
+            check_cell(name)?;
+            w.line.push(',');
+            w.line.push_str(name);
+        }
         w.line.push('\n');
         w.flush_line()?;
         Ok(w)
     }
 
-    /// Writes one row.
+    /// Writes one row (a writer with extra columns leaves them empty).
     pub fn write_row(&mut self, row: &TrajectoryRow<'_>) -> io::Result<()> {
+        self.write_row_with(row, &[])
+    }
+
+    /// Writes one row with the values of the extra columns (as many as the header names, or
+    /// none to leave them empty; each without comma, quote or line break).
+    pub fn write_row_with(&mut self, row: &TrajectoryRow<'_>, extra: &[&str]) -> io::Result<()> {
+        if !extra.is_empty() && extra.len() != self.extra_columns {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "{} extra values for {} extra columns",
+                    extra.len(),
+                    self.extra_columns
+                ),
+            ));
+        }
+        for value in extra {
+            check_cell(value)?;
+        }
         let o = row.observation;
         let first = *self.first_frame.get_or_insert(o.frame);
         let t_s = o.frame.wrapping_sub(first) as f64 / CAMERA_FPS as f64;
@@ -107,6 +145,12 @@ impl<W: Write> TrajectoryWriter<W> {
             l.push(',');
             fixed(l, a as f64, 3);
         }
+        for k in 0..self.extra_columns {
+            l.push(',');
+            if let Some(value) = extra.get(k) {
+                l.push_str(value);
+            }
+        }
         l.push('\n');
         self.flush_line()
     }
@@ -128,6 +172,17 @@ impl<W: Write> TrajectoryWriter<W> {
         self.line.clear();
         Ok(())
     }
+}
+
+/// A cell of an extra column must not break the CSV: no comma, quote or line break.
+fn check_cell(text: &str) -> io::Result<()> {
+    if text.contains([',', '"', '\n', '\r']) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("CSV cell {text:?} holds a comma, quote or line break"),
+        ));
+    }
+    Ok(())
 }
 
 /// Wraps degrees to (−180, 180].
@@ -224,5 +279,27 @@ mod tests {
             .map(|b| format!("{b:02x}"))
             .collect();
         assert_eq!(sha, direct);
+    }
+
+    #[test]
+    fn extra_columns_follow_the_standard_ones() {
+        let mut w = TrajectoryWriter::with_extra_columns(Vec::new(), &["phase"]).unwrap();
+        let o = obs(0);
+        let row = TrajectoryRow {
+            observation: &o,
+            ground_truth: None,
+            command: WalkCommand::STOP,
+        };
+        w.write_row_with(&row, &["walk"]).unwrap();
+        w.write_row(&row).unwrap();
+        assert!(w.write_row_with(&row, &["a", "b"]).is_err());
+        assert!(w.write_row_with(&row, &["a,b"]).is_err());
+        let (bytes, _) = w.finish().unwrap();
+        let text = String::from_utf8(bytes).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], format!("{TRAJECTORY_HEADER},phase"));
+        assert!(lines[1].ends_with(",-9.600,walk"), "{}", lines[1]);
+        assert!(lines[2].ends_with(",-9.600,"), "{}", lines[2]);
+        assert_eq!(lines.len(), 3);
     }
 }

@@ -1,0 +1,226 @@
+//! Odometry as the robot would do it, without ground truth: the walk's *commanded* velocity
+//! integrated over the observations' timestamps, through the acceleration limit the walk applies
+//! (Tekkotsu's walk reports the same kind of dead reckoning). It measures how far a FORWARD or
+//! BACKWARD has gone, and plans the commands of the open-loop actions.
+//!
+//! ```text
+//!   command in force (normalised) × max speed = target ─▶ |dv| ≤ a·dt ─▶ v ─▶ ∫ v dt = distance
+//!   stop when distance + v²/(2a) + v·dt/2 ≥ extent (the ramp down covers v²/(2a))
+//! ```
+//!
+//! It knows nothing of the walk's speed-gain error or slips (σ 5 % in the simulator): a real
+//! robot would not either, so the extent walked is the commanded one, and the vision corrects
+//! the direction only.
+
+use crate::robot::{WALK_MAX_BACKWARD_M_PER_S, WALK_MAX_FORWARD_M_PER_S, WALK_MAX_TURN_RAD_PER_S};
+
+/// The walk's figures that the odometry assumes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometryParams {
+    /// Speed of a forward value of +1 (default: 0.160 m/s, the stock ERS-7 walk).
+    pub max_forward_m_per_s: f64,
+    /// Speed of a forward value of −1 (default: 0.156 m/s).
+    pub max_backward_m_per_s: f64,
+    /// Turn rate of a turn value of ±1 (default: 2.03 rad/s).
+    pub max_turn_rad_per_s: f64,
+    /// The walk's linear acceleration limit (default: 0.5 m/s², the simulator's assumption:
+    /// no source gives Tekkotsu's).
+    pub accel_m_per_s2: f64,
+    /// The walk's angular acceleration limit (default: 6 rad/s², likewise an assumption).
+    pub turn_accel_rad_per_s2: f64,
+}
+
+impl Default for OdometryParams {
+    fn default() -> Self {
+        Self {
+            max_forward_m_per_s: WALK_MAX_FORWARD_M_PER_S,
+            max_backward_m_per_s: WALK_MAX_BACKWARD_M_PER_S,
+            max_turn_rad_per_s: WALK_MAX_TURN_RAD_PER_S,
+            accel_m_per_s2: 0.5,
+            turn_accel_rad_per_s2: 6.0,
+        }
+    }
+}
+
+/// Dead reckoning of the forward motion from the commands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkOdometry {
+    params: OdometryParams,
+    speed_m_per_s: f64,
+    distance_m: f64,
+}
+
+impl WalkOdometry {
+    /// Standing still, nothing walked.
+    pub fn new(params: OdometryParams) -> Self {
+        Self {
+            params,
+            speed_m_per_s: 0.0,
+            distance_m: 0.0,
+        }
+    }
+
+    /// Advances by `dt_s` with `forward` (the normalised forward command in force).
+    pub fn advance(&mut self, dt_s: f64, forward: f32) {
+        let p = &self.params;
+        let f = (forward as f64).clamp(-1.0, 1.0);
+        let target = if f >= 0.0 {
+            f * p.max_forward_m_per_s
+        } else {
+            f * p.max_backward_m_per_s
+        };
+        let v0 = self.speed_m_per_s;
+        let max_dv = p.accel_m_per_s2 * dt_s;
+        let dv = (target - v0).clamp(-max_dv, max_dv);
+        // Within the interval the speed ramps, then holds: integrate the two pieces exactly.
+        let ramp_s = if max_dv > 0.0 {
+            dt_s * dv.abs() / max_dv
+        } else {
+            0.0
+        };
+        let v1 = v0 + dv;
+        self.distance_m += 0.5 * (v0 + v1) * ramp_s + v1 * (dt_s - ramp_s);
+        self.speed_m_per_s = v1;
+    }
+
+    /// Signed distance walked (metres, > 0 forward).
+    pub fn distance_m(&self) -> f64 {
+        self.distance_m
+    }
+
+    /// Signed speed now (m/s).
+    pub fn speed_m_per_s(&self) -> f64 {
+        self.speed_m_per_s
+    }
+
+    /// How far the walk goes on after a stop command now (metres, unsigned).
+    pub fn stopping_distance_m(&self) -> f64 {
+        self.speed_m_per_s * self.speed_m_per_s / (2.0 * self.params.accel_m_per_s2)
+    }
+
+    /// Whether a stop sent now lands closest to `extent_m` (unsigned) of the walk: stopping a
+    /// frame later would add about `speed·dt` more.
+    pub fn should_stop(&self, extent_m: f64, dt_s: f64) -> bool {
+        self.distance_m.abs() + self.stopping_distance_m() + 0.5 * self.speed_m_per_s.abs() * dt_s
+            >= extent_m
+    }
+}
+
+/// A command held for whole frames, then a stop: the open-loop actions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NominalHold {
+    /// Frames to hold the command.
+    pub frames: u32,
+    /// The command's magnitude (normalised, ≤ the requested one).
+    pub magnitude: f32,
+}
+
+/// Plans a hold of whole frames (`frame_s` each) that covers `extent` (metres or radians) on the
+/// nominal walk (maximum speed `max_speed` per unit command, acceleration limit `accel`), at a
+/// magnitude of at most `magnitude`: the fewest frames that reach the extent, and the magnitude
+/// lowered so that it is reached exactly. Held for T at speed v, a ramped walk covers v·T when
+/// T ≥ v/a (the ramp up loses what the ramp down adds) and a·T² otherwise.
+pub fn nominal_hold(
+    extent: f64,
+    max_speed: f64,
+    accel: f64,
+    magnitude: f32,
+    frame_s: f64,
+) -> NominalHold {
+    let extent = extent.abs();
+    let v = max_speed * (magnitude as f64).clamp(0.0, 1.0);
+    if extent <= 0.0 || v <= 0.0 || frame_s <= 0.0 {
+        return NominalHold {
+            frames: 0,
+            magnitude: 0.0,
+        };
+    }
+    let covered = |v: f64, t: f64| if t >= v / accel { v * t } else { accel * t * t };
+    let mut frames = 1u32;
+    while covered(v, frames as f64 * frame_s) < extent {
+        frames += 1;
+    }
+    let t = frames as f64 * frame_s;
+    // Lowered to v′ = extent/t, the hold covers v′·t = extent exactly: the ramp completes in
+    // time, since covered(v, t) ≥ extent implies extent ≤ a·t² (both branches), i.e. v′ ≤ a·t.
+    let speed = extent / t;
+    NominalHold {
+        frames,
+        magnitude: ((speed / max_speed) as f32).min(magnitude),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn odometry_follows_the_ramp_and_stops_on_time() {
+        let mut o = WalkOdometry::new(OdometryParams::default());
+        let dt = 1.0 / 30.0;
+        let mut frames = 0;
+        while !o.should_stop(0.3, dt) {
+            o.advance(dt, 1.0);
+            frames += 1;
+        }
+        while o.speed_m_per_s() > 0.0 {
+            o.advance(dt, 0.0);
+        }
+        assert!(
+            (o.distance_m() - 0.3).abs() < 0.16 * dt,
+            "{}",
+            o.distance_m()
+        );
+        // 0.3 m at 0.16 m/s is 1.875 s of walking.
+        assert!((frames as f64 * dt - 1.875).abs() < 0.1, "{frames}");
+    }
+
+    #[test]
+    fn backward_walks_count_negative() {
+        let mut o = WalkOdometry::new(OdometryParams::default());
+        for _ in 0..60 {
+            o.advance(1.0 / 30.0, -1.0);
+        }
+        assert!(o.distance_m() < -0.25 && o.speed_m_per_s() < -0.15);
+    }
+
+    #[test]
+    fn nominal_holds_cover_the_extent_exactly() {
+        let p = OdometryParams::default();
+        let dt = 1.0 / 30.0;
+        for &(extent, max, accel) in &[
+            (0.3, p.max_forward_m_per_s, p.accel_m_per_s2),
+            (1.5, p.max_forward_m_per_s, p.accel_m_per_s2),
+            (
+                90f64.to_radians(),
+                p.max_turn_rad_per_s,
+                p.turn_accel_rad_per_s2,
+            ),
+            (
+                20f64.to_radians(),
+                p.max_turn_rad_per_s,
+                p.turn_accel_rad_per_s2,
+            ),
+        ] {
+            let hold = nominal_hold(extent, max, accel, 0.5, dt);
+            // Simulate the ramped walk at the planned magnitude.
+            let (mut v, mut d) = (0.0f64, 0.0f64);
+            let target = hold.magnitude as f64 * max;
+            let n = 10_000;
+            let h = dt / n as f64;
+            for k in 0..(hold.frames as usize + 40) * n {
+                let goal = if k < hold.frames as usize * n {
+                    target
+                } else {
+                    0.0
+                };
+                v += (goal - v).clamp(-accel * h, accel * h);
+                d += v * h;
+            }
+            assert!(
+                (d - extent).abs() < extent * 0.01,
+                "{extent}: {d} with {hold:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,404 @@
+//! `forward-control`: the thesis's Table 4.3, in simulation, with ground truth.
+//!
+//! Each run walks FORWARD 1.5 m down the T-maze's stem from the world's start pose, perturbed by
+//! the run's seed (±2 cm, ±3°), once closed loop (the vanishing point, Table 3.2) and once open
+//! loop (full speed for the nominal time), with the same seed: the same start pose and the same
+//! walk errors. The criteria are fixed so that the numbers mean the same in every run:
+//!
+//! ```text
+//!   start pose's line: through the perturbed start, along its heading
+//!   correct          final |lateral| < 10 cm, |heading error| < 5°, no wall contact on the way
+//!   left deviation   otherwise, ended at +y of the line (in the start frame)
+//!   right deviation  otherwise, ended at −y
+//! ```
+//!
+//! Outputs: `DIR/forward-control.json` (`closed_loop`, `open_loop`, `thesis`, `timing`),
+//! `DIR/forward-control.csv` (one row per run and mode), `DIR/forward-control.png` (the
+//! ground-truth paths over the zenith view: closed loop white, open loop orange), and a
+//! markdown table.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use serde::Serialize;
+
+use super::episode::{Episode, action_params_for_world, run_episode};
+use super::paths::draw_paths_over_zenith;
+use super::stats::{count_with_share, quantile, round_to};
+use crate::control::{Action, ActionParams, LoopMode};
+use crate::render::{Gpu, Renderer};
+use crate::world::World;
+
+/// The experiment's name (file stem of its outputs).
+pub const NAME: &str = "forward-control";
+
+/// Correct: final |lateral error| below this (metres).
+pub const LATERAL_LIMIT_M: f64 = 0.10;
+/// Correct: final |heading error| below this (degrees).
+pub const HEADING_LIMIT_DEG: f64 = 5.0;
+/// The walk's extent (metres).
+pub const EXTENT_M: f64 = 1.5;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// The world file (default: `worlds/tmaze.ron`).
+    pub world_file: PathBuf,
+    /// Runs per mode (the thesis: 50).
+    pub runs: usize,
+    /// Run i uses seed `seed + i`.
+    pub seed: u64,
+    /// The actions' parameters (`None`: the defaults, with the world's camera and walk).
+    pub params: Option<ActionParams>,
+}
+
+/// How a run ended, by the criteria of the module docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForwardClass {
+    /// Within 10 cm and 5° of the start pose's line, no wall contact.
+    Correct,
+    /// Otherwise, ended left of the line.
+    LeftDeviation,
+    /// Otherwise, ended right of the line.
+    RightDeviation,
+}
+
+/// One run in one mode.
+#[derive(Debug, Clone)]
+pub struct ForwardRun {
+    /// Run index.
+    pub run: usize,
+    /// Closed or open loop.
+    pub mode: LoopMode,
+    /// The episode (ground truth, the action's report).
+    pub episode: Episode,
+    /// Distance along the start pose's line (metres).
+    pub along_m: f64,
+    /// Lateral offset from the line, + left (metres).
+    pub lateral_m: f64,
+    /// Heading change from the start heading (degrees).
+    pub heading_error_deg: f64,
+    /// Whether the robot touched a wall.
+    pub wall_contact: bool,
+    /// The class.
+    pub class: ForwardClass,
+}
+
+impl ForwardRun {
+    fn new(run: usize, mode: LoopMode, episode: Episode) -> Self {
+        let (along, lateral, heading) = episode.final_in_start_frame();
+        let heading_deg = heading.to_degrees();
+        let wall_contact = episode.touched_a_wall();
+        let class = if lateral.abs() < LATERAL_LIMIT_M
+            && heading_deg.abs() < HEADING_LIMIT_DEG
+            && !wall_contact
+        {
+            ForwardClass::Correct
+        } else if lateral > 0.0 {
+            ForwardClass::LeftDeviation
+        } else {
+            ForwardClass::RightDeviation
+        };
+        Self {
+            run,
+            mode,
+            episode,
+            along_m: along,
+            lateral_m: lateral,
+            heading_error_deg: heading_deg,
+            wall_contact,
+            class,
+        }
+    }
+}
+
+/// One mode's row of the table (the JSON's `closed_loop` and `open_loop`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ForwardSummary {
+    /// Runs.
+    pub runs: usize,
+    /// Correct runs.
+    pub correct: usize,
+    /// Runs that ended left of the line (not correct).
+    pub left_deviation: usize,
+    /// Runs that ended right of the line (not correct).
+    pub right_deviation: usize,
+    /// Median of |lateral error| (metres).
+    pub lateral_error_median_m: Option<f64>,
+    /// 95th percentile of |lateral error| (metres).
+    pub lateral_error_p95_m: Option<f64>,
+}
+
+impl ForwardSummary {
+    fn of(runs: &[&ForwardRun]) -> Self {
+        let lateral: Vec<f64> = runs.iter().map(|r| r.lateral_m.abs()).collect();
+        let count = |c: ForwardClass| runs.iter().filter(|r| r.class == c).count();
+        Self {
+            runs: runs.len(),
+            correct: count(ForwardClass::Correct),
+            left_deviation: count(ForwardClass::LeftDeviation),
+            right_deviation: count(ForwardClass::RightDeviation),
+            lateral_error_median_m: quantile(&lateral, 0.5).map(|v| round_to(v, 4)),
+            lateral_error_p95_m: quantile(&lateral, 0.95).map(|v| round_to(v, 4)),
+        }
+    }
+}
+
+/// The thesis's Table 4.3.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ThesisForward {
+    /// Experiments.
+    pub runs: usize,
+    /// Correct (86.0 %).
+    pub correct: usize,
+    /// Left deviations.
+    pub left_deviation: usize,
+    /// Right deviations.
+    pub right_deviation: usize,
+}
+
+/// Table 4.3: 50 experiments, 43 correct, 5 left, 1 right (the thesis's counts; they add up to
+/// 49).
+pub const THESIS: ThesisForward = ThesisForward {
+    runs: 50,
+    correct: 43,
+    left_deviation: 5,
+    right_deviation: 1,
+};
+
+/// Wall-clock figures (not results).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ForwardTiming {
+    /// The whole experiment (seconds).
+    pub total_s: f64,
+    /// Mean wall-clock time of a closed-loop run (seconds; rendering and vision included).
+    pub closed_loop_run_mean_s: f64,
+    /// Mean wall-clock time of an open-loop run (seconds; physics only).
+    pub open_loop_run_mean_s: f64,
+}
+
+/// `DIR/forward-control.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ForwardReport {
+    /// Closed loop.
+    pub closed_loop: ForwardSummary,
+    /// Open loop.
+    pub open_loop: ForwardSummary,
+    /// Table 4.3.
+    pub thesis: ThesisForward,
+    /// Wall-clock times.
+    pub timing: ForwardTiming,
+}
+
+/// Everything the experiment produced.
+#[derive(Debug, Clone)]
+pub struct ForwardResult {
+    /// The JSON report.
+    pub report: ForwardReport,
+    /// Every run, closed and open loop, in run order.
+    pub runs: Vec<ForwardRun>,
+    /// The ground-truth paths over the zenith view.
+    pub image: image::RgbImage,
+}
+
+/// The files written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ForwardFiles {
+    /// `DIR/forward-control.json`.
+    pub json: PathBuf,
+    /// `DIR/forward-control.csv`.
+    pub csv: PathBuf,
+    /// `DIR/forward-control.png`.
+    pub png: PathBuf,
+}
+
+/// Runs the experiment on `gpu`; `progress` is called after each run with (done, total).
+pub fn run(
+    config: &Config,
+    gpu: &Gpu,
+    mut progress: impl FnMut(usize, usize),
+) -> anyhow::Result<ForwardResult> {
+    let started = Instant::now();
+    let world = World::load(&config.world_file)?;
+    let world_dir = config.world_file.parent().unwrap_or(Path::new("."));
+    let mut renderer = Some(
+        Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)
+            .with_context(|| format!("{}", config.world_file.display()))?,
+    );
+    let params = config
+        .params
+        .clone()
+        .unwrap_or_else(|| action_params_for_world(&world));
+    let mut runs = Vec::with_capacity(2 * config.runs);
+    let (mut closed_s, mut open_s) = (0.0, 0.0);
+    for i in 0..config.runs {
+        let seed = config.seed.wrapping_add(i as u64);
+        for mode in [LoopMode::Closed, LoopMode::Open] {
+            let (episode, r) = run_episode(
+                &world,
+                seed,
+                Action::Forward,
+                EXTENT_M,
+                mode,
+                &params,
+                renderer.take(),
+            )?;
+            renderer = r;
+            match mode {
+                LoopMode::Closed => closed_s += episode.wall_s,
+                LoopMode::Open => open_s += episode.wall_s,
+            }
+            runs.push(ForwardRun::new(i, mode, episode));
+        }
+        progress(i + 1, config.runs);
+    }
+    let of = |mode| {
+        let selected: Vec<&ForwardRun> = runs.iter().filter(|r| r.mode == mode).collect();
+        ForwardSummary::of(&selected)
+    };
+    let mut renderer = renderer.context("the renderer was lost")?;
+    let image = draw_paths_over_zenith(
+        &mut renderer,
+        &world,
+        &runs
+            .iter()
+            .map(|r| (r.mode, r.episode.path.as_slice()))
+            .collect::<Vec<_>>(),
+    )?;
+    let n = config.runs.max(1) as f64;
+    let report = ForwardReport {
+        closed_loop: of(LoopMode::Closed),
+        open_loop: of(LoopMode::Open),
+        thesis: THESIS,
+        timing: ForwardTiming {
+            total_s: round_to(started.elapsed().as_secs_f64(), 3),
+            closed_loop_run_mean_s: round_to(closed_s / n, 4),
+            open_loop_run_mean_s: round_to(open_s / n, 4),
+        },
+    };
+    Ok(ForwardResult {
+        report,
+        runs,
+        image,
+    })
+}
+
+impl ForwardResult {
+    /// The markdown table, the thesis's figures beside ours.
+    pub fn markdown(&self) -> String {
+        let r = &self.report;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Forward control (thesis Table 4.3): FORWARD {EXTENT_M} m down the stem; correct = \
+             final |lateral| < {:.0} cm and |heading| < {HEADING_LIMIT_DEG:.0}° against the start \
+             pose's line, no wall contact.\n",
+            LATERAL_LIMIT_M * 100.0
+        );
+        let _ = writeln!(
+            s,
+            "| | runs | correct | left deviation | right deviation | median \\|lateral\\| | p95 \\|lateral\\| |"
+        );
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+        let t = &r.thesis;
+        let _ = writeln!(
+            s,
+            "| thesis (real Aibo) | {} | {} | {} | {} | – | – |",
+            t.runs,
+            count_with_share(t.correct, t.runs),
+            t.left_deviation,
+            t.right_deviation
+        );
+        for (name, m) in [
+            ("closed loop (vanishing point)", &r.closed_loop),
+            ("open loop", &r.open_loop),
+        ] {
+            let cm =
+                |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.1} cm", v * 100.0));
+            let _ = writeln!(
+                s,
+                "| {name} | {} | {} | {} | {} | {} | {} |",
+                m.runs,
+                count_with_share(m.correct, m.runs),
+                m.left_deviation,
+                m.right_deviation,
+                cm(m.lateral_error_median_m),
+                cm(m.lateral_error_p95_m)
+            );
+        }
+        s
+    }
+
+    /// The per-run CSV.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "run,seed,mode,outcome,start_x_m,start_y_m,start_yaw_deg,final_x_m,final_y_m,\
+             final_yaw_deg,along_m,lateral_m,heading_error_deg,wall_contact,class,frames,\
+             odometry_m\n",
+        );
+        for r in &self.runs {
+            let e = &r.episode;
+            let t = e.final_truth();
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:.5},{:.5},{:.3},{:.5},{:.5},{:.3},{:.5},{:.5},{:.3},{},{},{},{:.5}",
+                r.run,
+                e.seed,
+                mode_name(r.mode),
+                e.report.outcome.map_or("none", |o| o.as_str()),
+                e.start.0,
+                e.start.1,
+                e.start.2.to_degrees(),
+                t.x_m,
+                t.y_m,
+                t.yaw_rad.to_degrees(),
+                r.along_m,
+                r.lateral_m,
+                r.heading_error_deg,
+                r.wall_contact as u8,
+                class_name(r.class),
+                e.path.len(),
+                e.report.odometry_m,
+            );
+        }
+        s
+    }
+
+    /// Writes `DIR/forward-control.{json,csv,png}` (the folder is created).
+    pub fn write(&self, out_dir: &Path) -> anyhow::Result<ForwardFiles> {
+        std::fs::create_dir_all(out_dir).with_context(|| format!("{}", out_dir.display()))?;
+        let files = ForwardFiles {
+            json: out_dir.join(format!("{NAME}.json")),
+            csv: out_dir.join(format!("{NAME}.csv")),
+            png: out_dir.join(format!("{NAME}.png")),
+        };
+        let mut json = serde_json::to_string_pretty(&self.report)?;
+        json.push('\n');
+        std::fs::write(&files.json, json).with_context(|| format!("{}", files.json.display()))?;
+        std::fs::write(&files.csv, self.csv())
+            .with_context(|| format!("{}", files.csv.display()))?;
+        self.image
+            .save(&files.png)
+            .with_context(|| format!("{}", files.png.display()))?;
+        Ok(files)
+    }
+}
+
+/// `closed_loop` or `open_loop`.
+pub fn mode_name(mode: LoopMode) -> &'static str {
+    match mode {
+        LoopMode::Closed => "closed_loop",
+        LoopMode::Open => "open_loop",
+    }
+}
+
+fn class_name(class: ForwardClass) -> &'static str {
+    match class {
+        ForwardClass::Correct => "correct",
+        ForwardClass::LeftDeviation => "left_deviation",
+        ForwardClass::RightDeviation => "right_deviation",
+    }
+}

@@ -1,0 +1,413 @@
+//! `turn-control`: the thesis's Table 4.5, in simulation, with ground truth.
+//!
+//! For each angle of −90, −45, −20, 20, 45, 90° (positive: LEFT, counter-clockwise), each run
+//! turns in place at the T-maze's start pose, perturbed by the run's seed, once closed loop (the
+//! head leads, the body follows, Table 3.4) and once open loop (the nominal turn command for
+//! the nominal time), with the same seed. Fixed criteria:
+//!
+//! ```text
+//!   error       final heading change − target (degrees; ground truth)
+//!   correct     |error| ≤ 5°
+//!   understeer  otherwise, turned less than the target
+//!   oversteer   otherwise, turned more
+//! ```
+//!
+//! `error_median_deg` is the median of |error|. Outputs: `DIR/turn-control.json` (`rows`,
+//! `thesis`, `timing`), `DIR/turn-control.csv` (one row per run and mode), and a markdown table.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use serde::Serialize;
+
+use super::episode::{Episode, action_params_for_world, run_episode};
+use super::forward_control::mode_name;
+use super::stats::{count_with_share, median, round_to};
+use crate::control::{Action, ActionParams, LoopMode};
+use crate::render::{Gpu, Renderer};
+use crate::world::World;
+
+/// The experiment's name (file stem of its outputs).
+pub const NAME: &str = "turn-control";
+
+/// The angles of Table 4.5 (degrees, positive counter-clockwise).
+pub const ANGLES_DEG: [f64; 6] = [-90.0, -45.0, -20.0, 20.0, 45.0, 90.0];
+/// Correct: final |error| at most this (degrees).
+pub const ERROR_LIMIT_DEG: f64 = 5.0;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// The world file (default: `worlds/tmaze.ron`).
+    pub world_file: PathBuf,
+    /// Runs per angle and mode (the thesis: 20).
+    pub runs: usize,
+    /// Run j of angle i uses seed `seed + i·runs + j`.
+    pub seed: u64,
+    /// The actions' parameters (`None`: the defaults, with the world's camera and walk).
+    pub params: Option<ActionParams>,
+}
+
+/// How a turn ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TurnClass {
+    /// Within ±5° of the target.
+    Correct,
+    /// Turned less.
+    Understeer,
+    /// Turned more.
+    Oversteer,
+}
+
+/// One run in one mode.
+#[derive(Debug, Clone)]
+pub struct TurnRun {
+    /// The target (degrees).
+    pub angle_deg: f64,
+    /// Run index within the angle.
+    pub run: usize,
+    /// Closed or open loop.
+    pub mode: LoopMode,
+    /// The episode.
+    pub episode: Episode,
+    /// The heading change (degrees).
+    pub turned_deg: f64,
+    /// turned − target (degrees).
+    pub error_deg: f64,
+    /// The class.
+    pub class: TurnClass,
+}
+
+impl TurnRun {
+    fn new(angle_deg: f64, run: usize, mode: LoopMode, episode: Episode) -> Self {
+        let (_, _, heading) = episode.final_in_start_frame();
+        let turned = heading.to_degrees();
+        let error = turned - angle_deg;
+        let class = if error.abs() <= ERROR_LIMIT_DEG {
+            TurnClass::Correct
+        } else if error * angle_deg.signum() < 0.0 {
+            TurnClass::Understeer
+        } else {
+            TurnClass::Oversteer
+        };
+        Self {
+            angle_deg,
+            run,
+            mode,
+            episode,
+            turned_deg: turned,
+            error_deg: error,
+            class,
+        }
+    }
+}
+
+/// One mode's cell of a row.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TurnSummary {
+    /// Runs.
+    pub runs: usize,
+    /// Within ±5°.
+    pub correct: usize,
+    /// Turned less (not correct).
+    pub understeer: usize,
+    /// Turned more (not correct).
+    pub oversteer: usize,
+    /// Median |error| (degrees).
+    pub error_median_deg: Option<f64>,
+}
+
+impl TurnSummary {
+    fn of(runs: &[&TurnRun]) -> Self {
+        let errors: Vec<f64> = runs.iter().map(|r| r.error_deg.abs()).collect();
+        let count = |c: TurnClass| runs.iter().filter(|r| r.class == c).count();
+        Self {
+            runs: runs.len(),
+            correct: count(TurnClass::Correct),
+            understeer: count(TurnClass::Understeer),
+            oversteer: count(TurnClass::Oversteer),
+            error_median_deg: median(&errors).map(|v| round_to(v, 3)),
+        }
+    }
+}
+
+/// One angle's row of the JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TurnRow {
+    /// The target (degrees).
+    pub angle_deg: f64,
+    /// Closed loop.
+    pub closed_loop: TurnSummary,
+    /// Open loop.
+    pub open_loop: TurnSummary,
+}
+
+/// One row of the thesis's Table 4.5.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ThesisTurnRow {
+    /// The target (degrees).
+    pub angle_deg: f64,
+    /// Experiments.
+    pub runs: usize,
+    /// Correct.
+    pub correct: usize,
+    /// Understeer.
+    pub understeer: usize,
+    /// Oversteer.
+    pub oversteer: usize,
+}
+
+/// The thesis's Table 4.5.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThesisTurn {
+    /// Its rows, −90° to 90°.
+    pub rows: Vec<ThesisTurnRow>,
+}
+
+/// Table 4.5: (angle, correct, understeer, oversteer) of 20 experiments each.
+const THESIS_ROWS: [(f64, usize, usize, usize); 6] = [
+    (-90.0, 14, 1, 5),
+    (-45.0, 19, 0, 1),
+    (-20.0, 18, 0, 2),
+    (20.0, 19, 0, 1),
+    (45.0, 17, 1, 2),
+    (90.0, 16, 0, 4),
+];
+
+/// The thesis's table.
+pub fn thesis() -> ThesisTurn {
+    ThesisTurn {
+        rows: THESIS_ROWS
+            .iter()
+            .map(
+                |&(angle_deg, correct, understeer, oversteer)| ThesisTurnRow {
+                    angle_deg,
+                    runs: 20,
+                    correct,
+                    understeer,
+                    oversteer,
+                },
+            )
+            .collect(),
+    }
+}
+
+/// Wall-clock figures (not results).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TurnTiming {
+    /// The whole experiment (seconds).
+    pub total_s: f64,
+    /// Mean wall-clock time of a closed-loop turn (seconds).
+    pub closed_loop_run_mean_s: f64,
+    /// Mean wall-clock time of an open-loop turn (seconds).
+    pub open_loop_run_mean_s: f64,
+}
+
+/// `DIR/turn-control.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TurnReport {
+    /// One row per angle.
+    pub rows: Vec<TurnRow>,
+    /// Table 4.5.
+    pub thesis: ThesisTurn,
+    /// Wall-clock times.
+    pub timing: TurnTiming,
+}
+
+/// Everything the experiment produced.
+#[derive(Debug, Clone)]
+pub struct TurnResult {
+    /// The JSON report.
+    pub report: TurnReport,
+    /// Every run.
+    pub runs: Vec<TurnRun>,
+}
+
+/// The files written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TurnFiles {
+    /// `DIR/turn-control.json`.
+    pub json: PathBuf,
+    /// `DIR/turn-control.csv`.
+    pub csv: PathBuf,
+}
+
+/// Runs the experiment on `gpu`; `progress` is called after each run with (done, total).
+pub fn run(
+    config: &Config,
+    gpu: &Gpu,
+    mut progress: impl FnMut(usize, usize),
+) -> anyhow::Result<TurnResult> {
+    let started = Instant::now();
+    let world = World::load(&config.world_file)?;
+    let world_dir = config.world_file.parent().unwrap_or(Path::new("."));
+    let mut renderer = Some(
+        Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)
+            .with_context(|| format!("{}", config.world_file.display()))?,
+    );
+    let params = config
+        .params
+        .clone()
+        .unwrap_or_else(|| action_params_for_world(&world));
+    let mut runs = Vec::new();
+    let (mut closed_s, mut open_s) = (0.0, 0.0);
+    let total = ANGLES_DEG.len() * config.runs;
+    for (i, &angle) in ANGLES_DEG.iter().enumerate() {
+        let action = if angle > 0.0 {
+            Action::Left
+        } else {
+            Action::Right
+        };
+        for j in 0..config.runs {
+            let seed = config.seed.wrapping_add((i * config.runs + j) as u64);
+            for mode in [LoopMode::Closed, LoopMode::Open] {
+                let (episode, r) = run_episode(
+                    &world,
+                    seed,
+                    action,
+                    angle.abs().to_radians(),
+                    mode,
+                    &params,
+                    renderer.take(),
+                )?;
+                renderer = r;
+                match mode {
+                    LoopMode::Closed => closed_s += episode.wall_s,
+                    LoopMode::Open => open_s += episode.wall_s,
+                }
+                runs.push(TurnRun::new(angle, j, mode, episode));
+            }
+            progress(i * config.runs + j + 1, total);
+        }
+    }
+    let rows = ANGLES_DEG
+        .iter()
+        .map(|&angle| {
+            let of = |mode| {
+                let selected: Vec<&TurnRun> = runs
+                    .iter()
+                    .filter(|r| r.angle_deg == angle && r.mode == mode)
+                    .collect();
+                TurnSummary::of(&selected)
+            };
+            TurnRow {
+                angle_deg: angle,
+                closed_loop: of(LoopMode::Closed),
+                open_loop: of(LoopMode::Open),
+            }
+        })
+        .collect();
+    let n = total.max(1) as f64;
+    Ok(TurnResult {
+        report: TurnReport {
+            rows,
+            thesis: thesis(),
+            timing: TurnTiming {
+                total_s: round_to(started.elapsed().as_secs_f64(), 3),
+                closed_loop_run_mean_s: round_to(closed_s / n, 4),
+                open_loop_run_mean_s: round_to(open_s / n, 4),
+            },
+        },
+        runs,
+    })
+}
+
+impl TurnResult {
+    /// The markdown table, the thesis's figures beside ours.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Turn control (thesis Table 4.5): turns in place at the start pose; correct = final \
+             heading within ±{ERROR_LIMIT_DEG:.0}° of the target (ground truth); counts are \
+             correct / understeer / oversteer, error = median |final − target|.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| angle | thesis (real Aibo) | closed loop | closed-loop error | open loop | open-loop error |"
+        );
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
+        let thesis = thesis();
+        for row in &self.report.rows {
+            let t = thesis.rows.iter().find(|t| t.angle_deg == row.angle_deg);
+            let cell = |m: &TurnSummary| {
+                format!(
+                    "{} / {} / {}",
+                    count_with_share(m.correct, m.runs),
+                    m.understeer,
+                    m.oversteer
+                )
+            };
+            let err = |m: &TurnSummary| {
+                m.error_median_deg
+                    .map_or("–".to_string(), |e| format!("{e:.2}°"))
+            };
+            let _ = writeln!(
+                s,
+                "| {:+.0}° | {} | {} | {} | {} | {} |",
+                row.angle_deg,
+                t.map_or("–".to_string(), |t| format!(
+                    "{} / {} / {}",
+                    count_with_share(t.correct, t.runs),
+                    t.understeer,
+                    t.oversteer
+                )),
+                cell(&row.closed_loop),
+                err(&row.closed_loop),
+                cell(&row.open_loop),
+                err(&row.open_loop),
+            );
+        }
+        s
+    }
+
+    /// The per-run CSV.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "angle_deg,run,seed,mode,outcome,start_yaw_deg,turned_deg,error_deg,class,frames,\
+             estimated_deg\n",
+        );
+        for r in &self.runs {
+            let e = &r.episode;
+            let class = match r.class {
+                TurnClass::Correct => "correct",
+                TurnClass::Understeer => "understeer",
+                TurnClass::Oversteer => "oversteer",
+            };
+            let _ = writeln!(
+                s,
+                "{:.0},{},{},{},{},{:.3},{:.3},{:.3},{},{},{:.3}",
+                r.angle_deg,
+                r.run,
+                e.seed,
+                mode_name(r.mode),
+                e.report.outcome.map_or("none", |o| o.as_str()),
+                e.start.2.to_degrees(),
+                r.turned_deg,
+                r.error_deg,
+                class,
+                e.path.len(),
+                e.report.estimated_rotation_rad.to_degrees(),
+            );
+        }
+        s
+    }
+
+    /// Writes `DIR/turn-control.{json,csv}` (the folder is created).
+    pub fn write(&self, out_dir: &Path) -> anyhow::Result<TurnFiles> {
+        std::fs::create_dir_all(out_dir).with_context(|| format!("{}", out_dir.display()))?;
+        let files = TurnFiles {
+            json: out_dir.join(format!("{NAME}.json")),
+            csv: out_dir.join(format!("{NAME}.csv")),
+        };
+        let mut json = serde_json::to_string_pretty(&self.report)?;
+        json.push('\n');
+        std::fs::write(&files.json, json).with_context(|| format!("{}", files.json.display()))?;
+        std::fs::write(&files.csv, self.csv())
+            .with_context(|| format!("{}", files.csv.display()))?;
+        Ok(files)
+    }
+}
