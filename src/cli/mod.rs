@@ -9,6 +9,7 @@ mod drive;
 mod features;
 mod gray_image;
 mod vision;
+pub mod render;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -32,6 +33,8 @@ pub enum Command {
     Vision(vision::Args),
     /// The SURF keypoints of an image.
     Features(features::Args),
+    /// Render one frame of the robot camera or the zenith camera at a given pose.
+    Render(render::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -42,6 +45,7 @@ pub fn main() -> ExitCode {
         Command::Drive(args) => drive::run(args),
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(code) => code,
