@@ -4,8 +4,9 @@
 //! new frame's tree), `vanishing_point` (Table 3.1 from the correspondences) and `vision_step`
 //! (the whole Table 2.2 step: SURF of the new frame, its tree, matching, the vanishing point).
 //!
-//! The pair is two frames of the committed rendered sequence (`snapshots/vision/frames/`), or,
-//! where it is missing, a synthetic texture and its 3 % zoom.
+//! The pair is the first two frames of the committed rendered sequence (`snapshots/vision/frames/`:
+//! a walk down the T-maze's stem, 3 camera frames apart), or, where it is missing, a synthetic
+//! texture and its 3 % zoom.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -29,7 +30,7 @@ fn frame_pair() -> (GrayFrame, GrayFrame, &'static str) {
         let img = image::open(dir.join(name)).ok()?.into_luma8();
         GrayFrame::new(img.width(), img.height(), img.into_raw()).ok()
     };
-    if let (Some(a), Some(b)) = (load("forward_000.png"), load("forward_003.png")) {
+    if let (Some(a), Some(b)) = (load("forward_000.png"), load("forward_001.png")) {
         return (a, b, "rendered T-maze frames");
     }
     let drawing = common::texture_scaled(248, 200, 3, 2);

@@ -6,10 +6,11 @@ use clap::{Parser, Subcommand};
 
 mod check_world;
 mod drive;
+mod experiment;
 mod features;
 mod gray_image;
-mod vision;
 pub mod render;
+mod vision;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -33,6 +34,8 @@ pub enum Command {
     Vision(vision::Args),
     /// The SURF keypoints of an image.
     Features(features::Args),
+    /// One of the thesis's chapter-4 experiments in simulation, beside the thesis's figures.
+    Experiment(experiment::Args),
     /// Render one frame of the robot camera or the zenith camera at a given pose.
     Render(render::Args),
 }
@@ -45,6 +48,7 @@ pub fn main() -> ExitCode {
         Command::Drive(args) => drive::run(args),
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),
+        Command::Experiment(args) => experiment::run(args),
         Command::Render(args) => render::run(args),
     };
     match result {

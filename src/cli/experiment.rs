@@ -1,0 +1,71 @@
+//! `aibo-nav experiment NAME [--quick] [--seed S] [--out DIR]`: one of the thesis's chapter-4
+//! experiments in simulation, with ground truth. Prints a markdown table beside the thesis's
+//! figures (or, with `--json`, the JSON) and writes `DIR/NAME.json` with
+//! `{"ours", "thesis", "criterion", "timing"}`. The experiments are the entries of
+//! `experiments::EXPERIMENTS`; adding one there adds it here.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::builder::PossibleValuesParser;
+
+use crate::experiments::{EXPERIMENTS, ExperimentOptions, find};
+use crate::world::DEFAULT_WORLD;
+
+fn names() -> PossibleValuesParser {
+    PossibleValuesParser::new(
+        EXPERIMENTS
+            .iter()
+            .map(|e| clap::builder::PossibleValue::new(e.name).help(e.about)),
+    )
+}
+
+/// Arguments of `experiment`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The experiment.
+    #[arg(value_parser = names())]
+    pub name: String,
+    /// A short run (fewer frame pairs), for tests and CI.
+    #[arg(long)]
+    pub quick: bool,
+    /// The episode's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Folder for NAME.json (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/experiments")]
+    pub out: PathBuf,
+    /// The world file (RON).
+    #[arg(long, default_value = DEFAULT_WORLD)]
+    pub world: PathBuf,
+    /// Print the JSON instead of the markdown table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `experiment`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let experiment = find(&args.name).context("unknown experiment")?;
+    let options = ExperimentOptions {
+        world: args.world.clone(),
+        seed: args.seed,
+        quick: args.quick,
+    };
+    let started = Instant::now();
+    let report =
+        (experiment.run)(&options).with_context(|| format!("experiment {}", experiment.name))?;
+    let mut json = report.to_json();
+    json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
+    std::fs::create_dir_all(&args.out).with_context(|| format!("{}", args.out.display()))?;
+    let path = args.out.join(format!("{}.json", experiment.name));
+    let text = serde_json::to_string_pretty(&json)?;
+    std::fs::write(&path, format!("{text}\n")).with_context(|| format!("{}", path.display()))?;
+    if args.json {
+        super::print_stdout(&format!("{text}\n"))?;
+    } else {
+        super::print_stdout(&format!("{}\nwrote {}\n", report.markdown, path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,210 @@
+//! Table 4.1: exhaustive search against the KD-tree — time per frame pair and the share of
+//! correspondences — on frame pairs of a walk down the T-maze's stem and a turn in place, with
+//! the precision of the correspondences against the depth readback.
+//!
+//! Thesis (§4.1): exhaustive search 120.006 ms, 62.1 %; KD-tree (`CvFeatureTree`, 250 leaves,
+//! 5 neighbours) 36.535 ms, 59.4 %. The time is the matching of a pair (both directions, the
+//! ratio test and the mutual check; SURF excluded), as there.
+
+use std::time::Instant;
+
+use serde_json::json;
+
+use crate::robot::WalkCommand;
+use crate::vision::{
+    CorrespondenceParams, Features, KdTree, KdTreeParams, SearchScratch, Surf, SurfParams,
+    correspondence_ratio, correspondences, nearest_two_both_ways,
+};
+
+use super::ground_truth::{match_errors_px, precision};
+use super::sim_run::{SimFrame, intrinsics, record, rendering_robot};
+use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
+
+/// Frames between the two of a walking pair (10 Hz) and of a turning pair.
+const WALK_STRIDE: usize = 3;
+const TURN_STRIDE: usize = 1;
+
+/// Runs the experiment.
+pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
+    let (world, world_dir) = load_world(options)?;
+    let pairs_each = if options.quick { 10 } else { 50 };
+    let camera = intrinsics(&world);
+    // Half the pairs walking down the stem, half turning in place.
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    let warm_up = 20;
+    let walk_frames = warm_up + pairs_each * WALK_STRIDE + 1;
+    let turn_frames = pairs_each * TURN_STRIDE + 10;
+    let frames = record(&mut robot, walk_frames + turn_frames, true, |k| {
+        if k < walk_frames {
+            WalkCommand::new(1.0, 0.0, 0.0)
+        } else {
+            WalkCommand::new(0.0, 0.0, 0.5)
+        }
+    })?;
+    let mut pairs: Vec<(usize, usize)> = (0..pairs_each)
+        .map(|i| (warm_up + i * WALK_STRIDE, warm_up + (i + 1) * WALK_STRIDE))
+        .collect();
+    let turn0 = walk_frames + 8;
+    pairs.extend((0..pairs_each).map(|i| (turn0 + i * TURN_STRIDE, turn0 + (i + 1) * TURN_STRIDE)));
+
+    let mut surf = Surf::new(SurfParams::default())?;
+    let features: Vec<Option<Features>> = (0..frames.len())
+        .map(|k| {
+            pairs
+                .iter()
+                .any(|&(a, b)| a == k || b == k)
+                .then(|| surf.extract(frames[k].observation.image.as_ref().expect("rendered")))
+        })
+        .collect();
+    let params = CorrespondenceParams::default();
+    let kd = KdTreeParams::default();
+    let mut scratch = SearchScratch::default();
+    let mut stats = [Stats::default(), Stats::default()];
+    let (mut same, mut compared) = (0usize, 0usize);
+    for &(a, b) in &pairs {
+        let (fa, fb) = (features[a].as_ref().unwrap(), features[b].as_ref().unwrap());
+        let dim = fa.descriptor_len;
+        let t0 = Instant::now();
+        let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+        let exhaustive = correspondences(&ab, &ba, &params);
+        let t1 = Instant::now();
+        let tree_a = KdTree::build(&fa.descriptors, dim, kd.leaf_size);
+        let tree_b = KdTree::build(&fb.descriptors, dim, kd.leaf_size);
+        let (kab, _) = tree_b.nearest_two_all(&fa.descriptors, &kd, &mut scratch);
+        let (kba, _) = tree_a.nearest_two_all(&fb.descriptors, &kd, &mut scratch);
+        let kdtree = correspondences(&kab, &kba, &params);
+        let t2 = Instant::now();
+        same += ab
+            .iter()
+            .zip(&kab)
+            .filter(|(x, y)| x.best == y.best)
+            .count();
+        compared += ab.len();
+        let results = [
+            (&exhaustive, (t1 - t0).as_secs_f64()),
+            (&kdtree, (t2 - t1).as_secs_f64()),
+        ];
+        for (s, (corrs, seconds)) in stats.iter_mut().zip(results) {
+            s.add(fa, fb, corrs, &frames[a], &frames[b], &camera, seconds);
+        }
+    }
+    let names = ["exhaustive", "kdtree"];
+    let thesis = [(120.006, 62.1), (36.535, 59.4)];
+    let agreement = same as f64 / compared.max(1) as f64;
+    let ours = json!({
+        "pairs": pairs.len(),
+        "walking_pairs": pairs_each,
+        "turning_pairs": pairs_each,
+        "exhaustive": stats[0].json(),
+        "kdtree": stats[1].json(),
+        "kdtree_agrees_with_exhaustive_pct": pct(agreement),
+    });
+    let timing = json!({
+        "exhaustive_ms_per_pair": stats[0].ms_per_pair(),
+        "kdtree_ms_per_pair": stats[1].ms_per_pair(),
+    });
+    let mut rows = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        rows.push(vec![
+            format!("thesis, {name}"),
+            format!("{:.1} ms", thesis[i].0),
+            format!("{:.1} %", thesis[i].1),
+            "–".to_string(),
+        ]);
+        rows.push(vec![
+            format!("ours, {name}"),
+            format!("{:.2} ms", stats[i].ms_per_pair()),
+            format!("{:.1} %", pct(stats[i].mean_ratio())),
+            format!("{:.1} %", pct(stats[i].precision())),
+        ]);
+    }
+    let markdown = format!(
+        "Table 4.1, correspondences ({} frame pairs: {pairs_each} walking, {pairs_each} turning)\n\n{}\n\
+         KD-tree nearest neighbours equal to exhaustive search's: {:.1} %\n",
+        pairs.len(),
+        table(
+            &[
+                "method",
+                "time per pair",
+                "correspondences",
+                "precision (2 px)"
+            ],
+            &rows
+        ),
+        pct(agreement)
+    );
+    Ok(ExperimentReport {
+        markdown,
+        ours,
+        thesis: json!({
+            "exhaustive": { "ms_per_pair": 120.006, "correspondence_pct": 62.1 },
+            "kdtree": { "ms_per_pair": 36.535, "correspondence_pct": 59.4 },
+        }),
+        criterion:
+            "at least the thesis's share of correspondences with each method, at a tenth of \
+                    its time (≤ 12.0 ms exhaustive, ≤ 3.65 ms KD-tree per pair); precision of the \
+                    correspondences against the depth readback, within 2 px"
+                .to_string(),
+        timing,
+    })
+}
+
+/// What one method gave over the pairs.
+#[derive(Debug, Default)]
+struct Stats {
+    pairs: usize,
+    ratio_sum: f64,
+    correct: usize,
+    known: usize,
+    seconds: f64,
+}
+
+impl Stats {
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        fa: &Features,
+        fb: &Features,
+        corrs: &[crate::vision::Correspondence],
+        a: &SimFrame,
+        b: &SimFrame,
+        camera: &crate::vision::CameraIntrinsics,
+        seconds: f64,
+    ) {
+        self.pairs += 1;
+        self.ratio_sum += correspondence_ratio(corrs.len(), fa.len(), fb.len());
+        let errors = match_errors_px(
+            fa,
+            fb,
+            corrs,
+            a.depth_m.as_deref().expect("the run keeps depth"),
+            camera,
+            &a.world_from_camera,
+            &b.world_from_camera,
+        );
+        let (p, n) = precision(&errors, 2.0);
+        self.correct += (p * n as f64).round() as usize;
+        self.known += n;
+        self.seconds += seconds;
+    }
+
+    fn mean_ratio(&self) -> f64 {
+        self.ratio_sum / self.pairs.max(1) as f64
+    }
+
+    fn precision(&self) -> f64 {
+        self.correct as f64 / self.known.max(1) as f64
+    }
+
+    fn ms_per_pair(&self) -> f64 {
+        1e3 * self.seconds / self.pairs.max(1) as f64
+    }
+
+    fn json(&self) -> serde_json::Value {
+        json!({
+            "correspondence_pct": pct(self.mean_ratio()),
+            "precision_pct": pct(self.precision()),
+            "checked_correspondences": self.known,
+        })
+    }
+}

@@ -1,0 +1,209 @@
+//! Table 4.2: matching while walking forward — 80 frame pairs down the T-maze's stem (10 Hz),
+//! the share of correspondences, and how often the vanishing point is right: within 3° of the
+//! true heading (the horizontal direction of the camera's displacement over the estimator's
+//! window, in its first frame). The thesis checked its vanishing points against SIFT flow
+//! (73 of 80 concordant, 91.2 %); here the truth is the simulator's.
+//!
+//! Three estimates per pair: the thesis's vanishing point of the pair alone (Table 3.1), its
+//! average over the last h pairs (Table 2.2, what the controller uses), and the derotated RANSAC
+//! focus over its baseline of one gait period. Match precision: the final inliers of each pair
+//! against the depth readback, within 2 px.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::sync::Arc;
+
+use serde_json::json;
+
+use crate::robot::WalkCommand;
+use crate::vision::{Estimate, EstimatorKind, FrameFeatures, Motion, VisionModule, VisionParams};
+
+use super::ground_truth::{match_errors_px, precision, true_heading_rad};
+use super::sim_run::{intrinsics, record, rendering_robot};
+use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
+
+/// Frames between the two of a pair (10 Hz, about the thesis's processing rate).
+const STRIDE: usize = 3;
+/// Frames before the first pair (the walk reaches its speed).
+const WARM_UP: usize = 30;
+/// "Right" is within this of the truth.
+const TOLERANCE_DEG: f64 = 3.0;
+
+/// Runs the experiment.
+pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
+    let (world, world_dir) = load_world(options)?;
+    let pairs = if options.quick { 20 } else { 80 };
+    let camera = intrinsics(&world);
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    // The RANSAC estimator's first baseline needs its frames before the first pair.
+    let baseline = VisionParams::default().ransac.baseline_frames;
+    let first = WARM_UP + baseline;
+    let frames = record(&mut robot, first + pairs * STRIDE + 1, true, |_| {
+        WalkCommand::new(1.0, 0.0, 0.0)
+    })?;
+
+    let params = VisionParams {
+        camera,
+        ..Default::default()
+    };
+    let h = params.vanishing_point.history_len;
+    let mut thesis = VisionModule::new(params.clone())?;
+    let mut ransac = VisionModule::new(VisionParams {
+        estimator: EstimatorKind::Ransac,
+        ..params.clone()
+    })?;
+    let mut kept: BTreeMap<u32, Arc<FrameFeatures>> = BTreeMap::new();
+    let mut pair_starts: VecDeque<usize> = VecDeque::new();
+    let (mut ratio_sum, mut correct, mut known, mut refused) = (0.0f64, 0usize, 0usize, 0usize);
+    let mut errors_deg: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut ransac_refused = 0usize;
+    let mut ms = 0.0f64;
+    // The RANSAC module sees every frame from WARM_UP (its baseline is in frames); the thesis's
+    // module every STRIDE-th frame from `first − STRIDE`.
+    for k in WARM_UP..frames.len() {
+        let f = &frames[k];
+        let step = ransac.step(&f.observation, Motion::Forward)?;
+        if k >= first && (k - first).is_multiple_of(STRIDE) {
+            if let (Estimate::Heading { ex_rad, .. }, Some(pair)) = (&step.estimate, &step.pair) {
+                let truth = true_heading_rad(
+                    &frames[pair.frame_a as usize].world_from_camera,
+                    &f.world_from_camera,
+                );
+                errors_deg[2].push((f64::from(*ex_rad) - truth).abs().to_degrees());
+            } else {
+                ransac_refused += 1;
+            }
+        }
+        if k + STRIDE < first || !(k + STRIDE - first).is_multiple_of(STRIDE) {
+            continue;
+        }
+        let step = thesis.step(&f.observation, Motion::Forward)?;
+        ms += 1e3 * step.timing.total_s();
+        kept.insert(f.observation.frame, step.frame.clone());
+        pair_starts.push_back(k);
+        let Some(pair) = &step.pair else { continue };
+        let a = pair.frame_a as usize;
+        let fa = &kept[&pair.frame_a];
+        ratio_sum += pair.correspondence_ratio;
+        let errors = match_errors_px(
+            &fa.features,
+            &step.frame.features,
+            &pair.inliers,
+            frames[a].depth_m.as_deref().expect("the run keeps depth"),
+            &camera,
+            &frames[a].world_from_camera,
+            &f.world_from_camera,
+        );
+        let (p, n) = precision(&errors, 2.0);
+        correct += (p * n as f64).round() as usize;
+        known += n;
+        match &step.estimate {
+            Estimate::Heading { point, ex_rad, .. } => {
+                let truth = true_heading_rad(&frames[a].world_from_camera, &f.world_from_camera);
+                errors_deg[0].push(
+                    (f64::from(camera.ex_rad(point[0])) - truth)
+                        .abs()
+                        .to_degrees(),
+                );
+                // The average spans the last h pairs: from the first frame of the oldest.
+                let back = h.min(pair_starts.len() - 1);
+                let start = pair_starts[pair_starts.len() - 1 - back];
+                let truth =
+                    true_heading_rad(&frames[start].world_from_camera, &f.world_from_camera);
+                errors_deg[1].push((f64::from(*ex_rad) - truth).abs().to_degrees());
+            }
+            _ => refused += 1,
+        }
+        while pair_starts.len() > h + 1 {
+            pair_starts.pop_front();
+        }
+        if kept.len() > 2 {
+            let oldest = *kept.keys().next().expect("non-empty");
+            kept.remove(&oldest);
+        }
+    }
+    let within = |e: &[f64], n: usize| {
+        e.iter().filter(|&&x| x <= TOLERANCE_DEG).count() as f64 / n.max(1) as f64
+    };
+    let median = |e: &[f64]| {
+        let mut v = e.to_vec();
+        v.sort_by(|a, b| a.total_cmp(b));
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    let names = [
+        "thesis, this pair",
+        "thesis, average of h",
+        "RANSAC, derotated",
+    ];
+    let estimates: Vec<_> = (0..3)
+        .map(|i| {
+            json!({
+                "estimator": names[i],
+                "within_3_deg_pct": pct(within(&errors_deg[i], pairs)),
+                "median_error_deg": median(&errors_deg[i]),
+            })
+        })
+        .collect();
+    let ours = json!({
+        "pairs": pairs,
+        "correspondence_pct": pct(ratio_sum / pairs as f64),
+        "inlier_precision_pct": pct(correct as f64 / known.max(1) as f64),
+        "checked_inliers": known,
+        "refused_pairs": refused,
+        "ransac_refused_pairs": ransac_refused,
+        "history_len": h,
+        "ransac_baseline_frames": baseline,
+        "estimates": estimates,
+    });
+    let mut rows = vec![vec![
+        "thesis".to_string(),
+        "80".to_string(),
+        "59.8 %".to_string(),
+        "91.2 % (SIFT flow concordance)".to_string(),
+        "–".to_string(),
+    ]];
+    for i in 0..3 {
+        rows.push(vec![
+            format!("ours: {}", names[i]),
+            pairs.to_string(),
+            format!("{:.1} %", pct(ratio_sum / pairs as f64)),
+            format!(
+                "{:.1} % (median error {:.2}°)",
+                pct(within(&errors_deg[i], pairs)),
+                median(&errors_deg[i])
+            ),
+            format!("{:.1} %", pct(correct as f64 / known.max(1) as f64)),
+        ]);
+    }
+    let markdown = format!(
+        "Table 4.2, matching while walking forward (pairs {STRIDE} frames apart, 10 Hz)\n\n{}",
+        table(
+            &[
+                "",
+                "pairs",
+                "correspondences",
+                "vanishing points within 3° of the truth",
+                "inlier precision (2 px)"
+            ],
+            &rows
+        )
+    );
+    Ok(ExperimentReport {
+        markdown,
+        ours,
+        thesis: json!({
+            "pairs": 80,
+            "correspondence_pct": 59.8,
+            "sift_flow_concordances": 73,
+            "sift_flow_concordance_pct": 91.2,
+        }),
+        criterion: "at least the thesis's share of correspondences (59.8 %), and vanishing points \
+                    right (within 3° of the true heading over the estimator's window) at least as \
+                    often as the thesis's were concordant with SIFT flow (91.2 %)"
+            .to_string(),
+        timing: json!({ "thesis_module_ms_per_pair": ms / pairs as f64 }),
+    })
+}

@@ -1,0 +1,80 @@
+//! Rendered simulated runs for the experiments: the robot walks or turns by a schedule of walk
+//! commands, and every camera frame is kept with its ground truth (the camera's pose, and, when
+//! asked, the depth along the optical axis).
+
+use std::path::Path;
+
+use nalgebra::Isometry3;
+
+use crate::render::{Renderer, request_device};
+use crate::robot::{GroundTruth, Observation, Robot, WalkCommand};
+use crate::sim::Simulator;
+use crate::sim_robot::SimRobot;
+use crate::vision::CameraIntrinsics;
+use crate::world::World;
+
+use super::ExperimentError;
+
+/// One camera frame of a run.
+#[derive(Debug, Clone)]
+pub struct SimFrame {
+    /// What the robot's link carries (image included).
+    pub observation: Observation,
+    /// The camera's true pose (computer-vision frame; the gait's motion included).
+    pub world_from_camera: Isometry3<f64>,
+    /// The body's true pose.
+    pub ground_truth: GroundTruth,
+    /// Depth along the optical axis (metres, row-major; infinite where nothing was drawn), when
+    /// the run keeps it.
+    pub depth_m: Option<Vec<f32>>,
+}
+
+/// A simulated robot with a renderer attached.
+pub fn rendering_robot(
+    world: &World,
+    world_dir: &Path,
+    seed: u64,
+) -> Result<SimRobot, ExperimentError> {
+    let gpu = request_device()?;
+    let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+    let sim = Simulator::new(world, seed)?;
+    Ok(SimRobot::with_renderer(sim, renderer))
+}
+
+/// The vision module's intrinsics from the world's robot camera.
+pub fn intrinsics(world: &World) -> CameraIntrinsics {
+    let c = &world.robot_camera;
+    CameraIntrinsics {
+        fx: c.fx as f32,
+        fy: c.fy as f32,
+        cx: c.cx as f32,
+        cy: c.cy as f32,
+    }
+}
+
+/// Runs `frames` camera frames, sending `command(k)` after frame k, and keeps every frame (with
+/// its depth when `with_depth`). Frame 0 is the start, before any command.
+pub fn record(
+    robot: &mut SimRobot,
+    frames: usize,
+    with_depth: bool,
+    mut command: impl FnMut(usize) -> WalkCommand,
+) -> Result<Vec<SimFrame>, ExperimentError> {
+    let mut out = Vec::with_capacity(frames);
+    for k in 0..frames {
+        let observation = robot.next_observation()?;
+        let depth_m = if with_depth {
+            robot.render_robot_view()?.map(|view| view.depth_m)
+        } else {
+            None
+        };
+        out.push(SimFrame {
+            observation,
+            world_from_camera: robot.simulator().world_from_camera(),
+            ground_truth: robot.simulator().ground_truth(),
+            depth_m,
+        });
+        robot.send_walk(command(k))?;
+    }
+    Ok(out)
+}
