@@ -7,7 +7,7 @@ use std::path::Path;
 use nalgebra::Isometry3;
 
 use crate::render::{Renderer, request_device};
-use crate::robot::{GroundTruth, Observation, Robot, WalkCommand};
+use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, WalkCommand};
 use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
 use crate::vision::CameraIntrinsics;
@@ -60,7 +60,18 @@ pub fn record(
     with_depth: bool,
     mut command: impl FnMut(usize) -> WalkCommand,
 ) -> Result<Vec<SimFrame>, ExperimentError> {
-    let mut out = Vec::with_capacity(frames);
+    record_with_head(robot, frames, with_depth, |k, _| (command(k), None))
+}
+
+/// As [`record`], with a head command too: `command(k, frame k)` gives the walk command and,
+/// where `Some`, a head command to send after frame k.
+pub fn record_with_head(
+    robot: &mut SimRobot,
+    frames: usize,
+    with_depth: bool,
+    mut command: impl FnMut(usize, &SimFrame) -> (WalkCommand, Option<HeadCommand>),
+) -> Result<Vec<SimFrame>, ExperimentError> {
+    let mut out: Vec<SimFrame> = Vec::with_capacity(frames);
     for k in 0..frames {
         let observation = robot.next_observation()?;
         let depth_m = if with_depth {
@@ -74,7 +85,11 @@ pub fn record(
             ground_truth: robot.simulator().ground_truth(),
             depth_m,
         });
-        robot.send_walk(command(k))?;
+        let (walk, head) = command(k, &out[k]);
+        robot.send_walk(walk)?;
+        if let Some(head) = head {
+            robot.send_head(head)?;
+        }
     }
     Ok(out)
 }

@@ -1,122 +1,132 @@
-//! Table 4.4: matching while turning — 125 frame pairs of a turn in place (30 Hz), the share of
-//! correspondences, and the steering estimate (Table 3.3) against the truth: its sign against
-//! the true change of the camera's yaw, and the ratio of Δex to it. Match precision: the final
-//! inliers against the depth readback, within 2 px.
+//! Table 4.4: matching while turning — 125 consecutive frame pairs (30 Hz) of a turn in place,
+//! the share of correspondences, and the steering estimate (Table 3.3) against the truth. Match
+//! precision: the final inliers against the depth readback, within 2 px.
 //!
-//! Thesis (§4.4): 125 images, 85.7 % correspondences.
+//! Thesis (§4.4): 125 images, 85.7 % correspondences, taken during its turn control (§2.2.2),
+//! in which the head first turns to the goal direction and then holds the view while the body
+//! turns ("it tries to continue watching the same image"). Two conditions, then:
 //!
-//! Turning in place moves the camera too (it sits 15 cm ahead of the turning axis), so the
-//! nearby walls shift further than the rotation alone would shift them: Δex ÷ Δyaw exceeds 1.
+//! - *head holding the view*, as the thesis's: the head starts panned 60° left and pans right
+//!   as the body turns left, by the body's true yaw (so that this experiment measures matching,
+//!   not the turn controller); the view hardly turns, but with the head to the side it looks at
+//!   the near wall, on which the gait's bob and sway move the image by 2–5 px a frame;
+//! - *head still*: the view sweeps with the body, about 5 px a frame; here the steering sign
+//!   is checked against the true change of the camera's yaw, and the gain Δex ÷ Δyaw reported
+//!   (above 1: the camera, 15 cm ahead of the turning axis, moves too, and the near walls shift
+//!   further than the rotation alone would shift them).
 
 use std::sync::Arc;
 
 use serde_json::json;
 
-use crate::robot::WalkCommand;
-use crate::vision::{Estimate, FrameFeatures, Motion, VisionModule, VisionParams};
+use crate::robot::{HeadCommand, WalkCommand};
+use crate::vision::{
+    CameraIntrinsics, Estimate, FrameFeatures, Motion, VisionModule, VisionParams,
+};
 
 use super::ground_truth::{match_errors_px, precision, yaw_change_rad};
-use super::sim_run::{intrinsics, record, rendering_robot};
+use super::sim_run::{SimFrame, intrinsics, record_with_head, rendering_robot};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
 
-/// Frames before the first pair (the turn reaches its speed).
+/// Frames for the head to reach its starting pan (holding condition).
+const HEAD_SETTLE: usize = 30;
+/// Frames of turning before the first pair (the turn reaches its speed).
 const WARM_UP: usize = 10;
-/// The turn command (normalised: a quarter of the walk's top turn rate, about 0.5 rad/s, so
-/// that the view moves some 5 px a frame: the thesis's robot turned with its head holding the
-/// view, whose image moved little between frames).
+/// The turn command (normalised: a quarter of the walk's top turn rate, about 0.5 rad/s).
 const TURN: f32 = 0.25;
+/// The head's starting pan when it holds the view (radians, left).
+const START_PAN_RAD: f32 = 60.0 * std::f32::consts::PI / 180.0;
+
+/// What one condition gave.
+struct Condition {
+    ratio: f64,
+    precision: f64,
+    checked: usize,
+    refused: usize,
+    right_sign: usize,
+    signed: usize,
+    gain: f64,
+}
 
 /// Runs the experiment.
 pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let (world, world_dir) = load_world(options)?;
     let pairs = if options.quick { 25 } else { 125 };
     let camera = intrinsics(&world);
-    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
-    let frames = record(&mut robot, WARM_UP + pairs + 1, true, |_| {
-        WalkCommand::new(0.0, 0.0, TURN)
-    })?;
-    let mut module = VisionModule::new(VisionParams {
-        camera,
-        ..Default::default()
-    })?;
-    let mut previous: Option<Arc<FrameFeatures>> = None;
-    let (mut ratio_sum, mut correct, mut known) = (0.0f64, 0usize, 0usize);
-    let (mut right_sign, mut refused) = (0usize, 0usize);
-    let mut gains = Vec::new();
     let mut ms = 0.0;
-    for k in WARM_UP..frames.len() {
-        let f = &frames[k];
-        let step = module.step(&f.observation, Motion::Turn)?;
-        ms += 1e3 * step.timing.total_s();
-        if let (Some(pair), Some(fa)) = (&step.pair, &previous) {
-            let a = pair.frame_a as usize;
-            ratio_sum += pair.correspondence_ratio;
-            let errors = match_errors_px(
-                &fa.features,
-                &step.frame.features,
-                &pair.inliers,
-                frames[a].depth_m.as_deref().expect("the run keeps depth"),
-                &camera,
-                &frames[a].world_from_camera,
-                &f.world_from_camera,
-            );
-            let (p, n) = precision(&errors, 2.0);
-            correct += (p * n as f64).round() as usize;
-            known += n;
-            let dyaw = yaw_change_rad(&frames[a].world_from_camera, &f.world_from_camera);
-            match &step.estimate {
-                Estimate::Steering(s) => {
-                    if (s.delta_ex_rad > 0.0) == (dyaw > 0.0) {
-                        right_sign += 1;
-                    }
-                    if dyaw.abs() > 1e-3 {
-                        gains.push(f64::from(s.delta_ex_rad) / dyaw);
-                    }
-                }
-                _ => refused += 1,
-            }
+
+    // The head holds the view: pan to 60° left, then counter the body's yaw while turning left.
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    let first = HEAD_SETTLE + WARM_UP;
+    let mut yaw0 = None;
+    let holding = record_with_head(&mut robot, first + pairs + 1, true, |k, f| {
+        if k < HEAD_SETTLE {
+            let head = HeadCommand::from_angles_rad(0.0, START_PAN_RAD, 0.0);
+            return (WalkCommand::new(0.0, 0.0, 0.0), Some(head));
         }
-        previous = Some(step.frame.clone());
-    }
-    gains.sort_by(|a, b| a.total_cmp(b));
-    let gain = if gains.is_empty() {
-        f64::NAN
-    } else {
-        gains[gains.len() / 2]
+        let yaw = f.ground_truth.yaw_rad;
+        let turned = crate::sim::wrap_angle(yaw - *yaw0.get_or_insert(yaw)) as f32;
+        let head = HeadCommand::from_angles_rad(0.0, START_PAN_RAD - turned, 0.0);
+        (WalkCommand::new(0.0, 0.0, TURN), Some(head))
+    })?;
+    let held = evaluate(&holding[first..], &holding, &camera, &mut ms)?;
+
+    // The head still: the view sweeps with the body.
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    let still = record_with_head(&mut robot, WARM_UP + pairs + 1, true, |_, _| {
+        (WalkCommand::new(0.0, 0.0, TURN), None)
+    })?;
+    let swept = evaluate(&still[WARM_UP..], &still, &camera, &mut ms)?;
+
+    let json_of = |c: &Condition| {
+        json!({
+            "correspondence_pct": pct(c.ratio),
+            "inlier_precision_pct": pct(c.precision),
+            "checked_inliers": c.checked,
+            "refused_pairs": c.refused,
+            "steering_sign_right_pct": pct(c.right_sign as f64 / c.signed.max(1) as f64),
+            "median_delta_ex_over_delta_yaw": c.gain,
+        })
     };
-    let ratio = ratio_sum / pairs as f64;
-    let prec = correct as f64 / known.max(1) as f64;
     let ours = json!({
         "pairs": pairs,
-        "correspondence_pct": pct(ratio),
-        "inlier_precision_pct": pct(prec),
-        "checked_inliers": known,
-        "refused_pairs": refused,
-        "steering_sign_right_pct": pct(right_sign as f64 / pairs as f64),
-        "median_delta_ex_over_delta_yaw": gain,
         "turn_command": TURN,
+        "correspondence_pct": pct(held.ratio),
+        "inlier_precision_pct": pct(held.precision),
+        "steering_sign_right_pct": pct(swept.right_sign as f64 / swept.signed.max(1) as f64),
+        "head_holding_the_view": json_of(&held),
+        "head_still": json_of(&swept),
     });
     let rows = vec![
         vec![
-            "thesis".to_string(),
+            "thesis (head holding the view)".to_string(),
             "125".to_string(),
             "85.7 %".to_string(),
             "–".to_string(),
             "–".to_string(),
         ],
         vec![
-            "ours".to_string(),
+            "ours, head holding the view".to_string(),
             pairs.to_string(),
-            format!("{:.1} %", pct(ratio)),
+            format!("{:.1} %", pct(held.ratio)),
+            "–".to_string(),
+            format!("{:.1} %", pct(held.precision)),
+        ],
+        vec![
+            "ours, head still".to_string(),
+            pairs.to_string(),
+            format!("{:.1} %", pct(swept.ratio)),
             format!(
-                "{:.1} % right, Δex/Δyaw {gain:.2}",
-                pct(right_sign as f64 / pairs as f64)
+                "{:.1} % right, Δex/Δyaw {:.2}",
+                pct(swept.right_sign as f64 / swept.signed.max(1) as f64),
+                swept.gain
             ),
-            format!("{:.1} %", pct(prec)),
+            format!("{:.1} %", pct(swept.precision)),
         ],
     ];
     let markdown = format!(
-        "Table 4.4, matching while turning in place (consecutive frames, 30 Hz)\n\n{}",
+        "Table 4.4, matching while turning in place (consecutive frames, 30 Hz; body turning at \
+         {TURN} of the walk's top rate)\n\n{}",
         table(
             &[
                 "",
@@ -132,9 +142,77 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         markdown,
         ours,
         thesis: json!({ "pairs": 125, "correspondence_pct": 85.7 }),
-        criterion: "at least the thesis's share of correspondences (85.7 %), the steering sign \
-                    always right, inlier precision within 2 px"
+        criterion: "at least the thesis's share of correspondences (85.7 %) under its condition (the \
+                    head holding the view); the steering sign always right; inlier precision within \
+                    2 px"
             .to_string(),
-        timing: json!({ "module_ms_per_pair": ms / pairs as f64 }),
+        timing: json!({ "module_ms_per_pair": ms / (2 * pairs) as f64 }),
+    })
+}
+
+/// Runs the module on consecutive `frames` (a slice of `all`, whose indices are frame numbers).
+fn evaluate(
+    frames: &[SimFrame],
+    all: &[SimFrame],
+    camera: &CameraIntrinsics,
+    ms: &mut f64,
+) -> Result<Condition, ExperimentError> {
+    let mut module = VisionModule::new(VisionParams {
+        camera: *camera,
+        ..Default::default()
+    })?;
+    let mut previous: Option<Arc<FrameFeatures>> = None;
+    let (mut ratio_sum, mut correct, mut known, mut pairs) = (0.0f64, 0usize, 0usize, 0usize);
+    let (mut right_sign, mut signed, mut refused) = (0usize, 0usize, 0usize);
+    let mut gains = Vec::new();
+    for f in frames {
+        let step = module.step(&f.observation, Motion::Turn)?;
+        *ms += 1e3 * step.timing.total_s();
+        if let (Some(pair), Some(fa)) = (&step.pair, &previous) {
+            let a = &all[pair.frame_a as usize];
+            pairs += 1;
+            ratio_sum += pair.correspondence_ratio;
+            let errors = match_errors_px(
+                &fa.features,
+                &step.frame.features,
+                &pair.inliers,
+                a.depth_m.as_deref().expect("the run keeps depth"),
+                camera,
+                &a.world_from_camera,
+                &f.world_from_camera,
+            );
+            let (p, n) = precision(&errors, 2.0);
+            correct += (p * n as f64).round() as usize;
+            known += n;
+            let dyaw = yaw_change_rad(&a.world_from_camera, &f.world_from_camera);
+            match &step.estimate {
+                Estimate::Steering(s) => {
+                    // The sign is judged where the camera turns by a fifth of a degree or more.
+                    if dyaw.abs() > 0.2f64.to_radians() {
+                        signed += 1;
+                        if (s.delta_ex_rad > 0.0) == (dyaw > 0.0) {
+                            right_sign += 1;
+                        }
+                        gains.push(f64::from(s.delta_ex_rad) / dyaw);
+                    }
+                }
+                _ => refused += 1,
+            }
+        }
+        previous = Some(step.frame.clone());
+    }
+    gains.sort_by(|a, b| a.total_cmp(b));
+    Ok(Condition {
+        ratio: ratio_sum / pairs.max(1) as f64,
+        precision: correct as f64 / known.max(1) as f64,
+        checked: known,
+        refused,
+        right_sign,
+        signed,
+        gain: if gains.is_empty() {
+            f64::NAN
+        } else {
+            gains[gains.len() / 2]
+        },
     })
 }
