@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the vision module on a 208×160 frame pair, one thread:
 //! `surf_208x160` (SURF of one frame), `match_kdtree` and `match_exhaustive` (the matching of a
-//! pair, both directions, ratio test and mutual check; the KD-tree's time includes building the
-//! new frame's tree), `vanishing_point` (Table 3.1 from the correspondences) and `vision_step`
+//! pair, both directions, within the groups of one sign of the Laplacian as the module matches,
+//! ratio test and mutual check; the KD-tree's time includes building the new frame's trees), `vanishing_point` (Table 3.1 from the correspondences) and `vision_step`
 //! (the whole Table 2.2 step: SURF of the new frame, its tree, matching, the vanishing point).
 //!
 //! The pair is the first two frames of the committed rendered sequence (`snapshots/vision/frames/`:
@@ -18,9 +18,10 @@ mod common;
 
 use aibo_nav::robot::GrayFrame;
 use aibo_nav::vision::{
-    CorrespondenceParams, KdTree, KdTreeParams, Motion, PhaseTimings, SearchScratch, Surf,
-    SurfParams, VanishingPointParams, VisionModule, VisionParams, WalkDirection, WindowPairs,
-    correspondences, estimate_vanishing_point, nearest_two_both_ways,
+    CorrespondenceParams, DescriptorGroups, KdTree, KdTreeParams, Motion, NearestTwo, PhaseTimings,
+    SearchScratch, Surf, SurfParams, VanishingPointParams, VisionModule, VisionParams,
+    WalkDirection, WindowPairs, correspondences, estimate_vanishing_point,
+    nearest_two_both_ways_grouped, scatter,
 };
 
 /// The benchmark pair (A, B) and where it came from.
@@ -69,26 +70,43 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| black_box(surf.extract(black_box(&b))))
     });
 
+    // As the vision module matches: within the groups of one sign of the Laplacian.
     let params = CorrespondenceParams::default();
     let kd = KdTreeParams::default();
-    let tree_a = KdTree::build(&fa.descriptors, dim, kd.leaf_size);
+    let (ga, gb) = (
+        DescriptorGroups::new(&fa, true),
+        DescriptorGroups::new(&fb, true),
+    );
+    let build = |g: &DescriptorGroups| -> Vec<KdTree> {
+        g.groups
+            .iter()
+            .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
+            .collect()
+    };
+    let trees_a = build(&ga);
     let mut scratch = SearchScratch::default();
     c.bench_function("match_kdtree", |bench| {
         bench.iter(|| {
-            let tree_b = KdTree::build(&fb.descriptors, dim, kd.leaf_size);
-            let (ab, _) = tree_b.nearest_two_all(&fa.descriptors, &kd, &mut scratch);
-            let (ba, _) = tree_a.nearest_two_all(&fb.descriptors, &kd, &mut scratch);
+            let trees_b = build(&gb);
+            let mut ab = vec![NearestTwo::NONE; fa.len()];
+            let mut ba = vec![NearestTwo::NONE; fb.len()];
+            for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
+                let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
+                let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
+                scatter(&x, &xa.indices, &xb.indices, &mut ab);
+                scatter(&y, &xb.indices, &xa.indices, &mut ba);
+            }
             black_box(correspondences(&ab, &ba, &params))
         })
     });
     c.bench_function("match_exhaustive", |bench| {
         bench.iter(|| {
-            let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+            let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);
             black_box(correspondences(&ab, &ba, &params))
         })
     });
 
-    let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+    let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);
     let corrs = correspondences(&ab, &ba, &params);
     let vp = VanishingPointParams::default();
     c.bench_function("vanishing_point", |bench| {

@@ -4,7 +4,9 @@
 //!
 //! Thesis (§4.1): exhaustive search 120.006 ms, 62.1 %; KD-tree (`CvFeatureTree`, 250 leaves,
 //! 5 neighbours) 36.535 ms, 59.4 %. The time is the matching of a pair (both directions, the
-//! ratio test and the mutual check; SURF excluded), as there.
+//! ratio test and the mutual check; SURF excluded; for the KD-tree, building the new frame's
+//! trees included), as there. Both match as the vision module does, within the groups of one
+//! sign of the Laplacian.
 
 use std::time::Instant;
 
@@ -12,8 +14,9 @@ use serde_json::json;
 
 use crate::robot::WalkCommand;
 use crate::vision::{
-    CorrespondenceParams, Features, KdTree, KdTreeParams, SearchScratch, Surf, SurfParams,
-    correspondence_ratio, correspondences, nearest_two_both_ways,
+    CorrespondenceParams, DescriptorGroups, Features, KdTree, KdTreeParams, NearestTwo,
+    SearchScratch, Surf, SurfParams, correspondence_ratio, correspondences,
+    nearest_two_both_ways_grouped, scatter,
 };
 
 use super::ground_truth::{match_errors_px, precision};
@@ -61,17 +64,39 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     let mut scratch = SearchScratch::default();
     let mut stats = [Stats::default(), Stats::default()];
     let (mut same, mut compared) = (0usize, 0usize);
+    // As the vision module matches: within the groups of one sign of the Laplacian.
+    let by_sign = params.same_laplacian_sign;
     for &(a, b) in &pairs {
         let (fa, fb) = (features[a].as_ref().unwrap(), features[b].as_ref().unwrap());
         let dim = fa.descriptor_len;
+        let (ga, gb) = (
+            DescriptorGroups::new(fa, by_sign),
+            DescriptorGroups::new(fb, by_sign),
+        );
         let t0 = Instant::now();
-        let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
+        let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);
         let exhaustive = correspondences(&ab, &ba, &params);
         let t1 = Instant::now();
-        let tree_a = KdTree::build(&fa.descriptors, dim, kd.leaf_size);
-        let tree_b = KdTree::build(&fb.descriptors, dim, kd.leaf_size);
-        let (kab, _) = tree_b.nearest_two_all(&fa.descriptors, &kd, &mut scratch);
-        let (kba, _) = tree_a.nearest_two_all(&fb.descriptors, &kd, &mut scratch);
+        // A's trees were built when A was new: the pair's time builds B's only.
+        let build = |g: &DescriptorGroups| -> Vec<KdTree> {
+            g.groups
+                .iter()
+                .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
+                .collect()
+        };
+        let trees_a = build(&ga);
+        let t1b = Instant::now();
+        let trees_b = build(&gb);
+        let (mut kab, mut kba) = (
+            vec![NearestTwo::NONE; fa.len()],
+            vec![NearestTwo::NONE; fb.len()],
+        );
+        for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
+            let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
+            let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
+            scatter(&x, &xa.indices, &xb.indices, &mut kab);
+            scatter(&y, &xb.indices, &xa.indices, &mut kba);
+        }
         let kdtree = correspondences(&kab, &kba, &params);
         let t2 = Instant::now();
         same += ab
@@ -82,7 +107,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         compared += ab.len();
         let results = [
             (&exhaustive, (t1 - t0).as_secs_f64()),
-            (&kdtree, (t2 - t1).as_secs_f64()),
+            (&kdtree, (t2 - t1b).as_secs_f64()),
         ];
         for (s, (corrs, seconds)) in stats.iter_mut().zip(results) {
             s.add(fa, fb, corrs, &frames[a], &frames[b], &camera, seconds);

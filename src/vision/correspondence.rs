@@ -20,7 +20,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::matching::{NearestTwo, squared_distance};
+use super::dot::{DotKernel, KernelTask, with_best_kernel};
+use super::matching::{NearestTwo, distance_from_dot};
 use super::surf::Features;
 
 /// Parameters of the correspondence tests.
@@ -39,6 +40,10 @@ pub struct CorrespondenceParams {
     /// rivals and passes by chance; between frames of one scene, correspondences lie below
     /// 0.25 (90 %), between unrelated frames guided matches lie near 0.8.
     pub window_max_distance: f32,
+    /// Match only keypoints of the same sign of the Laplacian (default: true; Bay et al. 2008,
+    /// §4.3: a dark blob on a light background never matches a light blob on a dark one, and
+    /// half the comparisons are saved).
+    pub same_laplacian_sign: bool,
 }
 
 impl Default for CorrespondenceParams {
@@ -48,6 +53,7 @@ impl Default for CorrespondenceParams {
             mutual: true,
             window_px: None,
             window_max_distance: 0.5,
+            same_laplacian_sign: true,
         }
     }
 }
@@ -113,6 +119,8 @@ pub struct WindowPairs {
     start: Vec<u32>,
     b: Vec<u32>,
     dist2: Vec<f32>,
+    /// Whether each pair's keypoints have the same sign of the Laplacian.
+    same_sign: Vec<bool>,
     count_b: usize,
 }
 
@@ -125,6 +133,7 @@ impl WindowPairs {
             start: Vec::with_capacity(fa.len() + 1),
             b: Vec::new(),
             dist2: Vec::new(),
+            same_sign: Vec::new(),
             count_b: fb.len(),
         };
         pairs.start.push(0);
@@ -154,7 +163,7 @@ impl WindowPairs {
             *slot += 1;
         }
         let mut candidates: Vec<u32> = Vec::new();
-        for (i, ka) in fa.keypoints.iter().enumerate() {
+        for ka in &fa.keypoints {
             let (c0, r0) = cell_of(ka.x - half, ka.y - half);
             let (c1, r1) = cell_of(ka.x + half, ka.y + half);
             candidates.clear();
@@ -171,15 +180,20 @@ impl WindowPairs {
                 }
             }
             candidates.sort_unstable();
-            let da = fa.descriptor(i);
-            for &j in &candidates {
-                pairs.b.push(j);
-                pairs
-                    .dist2
-                    .push(squared_distance(da, fb.descriptor(j as usize)));
-            }
+            pairs.b.extend_from_slice(&candidates);
+            pairs.same_sign.extend(
+                candidates
+                    .iter()
+                    .map(|&j| fb.keypoints[j as usize].laplacian_sign == ka.laplacian_sign),
+            );
             pairs.start.push(pairs.b.len() as u32);
         }
+        pairs.dist2 = with_best_kernel(WindowDistances {
+            fa,
+            fb,
+            start: &pairs.start,
+            b: &pairs.b,
+        });
         pairs
     }
 
@@ -198,9 +212,9 @@ impl WindowPairs {
         self.b.is_empty()
     }
 
-    /// Correspondences among the candidate pairs that `accept(a, b)` admits and whose distance
-    /// is at most `window_max_distance`: the ratio test and the mutual check run over the
-    /// admitted candidates only.
+    /// Correspondences among the candidate pairs that `accept(a, b)` admits, whose distance is at
+    /// most `window_max_distance` and (with `same_laplacian_sign`) whose signs agree: the ratio
+    /// test and the mutual check run over the admitted candidates only.
     pub fn correspond(
         &self,
         params: &CorrespondenceParams,
@@ -210,16 +224,75 @@ impl WindowPairs {
         let mut a_to_b = vec![NearestTwo::NONE; na];
         let mut b_to_a = vec![NearestTwo::NONE; self.count_b];
         let max2 = params.window_max_distance * params.window_max_distance;
+        let any_sign = !params.same_laplacian_sign;
         for (a, n) in a_to_b.iter_mut().enumerate() {
             let range = self.start[a] as usize..self.start[a + 1] as usize;
-            for (&b, &d2) in self.b[range.clone()].iter().zip(&self.dist2[range]) {
-                if d2 <= max2 && accept(a as u32, b) {
+            let (bs, ds, ss) = (
+                &self.b[range.clone()],
+                &self.dist2[range.clone()],
+                &self.same_sign[range],
+            );
+            for ((&b, &d2), &same) in bs.iter().zip(ds).zip(ss) {
+                if d2 <= max2 && (any_sign || same) && accept(a as u32, b) {
                     n.offer(b, d2);
                     b_to_a[b as usize].offer(a as u32, d2);
                 }
             }
         }
         correspondences(&a_to_b, &b_to_a, params)
+    }
+}
+
+/// The descriptor distances of the candidate pairs, as exhaustive search computes them (so the
+/// same pair has the same distance to the bit).
+struct WindowDistances<'a> {
+    fa: &'a Features,
+    fb: &'a Features,
+    start: &'a [u32],
+    b: &'a [u32],
+}
+
+impl KernelTask for WindowDistances<'_> {
+    type Output = Vec<f32>;
+
+    #[inline(always)]
+    fn run<K: DotKernel>(self, kernel: K) -> Vec<f32> {
+        // Plain loops, no closures (see `super::dot`).
+        let mut norms_b = Vec::with_capacity(self.fb.len());
+        for j in 0..self.fb.len() {
+            let d = self.fb.descriptor(j);
+            norms_b.push(kernel.dot(d, d));
+        }
+        let mut out = Vec::with_capacity(self.b.len());
+        for a in 0..self.start.len() - 1 {
+            let q = self.fa.descriptor(a);
+            let nq = kernel.dot(q, q);
+            let cand = &self.b[self.start[a] as usize..self.start[a + 1] as usize];
+            let mut k = 0;
+            while k + 4 <= cand.len() {
+                let rows = [
+                    self.fb.descriptor(cand[k] as usize),
+                    self.fb.descriptor(cand[k + 1] as usize),
+                    self.fb.descriptor(cand[k + 2] as usize),
+                    self.fb.descriptor(cand[k + 3] as usize),
+                ];
+                let d = kernel.dot_1x4(q, rows);
+                for r in 0..4 {
+                    out.push(distance_from_dot(nq, norms_b[cand[k + r] as usize], d[r]));
+                }
+                k += 4;
+            }
+            while k < cand.len() {
+                let j = cand[k] as usize;
+                out.push(distance_from_dot(
+                    nq,
+                    norms_b[j],
+                    kernel.dot(q, self.fb.descriptor(j)),
+                ));
+                k += 1;
+            }
+        }
+        out
     }
 }
 

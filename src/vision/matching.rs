@@ -165,6 +165,79 @@ impl KernelTask for BothWays<'_> {
     }
 }
 
+/// A frame's descriptors in groups that are matched only among themselves: by the sign of the
+/// Laplacian (Bay et al. 2008, §4.3, "fast indexing for matching": a dark blob on a light
+/// background never matches a light blob on a dark one, and half the comparisons are saved), or
+/// one group of all.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DescriptorGroups {
+    /// The groups: original keypoint indices and their descriptors, contiguous.
+    pub groups: Vec<DescriptorGroup>,
+    /// Keypoints in all groups.
+    pub len: usize,
+}
+
+/// One group of [`DescriptorGroups`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DescriptorGroup {
+    /// Index of each descriptor in the frame's features.
+    pub indices: Vec<u32>,
+    /// The descriptors, `indices.len() × dim`.
+    pub descriptors: Vec<f32>,
+}
+
+impl DescriptorGroups {
+    /// The groups of `features`: by the sign of the Laplacian when `by_sign`, else one.
+    pub fn new(features: &super::surf::Features, by_sign: bool) -> Self {
+        let n_groups = if by_sign { 2 } else { 1 };
+        let mut groups = vec![DescriptorGroup::default(); n_groups];
+        for (k, kp) in features.keypoints.iter().enumerate() {
+            let g = if by_sign && kp.laplacian_sign > 0 {
+                1
+            } else {
+                0
+            };
+            groups[g].indices.push(k as u32);
+            groups[g]
+                .descriptors
+                .extend_from_slice(features.descriptor(k));
+        }
+        Self {
+            groups,
+            len: features.len(),
+        }
+    }
+}
+
+/// [`nearest_two_both_ways`] within matching groups: each descriptor's neighbours are sought in
+/// the other frame's group of the same kind only; indices are the frames' own.
+pub fn nearest_two_both_ways_grouped(
+    a: &DescriptorGroups,
+    b: &DescriptorGroups,
+    dim: usize,
+) -> (Vec<NearestTwo>, Vec<NearestTwo>) {
+    let mut a_to_b = vec![NearestTwo::NONE; a.len];
+    let mut b_to_a = vec![NearestTwo::NONE; b.len];
+    for (ga, gb) in a.groups.iter().zip(&b.groups) {
+        let (ab, ba) = nearest_two_both_ways(&ga.descriptors, &gb.descriptors, dim);
+        scatter(&ab, &ga.indices, &gb.indices, &mut a_to_b);
+        scatter(&ba, &gb.indices, &ga.indices, &mut b_to_a);
+    }
+    (a_to_b, b_to_a)
+}
+
+/// Writes group results (query `i` of the group is `queries[i]`, neighbour `j` is `train[j]`)
+/// into the frame-indexed `out`.
+pub fn scatter(found: &[NearestTwo], queries: &[u32], train: &[u32], out: &mut [NearestTwo]) {
+    for (n, &q) in found.iter().zip(queries) {
+        let mut m = *n;
+        if m.is_some() {
+            m.best = train[m.best as usize];
+        }
+        out[q as usize] = m;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +267,44 @@ mod tests {
         assert!((got[0].best_dist2 - 0.0).abs() < 1e-7);
         assert!((got[0].second_dist2 - 0.02).abs() < 1e-6);
         assert_eq!(nearest_two(&[1.0, 0.0], &[], 2)[0], NearestTwo::NONE);
+    }
+
+    #[test]
+    fn grouped_search_is_search_within_each_group() {
+        use crate::vision::{Features, Keypoint};
+        let kp = |sign: i8| Keypoint {
+            x: 0.0,
+            y: 0.0,
+            scale: 1.0,
+            orientation_rad: 0.0,
+            response: 1.0,
+            laplacian_sign: sign,
+            octave: 0,
+        };
+        let make = |d: &[[f32; 2]], s: &[i8]| Features {
+            width: 1,
+            height: 1,
+            keypoints: s.iter().map(|&x| kp(x)).collect(),
+            descriptors: d.iter().flatten().copied().collect(),
+            descriptor_len: 2,
+        };
+        let a = make(&[[0.0, 0.0], [1.0, 1.0]], &[1, -1]);
+        let b = make(&[[0.1, 0.0], [1.0, 0.9], [0.0, 0.05]], &[-1, 1, 1]);
+        let (ab, ba) = nearest_two_both_ways_grouped(
+            &DescriptorGroups::new(&a, true),
+            &DescriptorGroups::new(&b, true),
+            2,
+        );
+        // a0 (+) sees only b1, b2 (+); a1 (−) only b0 (−).
+        assert_eq!((ab[0].best, ab[1].best), (2, 0));
+        assert_eq!((ba[0].best, ba[1].best, ba[2].best), (1, 0, 0));
+        assert!(ab[1].second_dist2.is_infinite());
+        let (all_ab, _) = nearest_two_both_ways_grouped(
+            &DescriptorGroups::new(&a, false),
+            &DescriptorGroups::new(&b, false),
+            2,
+        );
+        assert_eq!(all_ab, nearest_two(&a.descriptors, &b.descriptors, 2));
     }
 
     #[test]

@@ -33,7 +33,10 @@ pub use correspondence::{
 };
 pub use derotation::{Derotation, body_from_camera_rotation, level_from_camera, measured_attitude};
 pub use kdtree::{KdTree, KdTreeParams, Neighbour, SearchScratch, SearchStats};
-pub use matching::{NearestTwo, nearest_two, nearest_two_both_ways, squared_distance};
+pub use matching::{
+    DescriptorGroup, DescriptorGroups, NearestTwo, nearest_two, nearest_two_both_ways,
+    nearest_two_both_ways_grouped, scatter, squared_distance,
+};
 pub use module::{
     Estimate, EstimatorKind, FrameFeatures, MatcherKind, Motion, PairReport, PhaseTimings,
     VisionError, VisionModule, VisionParams, VisionStep,

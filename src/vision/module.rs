@@ -37,7 +37,7 @@ use super::correspondence::{
 };
 use super::derotation::{Derotation, GravityFilter};
 use super::kdtree::{KdTree, KdTreeParams, SearchScratch, SearchStats};
-use super::matching::{NearestTwo, nearest_two_both_ways};
+use super::matching::{DescriptorGroups, NearestTwo, nearest_two_both_ways_grouped, scatter};
 use super::ransac::{Flow, RansacParams, estimate_focus};
 use super::steering::{self, Steering, SteeringParams};
 use super::surf::{Features, Surf, SurfParams, SurfParamsError};
@@ -151,8 +151,10 @@ pub struct FrameFeatures {
     pub frame: u32,
     /// SURF keypoints and descriptors.
     pub features: Features,
-    /// The KD-tree over the descriptors (built when the matcher is the KD-tree).
-    pub tree: Option<KdTree>,
+    /// The descriptors in their matching groups (by the sign of the Laplacian, or one).
+    pub groups: DescriptorGroups,
+    /// A KD-tree over each group (built when the matcher is the KD-tree).
+    pub trees: Vec<KdTree>,
     /// The camera's measured attitude (level, yaw-free frame).
     pub attitude: Rotation3<f32>,
 }
@@ -304,17 +306,23 @@ impl VisionModule {
         attitude: Rotation3<f32>,
     ) -> FrameFeatures {
         let features = self.surf.extract(image);
-        let tree = (self.params.matcher == MatcherKind::KdTree).then(|| {
-            KdTree::build(
-                &features.descriptors,
-                features.descriptor_len.max(1),
-                self.params.kdtree.leaf_size,
-            )
-        });
+        let groups =
+            DescriptorGroups::new(&features, self.params.correspondence.same_laplacian_sign);
+        let dim = features.descriptor_len.max(1);
+        let trees = if self.params.matcher == MatcherKind::KdTree {
+            groups
+                .groups
+                .iter()
+                .map(|g| KdTree::build(&g.descriptors, dim, self.params.kdtree.leaf_size))
+                .collect()
+        } else {
+            Vec::new()
+        };
         FrameFeatures {
             frame: frame_number,
             features,
-            tree,
+            groups,
+            trees,
             attitude,
         }
     }
@@ -450,25 +458,34 @@ impl VisionModule {
             return (corrs, raw, None);
         }
         let dim = fa.descriptor_len.max(1);
+        let use_trees = self.params.matcher == MatcherKind::KdTree
+            && a.trees.len() == a.groups.groups.len()
+            && b.trees.len() == b.groups.groups.len();
         let (a_to_b, b_to_a, stats): (Vec<NearestTwo>, Vec<NearestTwo>, Option<SearchStats>) =
-            match (self.params.matcher, &a.tree, &b.tree) {
-                (MatcherKind::KdTree, Some(ta), Some(tb)) => {
-                    let (ab, s1) =
-                        tb.nearest_two_all(&fa.descriptors, &self.params.kdtree, &mut self.scratch);
-                    let (ba, s2) =
-                        ta.nearest_two_all(&fb.descriptors, &self.params.kdtree, &mut self.scratch);
-                    let stats = SearchStats {
-                        queries: s1.queries + s2.queries,
-                        leaves_visited: s1.leaves_visited + s2.leaves_visited,
-                        max_leaves_per_query: s1.max_leaves_per_query.max(s2.max_leaves_per_query),
-                        distances: s1.distances + s2.distances,
-                    };
-                    (ab, ba, Some(stats))
+            if use_trees {
+                let mut ab = vec![NearestTwo::NONE; fa.len()];
+                let mut ba = vec![NearestTwo::NONE; fb.len()];
+                let mut stats = SearchStats::default();
+                for (g, (ga, gb)) in a.groups.groups.iter().zip(&b.groups.groups).enumerate() {
+                    let kd = &self.params.kdtree;
+                    let (x, s1) =
+                        b.trees[g].nearest_two_all(&ga.descriptors, kd, &mut self.scratch);
+                    let (y, s2) =
+                        a.trees[g].nearest_two_all(&gb.descriptors, kd, &mut self.scratch);
+                    scatter(&x, &ga.indices, &gb.indices, &mut ab);
+                    scatter(&y, &gb.indices, &ga.indices, &mut ba);
+                    for s in [s1, s2] {
+                        stats.queries += s.queries;
+                        stats.leaves_visited += s.leaves_visited;
+                        stats.max_leaves_per_query =
+                            stats.max_leaves_per_query.max(s.max_leaves_per_query);
+                        stats.distances += s.distances;
+                    }
                 }
-                _ => {
-                    let (ab, ba) = nearest_two_both_ways(&fa.descriptors, &fb.descriptors, dim);
-                    (ab, ba, None)
-                }
+                (ab, ba, Some(stats))
+            } else {
+                let (ab, ba) = nearest_two_both_ways_grouped(&a.groups, &b.groups, dim);
+                (ab, ba, None)
             };
         let raw = a_to_b.iter().filter(|n| n.is_some()).count();
         (correspondences(&a_to_b, &b_to_a, params), raw, stats)
