@@ -14,7 +14,9 @@
 //! - Step 3: a motion vector is a ray from its base through its tip; two rays intersect only
 //!   ahead of both bases (this is what the base points are for). Near-parallel pairs
 //!   (|sin| < 10⁻³) are skipped.
-//! - Step 4: "coarse intersection points with precision p" are cells ⌊x/p⌋, ⌊y/p⌋ of a p × p grid.
+//! - Step 4: "coarse intersection points with precision p" are cells ⌊x/p⌋, ⌊y/p⌋ of a p × p grid,
+//!   32 cells each way from the image's origin (1,280 px at p = 40); intersections beyond would
+//!   be headings more than 80° off the optical axis and are dropped.
 //! - Step 6: "a difference in confidence greater than fs between f_i and f_(i+1)" is read as a
 //!   difference of the confidences themselves, f_i − f_(i+1) > fs. Confidences are #points ÷
 //!   #vectors; with n vectors there are up to n(n − 1)/2 intersections, so they are not bounded
@@ -340,6 +342,9 @@ fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
+/// Half the side of the table of cells (cells from −FAR to FAR − 1 on each axis).
+const FAR: i64 = 32;
+
 #[derive(Debug, Clone, Copy)]
 struct Cell {
     key: (i32, i32),
@@ -356,92 +361,51 @@ struct Grid {
 
 impl Grid {
     fn new(points: Vec<[f32; 2]>, size: f32) -> Self {
-        // Cells near the image (|cell| < DENSE) are counted in a dense table and their points
-        // placed by a counting sort; the few points further out are sorted. Cells end up in
-        // increasing (x, y) order, each cell's points in their input order.
-        const DENSE: i64 = 32;
-        let side = (2 * DENSE) as usize;
-        let inv = 1.0 / f64::from(size);
-        let cell = |p: &[f32; 2]| {
-            (
-                floor_i64(f64::from(p[0]) * inv),
-                floor_i64(f64::from(p[1]) * inv),
-            )
-        };
-        let dense_index = |(cx, cy): (i64, i64)| {
-            (cx.abs() < DENSE && cy.abs() < DENSE)
-                .then(|| (cx + DENSE) as usize * side + (cy + DENSE) as usize)
-        };
+        // Cells are counted in a table of 2·FAR × 2·FAR cells about the image's origin and the
+        // points placed by a counting sort: cells end up in increasing (x, y) order, each
+        // cell's points in their input order. Points further out are dropped: at p = 40 px they
+        // lie over 1,200 px from the image, a heading more than 80° off the optical axis.
+        let side = (2 * FAR) as usize;
+        let inv = 1.0 / size;
+        let limit = FAR as f32;
         let mut counts = vec![0u32; side * side + 1];
-        let mut overflow: Vec<(i64, i64, u32)> = Vec::new();
         let mut slots: Vec<u32> = Vec::with_capacity(points.len());
-        for (i, p) in points.iter().enumerate() {
-            let c = cell(p);
-            match dense_index(c) {
-                Some(d) => {
-                    counts[d + 1] += 1;
-                    slots.push(d as u32);
-                }
-                None => {
-                    overflow.push((c.0, c.1, i as u32));
-                    slots.push(u32::MAX);
-                }
+        for p in &points {
+            let (cx, cy) = (p[0] * inv + limit, p[1] * inv + limit);
+            // In range, truncation is the floor (the offset makes both positive).
+            if cx >= 0.0 && cy >= 0.0 && cx < 2.0 * limit && cy < 2.0 * limit {
+                let d = cx as usize * side + cy as usize;
+                counts[d + 1] += 1;
+                slots.push(d as u32);
+            } else {
+                slots.push(u32::MAX);
             }
         }
         for d in 1..counts.len() {
             counts[d] += counts[d - 1];
         }
         let mut fill = counts.clone();
-        let mut dense_points = vec![[0.0f32; 2]; counts[side * side] as usize];
+        let mut sorted = vec![[0.0f32; 2]; counts[side * side] as usize];
         for (p, &d) in points.iter().zip(&slots) {
             if d != u32::MAX {
                 let at = &mut fill[d as usize];
-                dense_points[*at as usize] = *p;
+                sorted[*at as usize] = *p;
                 *at += 1;
             }
         }
-        overflow.sort_unstable();
-        // Merge the dense cells (in index order, which is key order) and the overflow cells.
-        let mut sorted = Vec::with_capacity(points.len());
-        let mut cells: Vec<Cell> = Vec::new();
-        let mut push_cell = |key: (i32, i32),
-                             pts: &mut dyn Iterator<Item = [f32; 2]>,
-                             sorted: &mut Vec<[f32; 2]>| {
-            let start = sorted.len();
-            sorted.extend(pts);
-            cells.push(Cell {
-                key,
-                start,
-                end: sorted.len(),
-            });
-        };
-        let mut o = 0;
+        let mut cells = Vec::new();
         for d in 0..side * side {
-            let (lo, hi) = (counts[d] as usize, counts[d + 1] as usize);
-            if lo == hi {
-                continue;
+            let (start, end) = (counts[d] as usize, counts[d + 1] as usize);
+            if start < end {
+                cells.push(Cell {
+                    key: (
+                        (d / side) as i32 - FAR as i32,
+                        (d % side) as i32 - FAR as i32,
+                    ),
+                    start,
+                    end,
+                });
             }
-            let key = ((d / side) as i64 - DENSE, (d % side) as i64 - DENSE);
-            while o < overflow.len() && (overflow[o].0, overflow[o].1) < key {
-                let k = (overflow[o].0, overflow[o].1);
-                let start = o;
-                while o < overflow.len() && (overflow[o].0, overflow[o].1) == k {
-                    o += 1;
-                }
-                let mut it = overflow[start..o].iter().map(|e| points[e.2 as usize]);
-                push_cell((k.0 as i32, k.1 as i32), &mut it, &mut sorted);
-            }
-            let mut it = dense_points[lo..hi].iter().copied();
-            push_cell((key.0 as i32, key.1 as i32), &mut it, &mut sorted);
-        }
-        while o < overflow.len() {
-            let k = (overflow[o].0, overflow[o].1);
-            let start = o;
-            while o < overflow.len() && (overflow[o].0, overflow[o].1) == k {
-                o += 1;
-            }
-            let mut it = overflow[start..o].iter().map(|e| points[e.2 as usize]);
-            push_cell((k.0 as i32, k.1 as i32), &mut it, &mut sorted);
         }
         Self {
             points: sorted,
@@ -609,17 +573,11 @@ mod tests {
         ];
         let g = Grid::new(pts, 10.0);
         let keys: Vec<(i32, i32)> = g.cells.iter().map(|c| c.key).collect();
-        assert_eq!(keys, vec![(-900, -1), (-1, 0), (0, 0), (0, 4), (400, 0)]);
+        // (4000, 1) and (−9000, −5) lie beyond 32 cells of 10 px: dropped.
+        assert_eq!(keys, vec![(-1, 0), (0, 0), (0, 4)]);
         assert_eq!(
             g.points,
-            vec![
-                [-9000.0, -5.0],
-                [-3.0, 2.0],
-                [5.0, 5.0],
-                [1.0, 1.0],
-                [6.0, 45.0],
-                [4000.0, 1.0]
-            ]
+            vec![[-3.0, 2.0], [5.0, 5.0], [1.0, 1.0], [6.0, 45.0]]
         );
         for x in [-2.5f64, -2.0, -0.0, 0.0, 0.3, 7.0, 1e9, -1e9] {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
