@@ -23,14 +23,14 @@ pub fn displacement_in_a(
 /// The true heading of the displacement from A to B in A's frame: atan2(t_x, t_z) (radians).
 pub fn true_heading_rad(world_from_a: &Isometry3<f64>, world_from_b: &Isometry3<f64>) -> f64 {
     let t = displacement_in_a(world_from_a, world_from_b);
-    t.x.atan2(t.z)
+    libm::atan2(t.x, t.z)
 }
 
 /// The yaw of the camera's optical axis about the world's vertical (radians, counter-clockwise
 /// from +x seen from above).
 pub fn optical_axis_yaw_rad(world_from_camera: &Isometry3<f64>) -> f64 {
     let z = world_from_camera.rotation * Vector3::z();
-    z.y.atan2(z.x)
+    libm::atan2(z.y, z.x)
 }
 
 /// The change of the optical axis's yaw from A to B, wrapped to (−π, π] (> 0: a turn left).
@@ -92,7 +92,7 @@ pub fn match_errors_px(
                     if let Some(p) =
                         true_position_in_b([ka.x, ka.y], d, camera, world_from_a, world_from_b)
                     {
-                        let e = (p[0] - f64::from(kb.x)).hypot(p[1] - f64::from(kb.y));
+                        let e = libm::hypot(p[0] - f64::from(kb.x), p[1] - f64::from(kb.y));
                         best = Some(best.map_or(e, |b: f64| b.min(e)));
                     }
                 }

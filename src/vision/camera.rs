@@ -32,8 +32,8 @@ impl CameraIntrinsics {
     pub fn with_ers7_field_of_view(width: u32, height: u32) -> Self {
         let (w, h) = (width as f64, height as f64);
         Self {
-            fx: (w / 2.0 / 28.45f64.to_radians().tan()) as f32,
-            fy: (h / 2.0 / 22.6f64.to_radians().tan()) as f32,
+            fx: (w / 2.0 / libm::tan(28.45f64.to_radians())) as f32,
+            fy: (h / 2.0 / libm::tan(22.6f64.to_radians())) as f32,
             cx: (w / 2.0) as f32,
             cy: (h / 2.0) as f32,
         }

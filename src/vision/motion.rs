@@ -43,7 +43,7 @@ impl MotionVector {
     /// Length in pixels.
     pub fn length(&self) -> f32 {
         let [dx, dy] = self.direction();
-        dx.hypot(dy)
+        libm::hypotf(dx, dy)
     }
 
     /// The feature's motion from A to B, (u_B − u_A, v_B − v_A), whatever the base.

@@ -181,7 +181,7 @@ pub fn estimate_focus(
 }
 
 fn length(f: &Flow) -> f32 {
-    (f.b[0] - f.a[0]).hypot(f.b[1] - f.a[1])
+    libm::hypotf(f.b[0] - f.a[0], f.b[1] - f.a[1])
 }
 
 /// Angle between the flow and the radial direction from `focus` through its midpoint (times
@@ -191,7 +191,7 @@ fn residual(f: &Flow, focus: [f32; 2], sign: f32) -> f32 {
     let (vx, vy) = (f.b[0] - f.a[0], f.b[1] - f.a[1]);
     let (mx, my) = (0.5 * (f.a[0] + f.b[0]), 0.5 * (f.a[1] + f.b[1]));
     let (rx, ry) = (sign * (mx - focus[0]), sign * (my - focus[1]));
-    if rx.hypot(ry) < 1e-3 {
+    if libm::hypotf(rx, ry) < 1e-3 {
         return 0.0;
     }
     let cross = vx * ry - vy * rx;
@@ -204,7 +204,7 @@ fn line_intersection(p: &Flow, q: &Flow) -> Option<[f32; 2]> {
     let (d1x, d1y) = (p.b[0] - p.a[0], p.b[1] - p.a[1]);
     let (d2x, d2y) = (q.b[0] - q.a[0], q.b[1] - q.a[1]);
     let cross = d1x * d2y - d1y * d2x;
-    if cross.abs() < 1e-3 * d1x.hypot(d1y) * d2x.hypot(d2y) {
+    if cross.abs() < 1e-3 * libm::hypotf(d1x, d1y) * libm::hypotf(d2x, d2y) {
         return None;
     }
     let (wx, wy) = (q.a[0] - p.a[0], q.a[1] - p.a[1]);
@@ -218,7 +218,7 @@ fn weighted_refit(flows: &[Flow], inliers: &[usize]) -> Option<[f32; 2]> {
     for &i in inliers {
         let f = &flows[i];
         let (vx, vy) = (f64::from(f.b[0] - f.a[0]), f64::from(f.b[1] - f.a[1]));
-        let len = vx.hypot(vy);
+        let len = libm::hypot(vx, vy);
         if len <= 0.0 {
             continue;
         }

@@ -179,7 +179,7 @@ pub fn estimate(
     let (dx, dy) = ((sdx / n) as f32, (sdy / n) as f32);
     Ok(Steering {
         angle_rad: libm::atan2f(-dy, dx),
-        magnitude_px: dx.hypot(dy),
+        magnitude_px: libm::hypotf(dx, dy),
         dx_px: dx,
         dy_px: dy,
         confidence,

@@ -236,10 +236,10 @@ fn is_directed_at(
 ) -> bool {
     let (dx, dy) = (tip[0] - base[0], tip[1] - base[1]);
     let (ex, ey) = (target[0] - base[0], target[1] - base[1]);
-    let len = ex.hypot(ey);
+    let len = libm::hypotf(ex, ey);
     if len < 1e-3 {
         // The base sits on the target: any short motion is consistent with it.
-        return dx.hypot(dy) <= slack;
+        return libm::hypotf(dx, dy) <= slack;
     }
     let along = (dx * ex + dy * ey) / len;
     let perp = (dx * ey - dy * ex).abs() / len;
@@ -308,7 +308,7 @@ pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
         .iter()
         .filter_map(|v| {
             let d = v.direction();
-            let len = d[0].hypot(d[1]);
+            let len = libm::hypotf(d[0], d[1]);
             (len > 1e-6).then(|| (v.base, [d[0] / len, d[1] / len]))
         })
         .collect();
