@@ -1,0 +1,358 @@
+//! The lockstep extension: a small binary protocol that only the fake robot (`aibo-nav fake-aibo
+//! --lockstep`) offers, on its own port (default 10090). A real Aibo never listens there.
+//!
+//! The client advances the simulation one camera frame at a time. Walk and head records travel on
+//! their own sockets and could arrive after the step request, so each request carries how many
+//! records of each the client has written so far; the fake robot applies that many before it
+//! steps. The reply names the camera frame and world-state record the step produced (the client
+//! waits for exactly those on their sockets) and carries the ground truth. All little-endian.
+//!
+//! ```text
+//!   client → fake robot
+//!     "HELO" u32 version                                                    8 bytes
+//!     "STEP" u32 advance (1 = step one frame, 0 = resend the last one)
+//!            u64 walk records written, u64 head records written            24 bytes
+//!   fake robot → client
+//!     "HELO" u32 version, u32 flags                                        12 bytes
+//!     "STEP" u32 status (0 stepped, 1 resent, 2 records missing, 3 nothing to resend yet)
+//!            u32 camera frame, u32 world-state frame, u32 timestamp ms,
+//!            f64 x_m, f64 y_m, f64 yaw_rad, u32 in_contact, u32 contact_onsets,
+//!            u64 walk records applied, u64 head records applied, u32 flags  72 bytes
+//!     "FAIL" LoadSave message (the simulation failed; the session is over)
+//!   flags: bit 0 = camera frames are linear luminance (no gamma conversion), bit 1 = ground
+//!          truth present
+//! ```
+
+use super::cursor::{Cursor, Fail, finish, put_loadsave};
+use super::loadsave::check_loadsave_len;
+use super::{Decode, Decoded, Encode};
+use crate::error::{DecodeError, EncodeError, excerpt};
+use crate::limits::MAX_LOADSAVE_STRING_BYTES;
+
+/// The lockstep protocol version this crate speaks.
+pub const LOCKSTEP_PROTOCOL_VERSION: u32 = 1;
+
+const FLAG_LINEAR: u32 = 1;
+const FLAG_TRUTH: u32 = 2;
+
+/// A request from the client.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LockstepRequest {
+    /// Opens the session and checks the version.
+    Hello {
+        /// The client's protocol version.
+        version: u32,
+    },
+    /// Advance one frame (or resend the last), once the given records have been applied.
+    Step {
+        /// `true`: step one camera frame; `false`: resend the last frame and world state.
+        advance: bool,
+        /// Walk records the client has written on the walk socket since it started.
+        walk_records: u64,
+        /// Head records the client has written on the head socket since it started.
+        head_records: u64,
+    },
+}
+
+/// What a step request led to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepStatus {
+    /// 0: the simulation advanced one frame.
+    Stepped,
+    /// 1: the last frame and world state were sent again.
+    Resent,
+    /// 2: the announced records had not all arrived within the fake robot's wait; nothing was
+    /// stepped. The reply's applied counts say how many did.
+    RecordsMissing,
+    /// 3: a resend was asked before the first step.
+    NothingToResend,
+}
+
+impl StepStatus {
+    fn wire(self) -> u32 {
+        match self {
+            StepStatus::Stepped => 0,
+            StepStatus::Resent => 1,
+            StepStatus::RecordsMissing => 2,
+            StepStatus::NothingToResend => 3,
+        }
+    }
+}
+
+/// The fake robot's answer to a step request.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// What happened.
+    pub status: StepStatus,
+    /// The camera frame number the step produced (or resent).
+    pub camera_frame: u32,
+    /// The frame number of the world-state record sent with it.
+    pub world_state_frame: u32,
+    /// The robot clock at that frame (ms).
+    pub timestamp_ms: u32,
+    /// Ground-truth body x in the world frame (m).
+    pub x_m: f64,
+    /// Ground-truth body y (m).
+    pub y_m: f64,
+    /// Ground-truth yaw, counter-clockwise from +x (rad).
+    pub yaw_rad: f64,
+    /// Whether the body touches an obstacle.
+    pub in_contact: bool,
+    /// Contact onsets since the episode began.
+    pub contact_onsets: u32,
+    /// Whether the pose and contact fields hold ground truth.
+    pub has_truth: bool,
+    /// Whether the camera frames are linear luminance (no gamma conversion wanted).
+    pub linear_luminance: bool,
+    /// Walk records the fake robot has applied so far.
+    pub walk_records_applied: u64,
+    /// Head records the fake robot has applied so far.
+    pub head_records_applied: u64,
+}
+
+/// A reply from the fake robot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LockstepReply {
+    /// Answer to [`LockstepRequest::Hello`].
+    Hello {
+        /// The fake robot's protocol version.
+        version: u32,
+        /// Whether camera frames are linear luminance.
+        linear_luminance: bool,
+    },
+    /// Answer to [`LockstepRequest::Step`].
+    Step(StepReport),
+    /// The simulation failed; the message says why.
+    Failed(String),
+}
+
+fn tag(cur: &mut Cursor<'_>, expected: &'static str, options: &[&[u8; 4]]) -> Result<usize, Fail> {
+    let got = cur.take(4)?;
+    match options.iter().position(|o| o.as_slice() == got) {
+        Some(i) => Ok(i),
+        None => Err(Fail::Bad(DecodeError::BadMagic {
+            record: cur.record(),
+            offset: 0,
+            expected,
+            found: excerpt(got),
+        })),
+    }
+}
+
+impl Decode for LockstepRequest {
+    const RECORD: &'static str = "lockstep request";
+    const MAX_RECORD_BYTES: usize = 24;
+
+    fn decode(bytes: &[u8]) -> Result<Decoded<Self>, DecodeError> {
+        let mut cur = Cursor::new(bytes, Self::RECORD);
+        finish((|| {
+            let request = match tag(&mut cur, "\"HELO\" or \"STEP\"", &[b"HELO", b"STEP"])? {
+                0 => LockstepRequest::Hello {
+                    version: cur.u32()?,
+                },
+                _ => {
+                    let at = cur.pos();
+                    let advance = match cur.u32()? {
+                        0 => false,
+                        1 => true,
+                        other => return Err(cur.unknown(at, "advance", other.to_string())),
+                    };
+                    LockstepRequest::Step {
+                        advance,
+                        walk_records: cur.u64()?,
+                        head_records: cur.u64()?,
+                    }
+                }
+            };
+            Ok((request, cur.pos()))
+        })())
+    }
+}
+
+impl Encode for LockstepRequest {
+    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+        match *self {
+            LockstepRequest::Hello { version } => {
+                out.extend_from_slice(b"HELO");
+                out.extend_from_slice(&version.to_le_bytes());
+            }
+            LockstepRequest::Step {
+                advance,
+                walk_records,
+                head_records,
+            } => {
+                out.extend_from_slice(b"STEP");
+                out.extend_from_slice(&u32::from(advance).to_le_bytes());
+                out.extend_from_slice(&walk_records.to_le_bytes());
+                out.extend_from_slice(&head_records.to_le_bytes());
+            }
+        }
+        Ok(())
+    }
+}
+
+fn flag(flags: u32, bit: u32) -> bool {
+    flags & bit != 0
+}
+
+impl Decode for LockstepReply {
+    const RECORD: &'static str = "lockstep reply";
+    const MAX_RECORD_BYTES: usize = 4 + 4 + MAX_LOADSAVE_STRING_BYTES + 1;
+
+    fn decode(bytes: &[u8]) -> Result<Decoded<Self>, DecodeError> {
+        let mut cur = Cursor::new(bytes, Self::RECORD);
+        finish((|| {
+            let reply = match tag(
+                &mut cur,
+                "\"HELO\", \"STEP\" or \"FAIL\"",
+                &[b"HELO", b"STEP", b"FAIL"],
+            )? {
+                0 => {
+                    let version = cur.u32()?;
+                    let flags = cur.u32()?;
+                    LockstepReply::Hello {
+                        version,
+                        linear_luminance: flag(flags, FLAG_LINEAR),
+                    }
+                }
+                1 => {
+                    let at = cur.pos();
+                    let status = match cur.u32()? {
+                        0 => StepStatus::Stepped,
+                        1 => StepStatus::Resent,
+                        2 => StepStatus::RecordsMissing,
+                        3 => StepStatus::NothingToResend,
+                        other => return Err(cur.unknown(at, "status", other.to_string())),
+                    };
+                    let camera_frame = cur.u32()?;
+                    let world_state_frame = cur.u32()?;
+                    let timestamp_ms = cur.u32()?;
+                    let x_m = cur.f64()?;
+                    let y_m = cur.f64()?;
+                    let yaw_rad = cur.f64()?;
+                    let at = cur.pos();
+                    let in_contact = match cur.u32()? {
+                        0 => false,
+                        1 => true,
+                        other => return Err(cur.unknown(at, "in_contact", other.to_string())),
+                    };
+                    let contact_onsets = cur.u32()?;
+                    let walk_records_applied = cur.u64()?;
+                    let head_records_applied = cur.u64()?;
+                    let flags = cur.u32()?;
+                    LockstepReply::Step(StepReport {
+                        status,
+                        camera_frame,
+                        world_state_frame,
+                        timestamp_ms,
+                        x_m,
+                        y_m,
+                        yaw_rad,
+                        in_contact,
+                        contact_onsets,
+                        has_truth: flag(flags, FLAG_TRUTH),
+                        linear_luminance: flag(flags, FLAG_LINEAR),
+                        walk_records_applied,
+                        head_records_applied,
+                    })
+                }
+                _ => {
+                    let text = cur.loadsave(
+                        "message",
+                        MAX_LOADSAVE_STRING_BYTES,
+                        "MAX_LOADSAVE_STRING_BYTES",
+                    )?;
+                    let text = std::str::from_utf8(text).map_err(|e| {
+                        cur.invalid(8 + e.valid_up_to(), "message", "not UTF-8".into())
+                    })?;
+                    LockstepReply::Failed(text.to_owned())
+                }
+            };
+            Ok((reply, cur.pos()))
+        })())
+    }
+}
+
+impl Encode for LockstepReply {
+    fn encode(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+        match self {
+            LockstepReply::Hello {
+                version,
+                linear_luminance,
+            } => {
+                out.extend_from_slice(b"HELO");
+                out.extend_from_slice(&version.to_le_bytes());
+                let flags = if *linear_luminance { FLAG_LINEAR } else { 0 };
+                out.extend_from_slice(&flags.to_le_bytes());
+            }
+            LockstepReply::Step(r) => {
+                out.extend_from_slice(b"STEP");
+                for v in [
+                    r.status.wire(),
+                    r.camera_frame,
+                    r.world_state_frame,
+                    r.timestamp_ms,
+                ] {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
+                for v in [r.x_m, r.y_m, r.yaw_rad] {
+                    out.extend_from_slice(&v.to_le_bytes());
+                }
+                out.extend_from_slice(&u32::from(r.in_contact).to_le_bytes());
+                out.extend_from_slice(&r.contact_onsets.to_le_bytes());
+                out.extend_from_slice(&r.walk_records_applied.to_le_bytes());
+                out.extend_from_slice(&r.head_records_applied.to_le_bytes());
+                let mut flags = 0;
+                if r.linear_luminance {
+                    flags |= FLAG_LINEAR;
+                }
+                if r.has_truth {
+                    flags |= FLAG_TRUTH;
+                }
+                out.extend_from_slice(&flags.to_le_bytes());
+            }
+            LockstepReply::Failed(message) => {
+                check_loadsave_len("lockstep failure message", message.len())?;
+                out.extend_from_slice(b"FAIL");
+                put_loadsave(out, message.as_bytes());
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_have_their_documented_sizes() {
+        let step = LockstepRequest::Step {
+            advance: true,
+            walk_records: 3,
+            head_records: 0,
+        };
+        assert_eq!(step.to_bytes().unwrap().len(), 24);
+        let report = StepReport {
+            status: StepStatus::Stepped,
+            camera_frame: 1,
+            world_state_frame: 1,
+            timestamp_ms: 33,
+            x_m: -1.2,
+            y_m: 0.0,
+            yaw_rad: 0.0,
+            in_contact: false,
+            contact_onsets: 0,
+            has_truth: true,
+            linear_luminance: true,
+            walk_records_applied: 3,
+            head_records_applied: 0,
+        };
+        let bytes = LockstepReply::Step(report).to_bytes().unwrap();
+        assert_eq!(bytes.len(), 72);
+        assert_eq!(
+            LockstepReply::decode_complete(&bytes).unwrap().0,
+            LockstepReply::Step(report)
+        );
+    }
+}
