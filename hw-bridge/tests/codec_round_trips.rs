@@ -165,14 +165,20 @@ fn camera_image() -> impl Strategy<Value = CameraImage> {
 
 fn step_report() -> impl Strategy<Value = StepReport> {
     (
-        (0u8..4, any::<u32>(), any::<u32>(), any::<u32>()),
+        (
+            0u8..4,
+            any::<u64>(),
+            any::<u32>(),
+            any::<u32>(),
+            any::<u32>(),
+        ),
         (any::<u64>(), any::<u64>(), any::<u64>()),
         (any::<bool>(), any::<u32>(), any::<bool>(), any::<bool>()),
         (any::<u64>(), any::<u64>()),
     )
         .prop_map(
             |(
-                (s, camera_frame, world_state_frame, timestamp_ms),
+                (s, steps_done, camera_frame, world_state_frame, timestamp_ms),
                 (x, y, yaw),
                 (c, n, t, l),
                 (w, h),
@@ -182,8 +188,9 @@ fn step_report() -> impl Strategy<Value = StepReport> {
                         StepStatus::Stepped,
                         StepStatus::Resent,
                         StepStatus::RecordsMissing,
-                        StepStatus::NothingToResend,
+                        StepStatus::OutOfOrder,
                     ][s as usize],
+                    steps_done,
                     camera_frame,
                     world_state_frame,
                     timestamp_ms,
@@ -256,6 +263,7 @@ proptest! {
     fn lockstep_records_round_trip(
         report in step_report(),
         advance in any::<bool>(),
+        steps in any::<u64>(),
         w in any::<u64>(),
         h in any::<u64>(),
         version in any::<u32>(),
@@ -264,7 +272,7 @@ proptest! {
         round_trip(&LockstepReply::Step(report), same_reply);
         round_trip(&LockstepReply::Hello { version, linear_luminance: advance }, same_reply);
         round_trip(&LockstepReply::Failed(message), same_reply);
-        round_trip(&LockstepRequest::Step { advance, walk_records: w, head_records: h }, |a, b| a == b);
+        round_trip(&LockstepRequest::Step { steps, walk_records: w, head_records: h }, |a, b| a == b);
         round_trip(&LockstepRequest::Hello { version }, |a, b| a == b);
     }
 }

@@ -437,7 +437,7 @@ fn decode_image(cur: &mut Cursor<'_>) -> Result<(CameraImage, usize), Fail> {
     // A payload holding the next frame's header means this frame was cut short.
     let bytes = cur.bytes();
     for span in spans.iter().flatten() {
-        if let Some(found) = find_magic(bytes, span.start, span.start + span.len)? {
+        if let Some(found) = find_magic(bytes, span.start, span.start + span.len) {
             return Err(Fail::Bad(DecodeError::FrameCutShort {
                 frame,
                 offset: found as u64,
@@ -478,27 +478,26 @@ fn decode_image(cur: &mut Cursor<'_>) -> Result<(CameraImage, usize), Fail> {
     ))
 }
 
-/// The first position in `start..end` where [`TEKKOTSU_IMAGE_MAGIC`] begins. A match that runs
-/// past the available bytes asks for them (`NeedMore`), so the decision never depends on how the
-/// stream was split into reads.
-fn find_magic(bytes: &[u8], start: usize, end: usize) -> Result<Option<usize>, Fail> {
+/// The first position in `start..end` where [`TEKKOTSU_IMAGE_MAGIC`] begins, compared against
+/// the bytes available (which may run past `end` into the next message).
+///
+/// A frame cut by 18 bytes or more always holds the whole next header and is always caught. A
+/// frame cut by fewer holds only the start of it; that is caught when the rest has already
+/// arrived, and otherwise the next message fails to decode right after (the connection is then
+/// reset). The decoder never waits for bytes beyond a frame to decide, so a complete frame is
+/// handed out as soon as its last byte arrives.
+fn find_magic(bytes: &[u8], start: usize, end: usize) -> Option<usize> {
     let magic = TEKKOTSU_IMAGE_MAGIC;
     let mut p = start;
     while p < end {
-        let Some(rel) = bytes[p..end].iter().position(|&b| b == magic[0]) else {
-            return Ok(None);
-        };
+        let rel = bytes[p..end].iter().position(|&b| b == magic[0])?;
         p += rel;
-        let available = &bytes[p..bytes.len().min(p + magic.len())];
-        if available == &magic[..available.len()] {
-            if available.len() == magic.len() {
-                return Ok(Some(p));
-            }
-            return Err(Fail::NeedMore(p + magic.len()));
+        if bytes.len() >= p + magic.len() && &bytes[p..p + magic.len()] == magic {
+            return Some(p);
         }
         p += 1;
     }
-    Ok(None)
+    None
 }
 
 impl Decode for CameraMessage {

@@ -4,20 +4,22 @@
 //! The client advances the simulation one camera frame at a time. Walk and head records travel on
 //! their own sockets and could arrive after the step request, so each request carries how many
 //! records of each the client has written so far; the fake robot applies that many before it
-//! steps. The reply names the camera frame and world-state record the step produced (the client
-//! waits for exactly those on their sockets) and carries the ground truth. All little-endian.
+//! steps. A request names the total number of steps the client wants done, so sending it again
+//! (after a reconnection) resends the last frame instead of stepping twice. The reply names the
+//! camera frame and world-state record the step produced (the client waits for exactly those on
+//! their sockets) and carries the ground truth. All little-endian.
 //!
 //! ```text
 //!   client → fake robot
 //!     "HELO" u32 version                                                    8 bytes
-//!     "STEP" u32 advance (1 = step one frame, 0 = resend the last one)
-//!            u64 walk records written, u64 head records written            24 bytes
+//!     "STEP" u64 steps wanted (done + 1: step one frame; = done: resend the last one),
+//!            u64 walk records written, u64 head records written            28 bytes
 //!   fake robot → client
 //!     "HELO" u32 version, u32 flags                                        12 bytes
-//!     "STEP" u32 status (0 stepped, 1 resent, 2 records missing, 3 nothing to resend yet)
-//!            u32 camera frame, u32 world-state frame, u32 timestamp ms,
+//!     "STEP" u32 status (0 stepped, 1 resent, 2 records missing, 3 out of order),
+//!            u64 steps done, u32 camera frame, u32 world-state frame, u32 timestamp ms,
 //!            f64 x_m, f64 y_m, f64 yaw_rad, u32 in_contact, u32 contact_onsets,
-//!            u64 walk records applied, u64 head records applied, u32 flags  72 bytes
+//!            u64 walk records applied, u64 head records applied, u32 flags  80 bytes
 //!     "FAIL" LoadSave message (the simulation failed; the session is over)
 //!   flags: bit 0 = camera frames are linear luminance (no gamma conversion), bit 1 = ground
 //!          truth present
@@ -45,8 +47,9 @@ pub enum LockstepRequest {
     },
     /// Advance one frame (or resend the last), once the given records have been applied.
     Step {
-        /// `true`: step one camera frame; `false`: resend the last frame and world state.
-        advance: bool,
+        /// Steps the client wants done once this request is served: one more than the fake
+        /// robot has done steps it, equal resends the last frame and world state.
+        steps: u64,
         /// Walk records the client has written on the walk socket since it started.
         walk_records: u64,
         /// Head records the client has written on the head socket since it started.
@@ -64,8 +67,9 @@ pub enum StepStatus {
     /// 2: the announced records had not all arrived within the fake robot's wait; nothing was
     /// stepped. The reply's applied counts say how many did.
     RecordsMissing,
-    /// 3: a resend was asked before the first step.
-    NothingToResend,
+    /// 3: the steps asked for are neither the next one nor the last one (or a resend came
+    /// before the first step); nothing was done. `steps_done` says where the fake robot is.
+    OutOfOrder,
 }
 
 impl StepStatus {
@@ -74,7 +78,7 @@ impl StepStatus {
             StepStatus::Stepped => 0,
             StepStatus::Resent => 1,
             StepStatus::RecordsMissing => 2,
-            StepStatus::NothingToResend => 3,
+            StepStatus::OutOfOrder => 3,
         }
     }
 }
@@ -84,6 +88,8 @@ impl StepStatus {
 pub struct StepReport {
     /// What happened.
     pub status: StepStatus,
+    /// Steps the fake robot has done (camera frames produced) after serving the request.
+    pub steps_done: u64,
     /// The camera frame number the step produced (or resent).
     pub camera_frame: u32,
     /// The frame number of the world-state record sent with it.
@@ -141,7 +147,7 @@ fn tag(cur: &mut Cursor<'_>, expected: &'static str, options: &[&[u8; 4]]) -> Re
 
 impl Decode for LockstepRequest {
     const RECORD: &'static str = "lockstep request";
-    const MAX_RECORD_BYTES: usize = 24;
+    const MAX_RECORD_BYTES: usize = 28;
 
     fn decode(bytes: &[u8]) -> Result<Decoded<Self>, DecodeError> {
         let mut cur = Cursor::new(bytes, Self::RECORD);
@@ -150,19 +156,11 @@ impl Decode for LockstepRequest {
                 0 => LockstepRequest::Hello {
                     version: cur.u32()?,
                 },
-                _ => {
-                    let at = cur.pos();
-                    let advance = match cur.u32()? {
-                        0 => false,
-                        1 => true,
-                        other => return Err(cur.unknown(at, "advance", other.to_string())),
-                    };
-                    LockstepRequest::Step {
-                        advance,
-                        walk_records: cur.u64()?,
-                        head_records: cur.u64()?,
-                    }
-                }
+                _ => LockstepRequest::Step {
+                    steps: cur.u64()?,
+                    walk_records: cur.u64()?,
+                    head_records: cur.u64()?,
+                },
             };
             Ok((request, cur.pos()))
         })())
@@ -177,12 +175,12 @@ impl Encode for LockstepRequest {
                 out.extend_from_slice(&version.to_le_bytes());
             }
             LockstepRequest::Step {
-                advance,
+                steps,
                 walk_records,
                 head_records,
             } => {
                 out.extend_from_slice(b"STEP");
-                out.extend_from_slice(&u32::from(advance).to_le_bytes());
+                out.extend_from_slice(&steps.to_le_bytes());
                 out.extend_from_slice(&walk_records.to_le_bytes());
                 out.extend_from_slice(&head_records.to_le_bytes());
             }
@@ -221,9 +219,10 @@ impl Decode for LockstepReply {
                         0 => StepStatus::Stepped,
                         1 => StepStatus::Resent,
                         2 => StepStatus::RecordsMissing,
-                        3 => StepStatus::NothingToResend,
+                        3 => StepStatus::OutOfOrder,
                         other => return Err(cur.unknown(at, "status", other.to_string())),
                     };
+                    let steps_done = cur.u64()?;
                     let camera_frame = cur.u32()?;
                     let world_state_frame = cur.u32()?;
                     let timestamp_ms = cur.u32()?;
@@ -242,6 +241,7 @@ impl Decode for LockstepReply {
                     let flags = cur.u32()?;
                     LockstepReply::Step(StepReport {
                         status,
+                        steps_done,
                         camera_frame,
                         world_state_frame,
                         timestamp_ms,
@@ -287,12 +287,9 @@ impl Encode for LockstepReply {
             }
             LockstepReply::Step(r) => {
                 out.extend_from_slice(b"STEP");
-                for v in [
-                    r.status.wire(),
-                    r.camera_frame,
-                    r.world_state_frame,
-                    r.timestamp_ms,
-                ] {
+                out.extend_from_slice(&r.status.wire().to_le_bytes());
+                out.extend_from_slice(&r.steps_done.to_le_bytes());
+                for v in [r.camera_frame, r.world_state_frame, r.timestamp_ms] {
                     out.extend_from_slice(&v.to_le_bytes());
                 }
                 for v in [r.x_m, r.y_m, r.yaw_rad] {
@@ -328,13 +325,14 @@ mod tests {
     #[test]
     fn records_have_their_documented_sizes() {
         let step = LockstepRequest::Step {
-            advance: true,
+            steps: 1,
             walk_records: 3,
             head_records: 0,
         };
-        assert_eq!(step.to_bytes().unwrap().len(), 24);
+        assert_eq!(step.to_bytes().unwrap().len(), 28);
         let report = StepReport {
             status: StepStatus::Stepped,
+            steps_done: 1,
             camera_frame: 1,
             world_state_frame: 1,
             timestamp_ms: 33,
@@ -349,7 +347,7 @@ mod tests {
             head_records_applied: 0,
         };
         let bytes = LockstepReply::Step(report).to_bytes().unwrap();
-        assert_eq!(bytes.len(), 72);
+        assert_eq!(bytes.len(), 80);
         assert_eq!(
             LockstepReply::decode_complete(&bytes).unwrap().0,
             LockstepReply::Step(report)
