@@ -173,14 +173,20 @@ fn step_report() -> impl Strategy<Value = StepReport> {
             any::<u32>(),
         ),
         (any::<u64>(), any::<u64>(), any::<u64>()),
-        (any::<bool>(), any::<u32>(), any::<bool>(), any::<bool>()),
+        (
+            any::<bool>(),
+            any::<u32>(),
+            any::<bool>(),
+            any::<bool>(),
+            any::<bool>(),
+        ),
         (any::<u64>(), any::<u64>()),
     )
         .prop_map(
             |(
                 (s, steps_done, camera_frame, world_state_frame, timestamp_ms),
                 (x, y, yaw),
-                (c, n, t, l),
+                (c, n, t, l, i),
                 (w, h),
             )| {
                 StepReport {
@@ -201,6 +207,7 @@ fn step_report() -> impl Strategy<Value = StepReport> {
                     contact_onsets: n,
                     has_truth: t,
                     linear_luminance: l,
+                    has_image: i,
                     walk_records_applied: w,
                     head_records_applied: h,
                 }

@@ -22,7 +22,8 @@
 //!            u64 walk records applied, u64 head records applied, u32 flags  80 bytes
 //!     "FAIL" LoadSave message (the simulation failed; the session is over)
 //!   flags: bit 0 = camera frames are linear luminance (no gamma conversion), bit 1 = ground
-//!          truth present
+//!          truth present, bit 2 = a camera frame was sent (a body without a renderer sends
+//!          none; the client then waits for the world-state record only)
 //! ```
 
 use super::cursor::{Cursor, Fail, finish, put_loadsave};
@@ -36,6 +37,7 @@ pub const LOCKSTEP_PROTOCOL_VERSION: u32 = 1;
 
 const FLAG_LINEAR: u32 = 1;
 const FLAG_TRUTH: u32 = 2;
+const FLAG_IMAGE: u32 = 4;
 
 /// A request from the client.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -110,6 +112,8 @@ pub struct StepReport {
     pub has_truth: bool,
     /// Whether the camera frames are linear luminance (no gamma conversion wanted).
     pub linear_luminance: bool,
+    /// Whether a camera frame was sent for this step.
+    pub has_image: bool,
     /// Walk records the fake robot has applied so far.
     pub walk_records_applied: u64,
     /// Head records the fake robot has applied so far.
@@ -252,6 +256,7 @@ impl Decode for LockstepReply {
                         contact_onsets,
                         has_truth: flag(flags, FLAG_TRUTH),
                         linear_luminance: flag(flags, FLAG_LINEAR),
+                        has_image: flag(flags, FLAG_IMAGE),
                         walk_records_applied,
                         head_records_applied,
                     })
@@ -306,6 +311,9 @@ impl Encode for LockstepReply {
                 if r.has_truth {
                     flags |= FLAG_TRUTH;
                 }
+                if r.has_image {
+                    flags |= FLAG_IMAGE;
+                }
                 out.extend_from_slice(&flags.to_le_bytes());
             }
             LockstepReply::Failed(message) => {
@@ -343,6 +351,7 @@ mod tests {
             contact_onsets: 0,
             has_truth: true,
             linear_luminance: true,
+            has_image: true,
             walk_records_applied: 3,
             head_records_applied: 0,
         };

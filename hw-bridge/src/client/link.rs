@@ -1,0 +1,444 @@
+//! [`AiboLink`]: the whole PC side of one robot, free running (a real Aibo, or the fake one in
+//! real time) or in lockstep with the fake robot.
+//!
+//! Bring-up, in order: the camera settings through the Controller (`!set`), the e-stop released
+//! (`start`, wait for `off`), then the world-state and camera readers and the walk and head
+//! senders, each starting its server through the Controller if its port is closed; in lockstep,
+//! the lockstep session last.
+
+use std::net::{IpAddr, SocketAddr, ToSocketAddrs};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::connect::Endpoint;
+use super::controller::{CameraSetup, ServerStarter};
+use super::error::LinkError;
+use super::estop::EStopClient;
+use super::faults::{FaultLog, LinkFault};
+use super::lockstep::LockstepClient;
+use super::reader::{CameraReader, WorldStateReader};
+use super::sender::{CommandKind, CommandSender, SyncCommandSender};
+use super::timeouts::LinkTimeouts;
+use crate::Ports;
+use crate::codec::{CameraImage, MenuFlavour, ServerKind, StepStatus, WorldState};
+
+/// How the link runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkMode {
+    /// The robot runs in real time; each observation is the newest complete frame.
+    FreeRunning,
+    /// The fake robot steps one frame per observation (its lockstep extension).
+    Lockstep,
+}
+
+/// Everything needed to bring a robot up.
+#[derive(Debug, Clone)]
+pub struct LinkConfig {
+    /// The robot's host name or address.
+    pub host: String,
+    /// Its ports (default: Tekkotsu's, shifted by any `--port-offset`).
+    pub ports: Ports,
+    /// Timeouts and deadlines.
+    pub timeouts: LinkTimeouts,
+    /// Which menu names start servers (default: both 5.x and 4.0).
+    pub flavour: MenuFlavour,
+    /// Free running or lockstep.
+    pub mode: LinkMode,
+    /// Send the camera settings (`!set vision.rawcam.…`) before starting the camera server
+    /// (default: true).
+    pub configure_camera: bool,
+    /// Release the e-stop at startup (default: true; the ERS-7 boots with it engaged).
+    pub release_estop: bool,
+    /// Lockstep: re-send the walk command every this many frames, i.e. once per simulated second
+    /// (default: 30).
+    pub lockstep_walk_resend_frames: u32,
+}
+
+impl LinkConfig {
+    /// A configuration with the defaults for `host`.
+    pub fn new(host: impl Into<String>, mode: LinkMode) -> Self {
+        Self {
+            host: host.into(),
+            ports: Ports::default(),
+            timeouts: LinkTimeouts::default(),
+            flavour: MenuFlavour::default(),
+            mode,
+            configure_camera: true,
+            release_estop: true,
+            lockstep_walk_resend_frames: 30,
+        }
+    }
+}
+
+/// Ground truth the fake robot returns in lockstep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LockstepTruth {
+    /// Body x in the world frame (m).
+    pub x_m: f64,
+    /// Body y (m).
+    pub y_m: f64,
+    /// Yaw, counter-clockwise from +x (rad).
+    pub yaw_rad: f64,
+    /// Whether the body touches an obstacle.
+    pub in_contact: bool,
+    /// Contact onsets since the episode began.
+    pub contact_onsets: u32,
+}
+
+/// One observation as the link carries it: a complete camera frame and the newest world state.
+#[derive(Debug, Clone)]
+pub struct LinkObservation {
+    /// The camera image (`None` only in lockstep with a fake robot whose body renders nothing).
+    pub image: Option<Arc<CameraImage>>,
+    /// The world-state record paired with it.
+    pub world_state: Arc<WorldState>,
+    /// Ground truth (lockstep with the fake robot only).
+    pub truth: Option<LockstepTruth>,
+    /// Whether the image is linear luminance (lockstep) rather than the camera's gamma-coded Y.
+    pub linear_luminance: bool,
+}
+
+enum Commands {
+    Free {
+        walk: CommandSender,
+        head: CommandSender,
+    },
+    Lockstep {
+        walk: Box<SyncCommandSender>,
+        head: Box<SyncCommandSender>,
+        session: Box<LockstepClient>,
+        steps: u64,
+        frames_since_walk: u32,
+        resend_frames: u32,
+    },
+}
+
+/// The PC side of one robot.
+pub struct AiboLink {
+    timeouts: LinkTimeouts,
+    faults: FaultLog,
+    starter: Arc<ServerStarter>,
+    estop: EStopClient,
+    world_state: WorldStateReader,
+    camera: CameraReader,
+    commands: Commands,
+    last_camera_seq: u64,
+}
+
+fn resolve(host: &str, port: u16) -> Result<IpAddr, LinkError> {
+    let mut addrs = (host, port)
+        .to_socket_addrs()
+        .map_err(|e| LinkError::Resolve {
+            host: host.to_owned(),
+            message: e.to_string(),
+        })?;
+    addrs
+        .next()
+        .map(|a| a.ip())
+        .ok_or_else(|| LinkError::Resolve {
+            host: host.to_owned(),
+            message: "no address".into(),
+        })
+}
+
+impl AiboLink {
+    /// Brings the robot up (see the module docs). Fails with a clear error when a server cannot
+    /// be reached within the reconnection deadline.
+    pub fn connect(config: LinkConfig) -> Result<Self, LinkError> {
+        let ip = resolve(&config.host, config.ports.controller)?;
+        let t = config.timeouts;
+        let faults = FaultLog::new();
+        let endpoint = |server, port, kind| Endpoint {
+            server,
+            addr: SocketAddr::new(ip, port),
+            kind,
+        };
+        let starter = Arc::new(ServerStarter::new(
+            SocketAddr::new(ip, config.ports.controller),
+            t,
+            config.flavour,
+            config
+                .configure_camera
+                .then(CameraSetup::tcp_raw_luminance_208x160),
+            faults.clone(),
+        ));
+        starter.configure_camera();
+        let lockstep = config.mode == LinkMode::Lockstep;
+        let estop = EStopClient::connect(
+            endpoint("e-stop", config.ports.estop, Some(ServerKind::EStop)),
+            t,
+            Some(starter.clone()),
+            faults.clone(),
+            config.release_estop,
+        )?;
+        let stall = (!lockstep).then_some(t.stall_timeout);
+        let world_state = WorldStateReader::spawn(
+            endpoint(
+                "world state",
+                config.ports.world_state,
+                Some(ServerKind::WorldState),
+            ),
+            t,
+            Some(starter.clone()),
+            faults.clone(),
+            stall,
+        )?;
+        let camera = CameraReader::spawn(
+            endpoint("camera", config.ports.camera, Some(ServerKind::RawCam)),
+            t,
+            Some(starter.clone()),
+            faults.clone(),
+            stall,
+        )?;
+        let walk_ep = endpoint("walk", config.ports.walk, Some(ServerKind::Walk));
+        let head_ep = endpoint("head", config.ports.head, Some(ServerKind::Head));
+        let commands = if lockstep {
+            let walk = SyncCommandSender::connect(
+                CommandKind::Walk,
+                walk_ep,
+                t,
+                Some(starter.clone()),
+                faults.clone(),
+            )?;
+            let head = SyncCommandSender::connect(
+                CommandKind::Head,
+                head_ep,
+                t,
+                Some(starter.clone()),
+                faults.clone(),
+            )?;
+            let session = LockstepClient::connect(
+                endpoint("lockstep", config.ports.lockstep, None),
+                t,
+                faults.clone(),
+            )?;
+            Commands::Lockstep {
+                walk: Box::new(walk),
+                head: Box::new(head),
+                session: Box::new(session),
+                steps: 0,
+                frames_since_walk: 0,
+                resend_frames: config.lockstep_walk_resend_frames.max(1),
+            }
+        } else {
+            Commands::Free {
+                walk: CommandSender::spawn(
+                    CommandKind::Walk,
+                    walk_ep,
+                    t,
+                    Some(starter.clone()),
+                    faults.clone(),
+                    Some(t.walk_resend_interval),
+                )?,
+                head: CommandSender::spawn(
+                    CommandKind::Head,
+                    head_ep,
+                    t,
+                    Some(starter.clone()),
+                    faults.clone(),
+                    None,
+                )?,
+            }
+        };
+        Ok(Self {
+            timeouts: t,
+            faults,
+            starter,
+            estop,
+            world_state,
+            camera,
+            commands,
+            last_camera_seq: 0,
+        })
+    }
+
+    /// Sends a walk command (forward, strafe, turn; normalised to [−1, 1]).
+    pub fn send_walk(&mut self, values: [f32; 3]) -> Result<(), LinkError> {
+        match &mut self.commands {
+            Commands::Free { walk, .. } => walk.send(values),
+            Commands::Lockstep {
+                walk,
+                frames_since_walk,
+                ..
+            } => {
+                *frames_since_walk = 0;
+                walk.send(values)
+            }
+        }
+    }
+
+    /// Sends a head command (tilt, pan, nod; head-server wire values).
+    pub fn send_head(&mut self, values: [f32; 3]) -> Result<(), LinkError> {
+        match &mut self.commands {
+            Commands::Free { head, .. } => head.send(values),
+            Commands::Lockstep { head, .. } => head.send(values),
+        }
+    }
+
+    /// The next observation: in lockstep, one frame further; free running, the newest complete
+    /// frame newer than the last one returned, paired with the newest world state.
+    pub fn next_observation(&mut self) -> Result<LinkObservation, LinkError> {
+        match &mut self.commands {
+            Commands::Free { .. } => self.next_free(),
+            Commands::Lockstep { .. } => self.next_lockstep(),
+        }
+    }
+
+    fn next_free(&mut self) -> Result<LinkObservation, LinkError> {
+        let wait = self.timeouts.reconnect_deadline + self.timeouts.stall_timeout;
+        let (seq, image) = self
+            .camera
+            .latest()
+            .wait_for(self.last_camera_seq, wait, |_| true)?
+            .ok_or(LinkError::Timeout {
+                server: "camera",
+                what: "frame",
+                waited: wait,
+            })?;
+        self.last_camera_seq = seq;
+        let (_, world_state) = self
+            .world_state
+            .latest()
+            .wait_for(0, wait, |_| true)?
+            .ok_or(LinkError::Timeout {
+                server: "world state",
+                what: "record",
+                waited: wait,
+            })?;
+        Ok(LinkObservation {
+            image: Some(image),
+            world_state,
+            truth: None,
+            linear_luminance: false,
+        })
+    }
+
+    fn next_lockstep(&mut self) -> Result<LinkObservation, LinkError> {
+        let Commands::Lockstep {
+            walk,
+            head,
+            session,
+            steps,
+            frames_since_walk,
+            resend_frames,
+        } = &mut self.commands
+        else {
+            return Err(LinkError::Lockstep("not in lockstep".into()));
+        };
+        // The walk's heartbeat in simulated time: once per second of frames.
+        if walk.last().is_some() && *frames_since_walk >= *resend_frames {
+            walk.resend()?;
+            *frames_since_walk = 0;
+        }
+        let target = *steps + 1;
+        let give_up = Instant::now() + self.timeouts.reconnect_deadline;
+        loop {
+            let report = session.step(target, walk.records_written(), head.records_written())?;
+            match report.status {
+                StepStatus::Stepped | StepStatus::Resent => {
+                    let wait = self.timeouts.frame_timeout;
+                    let image = if report.has_image {
+                        self.camera
+                            .latest()
+                            .wait_for(0, wait, |i| i.frame == report.camera_frame)?
+                            .map(Some)
+                    } else {
+                        Some(None)
+                    };
+                    let world_state = self
+                        .world_state
+                        .latest()
+                        .wait_for(0, wait, |w| w.frame == report.world_state_frame)?;
+                    if let (Some(image), Some((_, world_state))) = (&image, &world_state) {
+                        *steps = target;
+                        *frames_since_walk += 1;
+                        if let Some((seq, _)) = image {
+                            self.last_camera_seq = *seq;
+                        }
+                        return Ok(LinkObservation {
+                            image: image.as_ref().map(|(_, i)| i.clone()),
+                            world_state: world_state.clone(),
+                            truth: report.has_truth.then_some(LockstepTruth {
+                                x_m: report.x_m,
+                                y_m: report.y_m,
+                                yaw_rad: report.yaw_rad,
+                                in_contact: report.in_contact,
+                                contact_onsets: report.contact_onsets,
+                            }),
+                            linear_luminance: report.linear_luminance,
+                        });
+                    }
+                    if image.is_none() {
+                        self.camera.request_reset();
+                    }
+                    if world_state.is_none() {
+                        self.world_state.request_reset();
+                    }
+                    self.faults.push(
+                        "lockstep",
+                        format!(
+                            "camera frame {} / world-state record {} did not arrive within {wait:?}; asking for them again",
+                            report.camera_frame, report.world_state_frame
+                        ),
+                    );
+                }
+                StepStatus::RecordsMissing => {
+                    self.faults.push(
+                        "lockstep",
+                        format!(
+                            "the fake robot applied {} of {} walk and {} of {} head records (lost with a connection); sending the newest commands again",
+                            report.walk_records_applied,
+                            walk.records_written(),
+                            report.head_records_applied,
+                            head.records_written()
+                        ),
+                    );
+                    walk.resync_count(report.walk_records_applied);
+                    head.resync_count(report.head_records_applied);
+                    walk.resend()?;
+                    head.resend()?;
+                }
+                StepStatus::OutOfOrder => {
+                    return Err(LinkError::Lockstep(format!(
+                        "the fake robot has done {} steps; this client asked for step {target} (another client stepped it?)",
+                        report.steps_done
+                    )));
+                }
+            }
+            if Instant::now() > give_up {
+                return Err(LinkError::Timeout {
+                    server: "lockstep",
+                    what: "complete step",
+                    waited: self.timeouts.reconnect_deadline,
+                });
+            }
+        }
+    }
+
+    /// Faults recorded since the last call (and how many were dropped from the bounded log).
+    pub fn take_faults(&self) -> (Vec<LinkFault>, u64) {
+        self.faults.take()
+    }
+
+    /// The Controller lines sent so far.
+    pub fn controller_lines(&self) -> Vec<String> {
+        self.starter.lines_sent()
+    }
+
+    /// The e-stop's state as last reported.
+    pub fn estop_state(&self) -> Option<crate::codec::EStopState> {
+        self.estop.state()
+    }
+
+    /// Stops the walk and engages the e-stop (best effort), then closes everything.
+    pub fn shutdown(mut self) {
+        let _ = self.send_walk([0.0; 3]);
+        if let Commands::Free { walk, .. } = &self.commands {
+            let until = Instant::now() + Duration::from_millis(500);
+            while !walk.is_flushed() && Instant::now() < until {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+        let _ = self.estop.engage();
+    }
+}

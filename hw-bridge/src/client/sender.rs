@@ -1,0 +1,367 @@
+//! Command senders for the walk (10050) and head (10052) servers.
+//!
+//! A command is three records, one per axis (`f`,`s`,`r` or `t`,`p`,`r`), always sent together.
+//! [`CommandSender`] (free running) owns a thread that holds only the newest command, sends it
+//! when it changes and, for the walk, re-sends it at least every `walk_resend_interval` because
+//! the walk server stops after 3 s of silence. [`SyncCommandSender`] (lockstep) writes on the
+//! caller's thread and counts the records written, which the lockstep step request carries.
+//! Both watch their socket for the peer closing it and reconnect with backoff, then send the
+//! newest command again.
+
+use std::io::Write;
+use std::net::TcpStream;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::connect::{Endpoint, connect_with_backoff, peer_closed};
+use super::controller::ServerStarter;
+use super::error::LinkError;
+use super::faults::FaultLog;
+use super::timeouts::LinkTimeouts;
+use crate::codec::{Encode, HeadRecord, MECHA_RECORD_BYTES, WalkRecord};
+
+/// Which command server a sender talks to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandKind {
+    /// Walk: forward, strafe, turn (normalised).
+    Walk,
+    /// Head: tilt, pan, nod (head-server wire values).
+    Head,
+}
+
+/// The 15 bytes of one command: three records.
+fn command_bytes(kind: CommandKind, values: [f32; 3]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(3 * MECHA_RECORD_BYTES);
+    let [a, b, c] = values;
+    // Encoding these records cannot fail (no option buttons here).
+    match kind {
+        CommandKind::Walk => {
+            for r in WalkRecord::all_axes(a, b, c) {
+                let _ = r.encode(&mut out);
+            }
+        }
+        CommandKind::Head => {
+            for r in HeadRecord::all_joints(a, b, c) {
+                let _ = r.encode(&mut out);
+            }
+        }
+    }
+    out
+}
+
+struct State {
+    desired: Option<[f32; 3]>,
+    dirty: bool,
+    failed: Option<LinkError>,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    wake: Condvar,
+    stop: AtomicBool,
+    records_written: AtomicU64,
+}
+
+/// A sender thread (`hw-bridge-walk-sender` / `hw-bridge-head-sender`) holding the newest
+/// command.
+pub struct CommandSender {
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl CommandSender {
+    /// Connects (starting the server through the Controller if needed) and starts the thread.
+    /// `resend` is the heartbeat (`Some` for the walk).
+    pub fn spawn(
+        kind: CommandKind,
+        endpoint: Endpoint,
+        timeouts: LinkTimeouts,
+        starter: Option<Arc<ServerStarter>>,
+        faults: FaultLog,
+        resend: Option<Duration>,
+    ) -> Result<Self, LinkError> {
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State {
+                desired: None,
+                dirty: false,
+                failed: None,
+            }),
+            wake: Condvar::new(),
+            stop: AtomicBool::new(false),
+            records_written: AtomicU64::new(0),
+        });
+        let first = connect_with_backoff(
+            &endpoint,
+            &timeouts,
+            starter.as_deref(),
+            Instant::now() + timeouts.reconnect_deadline,
+            &shared.stop,
+        )?;
+        let name = match kind {
+            CommandKind::Walk => "hw-bridge-walk-sender",
+            CommandKind::Head => "hw-bridge-head-sender",
+        };
+        let server = endpoint.server;
+        let thread_shared = shared.clone();
+        let thread = std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                run(
+                    kind,
+                    endpoint,
+                    timeouts,
+                    starter,
+                    faults,
+                    resend,
+                    &thread_shared,
+                    first,
+                )
+            })
+            .map_err(|e| LinkError::io(server, "starting the sender thread", &e))?;
+        Ok(Self {
+            shared,
+            thread: Some(thread),
+        })
+    }
+
+    /// Makes `values` the command to send (replacing any not yet sent). Fails once the thread
+    /// has given up reconnecting.
+    pub fn send(&self, values: [f32; 3]) -> Result<(), LinkError> {
+        let mut s = self.shared.state.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(err) = &s.failed {
+            return Err(err.clone());
+        }
+        s.desired = Some(values);
+        s.dirty = true;
+        self.shared.wake.notify_all();
+        Ok(())
+    }
+
+    /// Records written to the socket so far.
+    pub fn records_written(&self) -> u64 {
+        self.shared.records_written.load(Ordering::Relaxed)
+    }
+
+    /// Whether the newest command has been written.
+    pub fn is_flushed(&self) -> bool {
+        !self
+            .shared
+            .state
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .dirty
+    }
+}
+
+impl Drop for CommandSender {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        self.shared.wake.notify_all();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    kind: CommandKind,
+    endpoint: Endpoint,
+    timeouts: LinkTimeouts,
+    starter: Option<Arc<ServerStarter>>,
+    faults: FaultLog,
+    resend: Option<Duration>,
+    shared: &Shared,
+    first: TcpStream,
+) {
+    let server = endpoint.server;
+    let mut conn = Some(first);
+    let mut lost_at = Instant::now();
+    let mut last_sent: Option<Instant> = None;
+    loop {
+        // Wait until there is something to send, or the poll interval passes.
+        let (values, due) = {
+            let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
+            let heartbeat_due = |s: &State| {
+                s.desired.is_some()
+                    && resend.is_some_and(|every| last_sent.is_none_or(|t| t.elapsed() >= every))
+            };
+            if !s.dirty && !heartbeat_due(&s) && !shared.stop.load(Ordering::Relaxed) {
+                s = shared
+                    .wake
+                    .wait_timeout(s, timeouts.poll_interval)
+                    .unwrap_or_else(|p| p.into_inner())
+                    .0;
+            }
+            (s.desired, s.dirty || heartbeat_due(&s))
+        };
+        if shared.stop.load(Ordering::Relaxed) {
+            return;
+        }
+        if let Some(stream) = &conn
+            && peer_closed(stream)
+        {
+            faults.push(server, "the robot closed the connection; reconnecting");
+            conn = None;
+            lost_at = Instant::now();
+        }
+        if conn.is_none() {
+            match connect_with_backoff(
+                &endpoint,
+                &timeouts,
+                starter.as_deref(),
+                lost_at + timeouts.reconnect_deadline,
+                &shared.stop,
+            ) {
+                Ok(s) => {
+                    conn = Some(s);
+                    // Send the newest command again on the new connection.
+                    let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
+                    s.dirty = s.desired.is_some();
+                    continue;
+                }
+                Err(LinkError::ShutDown) => return,
+                Err(err) => {
+                    faults.push(server, err.to_string());
+                    let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
+                    s.failed = Some(err);
+                    return;
+                }
+            }
+        }
+        let (Some(values), true, Some(stream)) = (values, due, conn.as_mut()) else {
+            continue;
+        };
+        match stream.write_all(&command_bytes(kind, values)) {
+            Ok(()) => {
+                shared.records_written.fetch_add(3, Ordering::Relaxed);
+                last_sent = Some(Instant::now());
+                let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
+                if s.desired == Some(values) {
+                    s.dirty = false;
+                }
+            }
+            Err(err) => {
+                faults.push(
+                    server,
+                    format!("writing a command failed ({err}); reconnecting"),
+                );
+                conn = None;
+                lost_at = Instant::now();
+            }
+        }
+    }
+}
+
+/// A sender that writes on the caller's thread (lockstep), counting the records written.
+pub struct SyncCommandSender {
+    kind: CommandKind,
+    endpoint: Endpoint,
+    timeouts: LinkTimeouts,
+    starter: Option<Arc<ServerStarter>>,
+    faults: FaultLog,
+    conn: Option<TcpStream>,
+    records_written: u64,
+    last: Option<[f32; 3]>,
+    stop: AtomicBool,
+}
+
+impl SyncCommandSender {
+    /// Connects (starting the server through the Controller if needed).
+    pub fn connect(
+        kind: CommandKind,
+        endpoint: Endpoint,
+        timeouts: LinkTimeouts,
+        starter: Option<Arc<ServerStarter>>,
+        faults: FaultLog,
+    ) -> Result<Self, LinkError> {
+        let stop = AtomicBool::new(false);
+        let conn = connect_with_backoff(
+            &endpoint,
+            &timeouts,
+            starter.as_deref(),
+            Instant::now() + timeouts.reconnect_deadline,
+            &stop,
+        )?;
+        Ok(Self {
+            kind,
+            endpoint,
+            timeouts,
+            starter,
+            faults,
+            conn: Some(conn),
+            records_written: 0,
+            last: None,
+            stop,
+        })
+    }
+
+    /// Records written so far (what a lockstep step request announces).
+    pub fn records_written(&self) -> u64 {
+        self.records_written
+    }
+
+    /// The newest command sent.
+    pub fn last(&self) -> Option<[f32; 3]> {
+        self.last
+    }
+
+    /// Sends a command: three records. Reconnects (and writes again) when the connection is
+    /// gone, until the reconnection deadline.
+    pub fn send(&mut self, values: [f32; 3]) -> Result<(), LinkError> {
+        self.last = Some(values);
+        let bytes = command_bytes(self.kind, values);
+        let lost_at = Instant::now();
+        loop {
+            if let Some(stream) = &self.conn
+                && peer_closed(stream)
+            {
+                self.faults.push(
+                    self.endpoint.server,
+                    "the robot closed the connection; reconnecting",
+                );
+                self.conn = None;
+            }
+            if self.conn.is_none() {
+                self.conn = Some(connect_with_backoff(
+                    &self.endpoint,
+                    &self.timeouts,
+                    self.starter.as_deref(),
+                    lost_at + self.timeouts.reconnect_deadline,
+                    &self.stop,
+                )?);
+            }
+            if let Some(stream) = self.conn.as_mut() {
+                match stream.write_all(&bytes) {
+                    Ok(()) => {
+                        self.records_written += 3;
+                        return Ok(());
+                    }
+                    Err(err) => {
+                        self.faults.push(
+                            self.endpoint.server,
+                            format!("writing a command failed ({err}); reconnecting"),
+                        );
+                        self.conn = None;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sends the newest command again (no-op before the first).
+    pub fn resend(&mut self) -> Result<(), LinkError> {
+        match self.last {
+            Some(values) => self.send(values),
+            None => Ok(()),
+        }
+    }
+
+    /// After the fake robot reported fewer records than were written (lost in a dropped
+    /// connection): take its count as the truth, so the next resend is counted from there.
+    pub fn resync_count(&mut self, applied: u64) {
+        self.records_written = applied;
+    }
+}

@@ -1,0 +1,61 @@
+//! What the fake robot needs from a simulator: apply commands, step one camera frame.
+
+use crate::codec::WorldState;
+
+/// A simulator failure, in words.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct BodyError(pub String);
+
+/// An 8-bit single-channel image, row-major.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GrayImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height` bytes.
+    pub pixels: Vec<u8>,
+}
+
+/// Ground truth of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyTruth {
+    /// Body x in the world frame (m).
+    pub x_m: f64,
+    /// Body y (m).
+    pub y_m: f64,
+    /// Yaw, counter-clockwise from +x (rad).
+    pub yaw_rad: f64,
+    /// Whether the body touches an obstacle.
+    pub in_contact: bool,
+    /// Contact onsets since the episode began.
+    pub contact_onsets: u32,
+}
+
+/// What one step of the body produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyFrame {
+    /// Camera frame number.
+    pub camera_frame: u32,
+    /// Robot clock at this frame (ms).
+    pub timestamp_ms: u32,
+    /// The camera image (`None` for a body without a renderer).
+    pub image: Option<GrayImage>,
+    /// Whether `image` is linear luminance (lockstep) or gamma-coded like the real camera.
+    pub linear_luminance: bool,
+    /// Joints and sensors; the server sets `timestamp_ms` and `frame` when it sends the record.
+    pub world_state: WorldState,
+    /// Ground truth, where the body knows it.
+    pub truth: Option<BodyTruth>,
+}
+
+/// A simulated robot body behind the fake robot's servers.
+pub trait RobotBody: Send + 'static {
+    /// Sets the walk command (forward, strafe, turn; normalised, as the walk server holds it).
+    fn apply_walk(&mut self, walk: [f32; 3]) -> Result<(), BodyError>;
+    /// Sets the head command (tilt, pan, nod; head-server wire values).
+    fn apply_head(&mut self, head: [f32; 3]) -> Result<(), BodyError>;
+    /// Advances to the next camera frame (the first call returns frame 0) and reports it.
+    fn step(&mut self) -> Result<BodyFrame, BodyError>;
+}
