@@ -40,6 +40,19 @@ pub enum TekkotsuVersion {
     Tekkotsu5,
 }
 
+/// A fault the camera server plays on the next frame it sends, as a wireless link might.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraFault {
+    /// Send half the frame, then close the connection.
+    DropMidFrame,
+    /// Send the first two thirds of the frame, then carry on with the next one.
+    CutFrame,
+    /// Send 2 KiB of bytes that are not the protocol, then carry on.
+    Garbage,
+    /// Send half the frame, go silent for this long, then close the connection.
+    Stall(Duration),
+}
+
 /// How to run a fake robot.
 #[derive(Debug, Clone)]
 pub struct FakeAiboConfig {
@@ -215,6 +228,15 @@ impl FakeAibo {
     /// What happened since the last call: connections, selects, settings, protocol errors.
     pub fn take_events(&self) -> Vec<LinkFault> {
         self.shared.events.take().0
+    }
+
+    /// Makes the camera server play `fault` on the next frame it sends.
+    pub fn inject_camera_fault(&self, fault: CameraFault) {
+        *self
+            .shared
+            .camera_fault
+            .lock()
+            .unwrap_or_else(|p| p.into_inner()) = Some(fault);
     }
 
     /// Whether the clock is still running (it stops when the body fails).

@@ -6,6 +6,7 @@ use std::io::{self, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::time::{Duration, Instant};
 
+use super::fake_aibo::CameraFault;
 use super::state::Shared;
 use crate::codec::{
     CameraMessage, ControllerCommand, Decode, EStopCommand, EStopState, Encode, HeadRecord,
@@ -306,6 +307,21 @@ pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStr
         match slot.wait_for(last_seq, Duration::from_millis(20), |_| true) {
             Ok(Some((seq, bytes))) => {
                 last_seq = seq;
+                let fault = match kind {
+                    ServerKind::RawCam => shared
+                        .camera_fault
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .take(),
+                    _ => None,
+                };
+                if let Some(fault) = fault {
+                    shared.events.push("camera", format!("injecting {fault:?}"));
+                    if !play_fault(shared, &mut stream, fault, &bytes) {
+                        return;
+                    }
+                    continue;
+                }
                 if let Err(e) = stream.write_all(&bytes) {
                     shared
                         .events
@@ -319,6 +335,33 @@ pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStr
                 }
             }
             Err(_) => return,
+        }
+    }
+}
+
+/// Plays an injected camera fault on one frame's bytes; returns whether the connection stays
+/// open.
+fn play_fault(shared: &Shared, stream: &mut TcpStream, fault: CameraFault, frame: &[u8]) -> bool {
+    let half = &frame[..frame.len() / 2];
+    match fault {
+        CameraFault::DropMidFrame => {
+            let _ = stream.write_all(half);
+            false
+        }
+        CameraFault::CutFrame => stream.write_all(&frame[..frame.len() * 2 / 3]).is_ok(),
+        CameraFault::Garbage => {
+            let garbage: Vec<u8> = (0..2048u32)
+                .map(|i| (i.wrapping_mul(131) % 251) as u8)
+                .collect();
+            stream.write_all(&garbage).is_ok()
+        }
+        CameraFault::Stall(pause) => {
+            let _ = stream.write_all(half);
+            let until = Instant::now() + pause;
+            while Instant::now() < until && !shared.is_shut_down() {
+                std::thread::sleep(TICK);
+            }
+            false
         }
     }
 }

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::Instant;
 
-use super::fake_aibo::{FakeAiboConfig, TekkotsuVersion};
+use super::fake_aibo::{CameraFault, FakeAiboConfig, TekkotsuVersion};
 use crate::client::{FaultLog, Latest};
 use crate::codec::ServerKind;
 
@@ -142,6 +142,8 @@ pub(crate) struct Shared {
     pub world_state: Latest<Vec<u8>>,
     pub shutdown: AtomicBool,
     pub events: FaultLog,
+    /// A fault the camera server plays on its next frame.
+    pub camera_fault: Mutex<Option<CameraFault>>,
 }
 
 impl Shared {
@@ -154,6 +156,7 @@ impl Shared {
             world_state: Latest::new(),
             shutdown: AtomicBool::new(false),
             events,
+            camera_fault: Mutex::new(None),
         }
     }
 

@@ -1,0 +1,235 @@
+//! Whole sessions over loopback TCP between `AiboLink` and the fake robot's servers (with a
+//! kinematic body): bring-up through the Controller for Tekkotsu 4.0 and 5.x menus, lockstep
+//! stepping that applies every announced command before each step, the lockstep protocol's
+//! idempotence and record wait, recovery from injected camera faults, and free running.
+
+mod common;
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::time::Duration;
+
+use std::sync::{Arc, Mutex};
+
+use common::{BodyLog, KinematicBody, frame_pixels, test_timeouts};
+use hw_bridge::Ports;
+use hw_bridge::client::{
+    AiboLink, Endpoint, FaultLog, LinkConfig, LinkMode, LinkObservation, LockstepClient,
+};
+use hw_bridge::codec::{ChannelPayload, EStopState, StepStatus};
+use hw_bridge::robot_side::{CameraFault, FakeAibo, FakeAiboConfig, FakeMode, TekkotsuVersion};
+
+fn fake(
+    offset: u16,
+    mode: FakeMode,
+    version: TekkotsuVersion,
+) -> (FakeAibo, Arc<Mutex<BodyLog>>, Ports) {
+    let ports = Ports::default().with_offset(offset).unwrap();
+    let body = KinematicBody::new();
+    let config = FakeAiboConfig {
+        ports,
+        mode,
+        version,
+        record_wait: Duration::from_millis(500),
+        ..FakeAiboConfig::default()
+    };
+    let log = body.log.clone();
+    let fake = FakeAibo::start(config, Box::new(body)).unwrap();
+    (fake, log, ports)
+}
+
+fn link(ports: Ports, mode: LinkMode) -> AiboLink {
+    let mut config = LinkConfig::new("127.0.0.1", mode);
+    config.ports = ports;
+    config.timeouts = test_timeouts();
+    AiboLink::connect(config).unwrap()
+}
+
+fn assert_whole(obs: &LinkObservation) {
+    let image = obs.image.as_ref().expect("an image");
+    assert_eq!(
+        image.luminance_block().unwrap().payload,
+        ChannelPayload::Raw(frame_pixels(image.frame, 32, 24)),
+        "frame {} is not whole",
+        image.frame
+    );
+}
+
+#[test]
+fn lockstep_applies_every_announced_command_before_the_step_and_re_sends_the_walk_every_30_frames()
+{
+    let (fake, body, ports) = fake(20100, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
+    let mut link = link(ports, LinkMode::Lockstep);
+    assert_eq!(link.estop_state(), Some(EStopState::Off));
+
+    let first = link.next_observation().unwrap();
+    assert_eq!(first.image.as_ref().unwrap().frame, 0);
+    assert_eq!(first.truth.unwrap().x_m, 0.0);
+    assert!(first.linear_luminance);
+
+    link.send_walk([1.0, 0.0, 0.0]).unwrap();
+    link.send_head([-0.5, 0.25, 1.0]).unwrap();
+    let mut x = 0.0;
+    for n in 1..=65u32 {
+        let obs = link.next_observation().unwrap();
+        assert_whole(&obs);
+        assert_eq!(obs.image.as_ref().unwrap().frame, n);
+        let truth = obs.truth.unwrap();
+        x += 0.16 / 30.0;
+        assert!(
+            (truth.x_m - x).abs() < 1e-12,
+            "frame {n}: x = {}",
+            truth.x_m
+        );
+        // The head command reached the body before the first step after it.
+        assert_eq!(obs.world_state.head_angles_rad(), (-0.5, 0.25, 1.0));
+    }
+    let log = body.lock().unwrap();
+    // Applied once before step 1 (the body had done 1 step, frame 0), then re-sent every 30
+    // frames of simulated time.
+    let steps: Vec<u32> = log.walk_calls.iter().map(|(s, _)| *s).collect();
+    assert_eq!(steps, [1, 31, 61]);
+    assert!(log.walk_calls.iter().all(|(_, w)| *w == [1.0, 0.0, 0.0]));
+    assert_eq!(log.head_calls, [(1, [-0.5, 0.25, 1.0])]);
+    drop(log);
+
+    let lines = link.controller_lines();
+    let set_at = lines
+        .iter()
+        .position(|l| l == "!set vision.rawcam.transport=TCP")
+        .expect("transport set");
+    let select_at = lines
+        .iter()
+        .position(|l| l == "!select \"RawCam\"")
+        .expect("RawCam selected");
+    assert!(set_at < select_at, "{lines:?}");
+    link.shutdown();
+    fake.shutdown();
+}
+
+#[test]
+fn servers_start_through_a_tekkotsu_4_menu_with_the_default_menu_names() {
+    let (fake, _body, ports) = fake(20200, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu4);
+    let mut link = link(ports, LinkMode::Lockstep);
+    let obs = link.next_observation().unwrap();
+    assert_whole(&obs);
+    let lines = link.controller_lines();
+    // The 5.x names are tried first and do nothing; the 4.0 labels start the servers.
+    assert!(
+        lines.iter().any(|l| l == "!select \"WalkController\""),
+        "{lines:?}"
+    );
+    assert!(
+        lines.iter().any(|l| l == "!select \"Walk Remote Control\""),
+        "{lines:?}"
+    );
+    assert!(
+        lines.iter().any(|l| l == "!select \"Raw Cam Server\""),
+        "{lines:?}"
+    );
+    assert!(
+        !lines.iter().any(|l| l.starts_with("!select \"#")),
+        "{lines:?}"
+    );
+    let events: Vec<String> = fake.take_events().iter().map(|e| e.to_string()).collect();
+    assert!(
+        events
+            .iter()
+            .any(|e| e.contains("\"Walk Remote Control\": walk server started")),
+        "{events:?}"
+    );
+    link.shutdown();
+    fake.shutdown();
+}
+
+#[test]
+fn lockstep_steps_are_idempotent_wait_for_announced_records_and_refuse_skips() {
+    let (fake, _body, ports) = fake(20300, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
+    let mut client = LockstepClient::connect(
+        Endpoint {
+            server: "lockstep",
+            addr: SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), ports.lockstep),
+            kind: None,
+        },
+        test_timeouts(),
+        FaultLog::new(),
+    )
+    .unwrap();
+    let first = client.step(1, 0, 0).unwrap();
+    assert_eq!(
+        (first.status, first.steps_done, first.camera_frame),
+        (StepStatus::Stepped, 1, 0)
+    );
+    let again = client.step(1, 0, 0).unwrap();
+    assert_eq!((again.status, again.camera_frame), (StepStatus::Resent, 0));
+    assert_eq!(again.world_state_frame, first.world_state_frame);
+    let skip = client.step(3, 0, 0).unwrap();
+    assert_eq!((skip.status, skip.steps_done), (StepStatus::OutOfOrder, 1));
+    // Five walk records announced, none written: the fake robot waits, then says so.
+    let missing = client.step(2, 5, 0).unwrap();
+    assert_eq!(missing.status, StepStatus::RecordsMissing);
+    assert_eq!((missing.walk_records_applied, missing.steps_done), (0, 1));
+    fake.shutdown();
+}
+
+#[test]
+fn lockstep_survives_every_camera_fault_the_fake_robot_injects() {
+    let (fake, _body, ports) = fake(20400, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
+    let mut link = link(ports, LinkMode::Lockstep);
+    link.next_observation().unwrap();
+    let faults = [
+        CameraFault::DropMidFrame,
+        CameraFault::CutFrame,
+        CameraFault::Garbage,
+        CameraFault::Stall(Duration::from_millis(1500)),
+    ];
+    for (i, fault) in faults.into_iter().enumerate() {
+        let done = 1 + 2 * i as u32; // frames observed before this fault
+        fake.inject_camera_fault(fault);
+        let obs = link.next_observation().unwrap();
+        assert_whole(&obs);
+        assert_eq!(obs.image.as_ref().unwrap().frame, done, "{fault:?}");
+        let next = link.next_observation().unwrap();
+        assert_whole(&next);
+        assert_eq!(next.image.as_ref().unwrap().frame, done + 1, "{fault:?}");
+        let (reported, _) = link.take_faults();
+        assert!(
+            reported.iter().any(|f| f.server == "camera"),
+            "{fault:?}: nothing reported: {reported:?}"
+        );
+    }
+    link.shutdown();
+    fake.shutdown();
+}
+
+#[test]
+fn free_running_streams_frames_and_world_states_in_real_time_and_walks() {
+    let (fake, _body, ports) = fake(20500, FakeMode::FreeRunning, TekkotsuVersion::Tekkotsu5);
+    let mut link = link(ports, LinkMode::FreeRunning);
+    let first = link.next_observation().unwrap();
+    assert!(first.truth.is_none());
+    assert!(!first.linear_luminance);
+    let ir_before = first.world_state.sensors[0];
+    link.send_walk([1.0, 0.0, 0.0]).unwrap();
+    let mut last_frame = first.image.as_ref().unwrap().frame;
+    let mut last_ts = first.world_state.timestamp_ms;
+    for _ in 0..20 {
+        let obs = link.next_observation().unwrap();
+        assert_whole(&obs);
+        let frame = obs.image.as_ref().unwrap().frame;
+        assert!(frame > last_frame, "{frame} after {last_frame}");
+        assert!(obs.world_state.timestamp_ms >= last_ts);
+        last_frame = frame;
+        last_ts = obs.world_state.timestamp_ms;
+    }
+    let obs = link.next_observation().unwrap();
+    assert!(
+        obs.world_state.sensors[0] < ir_before,
+        "the body did not walk: {} then {}",
+        ir_before,
+        obs.world_state.sensors[0]
+    );
+    // World-state records are 32 ms apart on the robot clock, in multiples of 32.
+    assert_eq!(obs.world_state.timestamp_ms % 32, 0);
+    link.shutdown();
+    fake.shutdown();
+}
