@@ -17,6 +17,7 @@
 //! and [`control`] depend only on [`robot`] types; [`cli`] and [`experiments`] sit on top.
 #![warn(missing_docs)]
 
+pub mod aibo_robot;
 pub mod cli;
 pub mod control;
 pub mod experiments;

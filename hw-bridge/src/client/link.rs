@@ -88,6 +88,8 @@ pub struct LockstepTruth {
 /// One observation as the link carries it: a complete camera frame and the newest world state.
 #[derive(Debug, Clone)]
 pub struct LinkObservation {
+    /// The camera frame number (the image's, or in lockstep the step's).
+    pub camera_frame: u32,
     /// The camera image (`None` only in lockstep with a fake robot whose body renders nothing).
     pub image: Option<Arc<CameraImage>>,
     /// The world-state record paired with it.
@@ -306,6 +308,7 @@ impl AiboLink {
                 waited: wait,
             })?;
         Ok(LinkObservation {
+            camera_frame: image.frame,
             image: Some(image),
             world_state,
             truth: None,
@@ -356,6 +359,7 @@ impl AiboLink {
                             self.last_camera_seq = *seq;
                         }
                         return Ok(LinkObservation {
+                            camera_frame: report.camera_frame,
                             image: image.as_ref().map(|(_, i)| i.clone()),
                             world_state: world_state.clone(),
                             truth: report.has_truth.then_some(LockstepTruth {

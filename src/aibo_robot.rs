@@ -1,0 +1,253 @@
+//! `AiboRobot`: a real ERS-7 running stock Tekkotsu (or the fake one) behind the [`Robot`]
+//! interface, over the `hw-bridge` crate.
+//!
+//! ```text
+//!   send_walk(WalkCommand)  ──▶ AiboLink::send_walk  ── 'f' 's' 'r' records ──▶ port 10050
+//!   send_head(HeadCommand)  ──▶ AiboLink::send_head  ── 't' 'p' 'r' records ──▶ port 10052
+//!   next_observation        ◀── newest complete camera frame + newest world state
+//!                               (lockstep: the frame and record of one step)
+//!                               Y channel → 8-bit grey; gamma-coded → linear (gamma.rs)
+//!   ground_truth            ◀── the lockstep reply's pose and contacts; None on a real robot
+//! ```
+//!
+//! Observation fields come straight from the wire: the frame number from the camera header, the
+//! timestamp from the world state, head angles from `outputs[12..15]`, IR from `sensors[0..3]`,
+//! the accelerometer from `sensors[3..6]`. Against the fake robot in lockstep the frames are sent
+//! linear and unconverted, so an observation is the simulator's own, bit for bit.
+
+mod gamma;
+
+pub use gamma::{apply as apply_luminance_table, coded_to_linear_table, linear_to_coded_table};
+
+use std::sync::Arc;
+
+use hw_bridge::Ports;
+use hw_bridge::client::{AiboLink, LinkConfig, LinkMode, LinkObservation, LinkTimeouts};
+use hw_bridge::codec::{CameraImage, ChannelPayload};
+
+use crate::robot::{
+    GrayFrame, GroundTruth, HeadAngles, HeadCommand, IrReadings, Observation, Robot, RobotError,
+    WalkCommand,
+};
+
+/// How to reach a robot.
+#[derive(Debug, Clone)]
+pub struct AiboConfig {
+    /// The robot's host name or address (no default: it is required).
+    pub host: String,
+    /// Added to every Tekkotsu port (several fake robots on one host).
+    pub port_offset: u16,
+    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free.
+    pub lockstep: bool,
+    /// Timeouts and the reconnection deadline.
+    pub timeouts: LinkTimeouts,
+}
+
+impl AiboConfig {
+    /// Defaults for `host`: no offset, free running, the bridge's default timeouts.
+    pub fn new(host: impl Into<String>) -> Self {
+        Self {
+            host: host.into(),
+            port_offset: 0,
+            lockstep: false,
+            timeouts: LinkTimeouts::default(),
+        }
+    }
+}
+
+/// A robot over the Tekkotsu link.
+pub struct AiboRobot {
+    link: Option<AiboLink>,
+    truth: Option<GroundTruth>,
+    to_linear: [u8; 256],
+}
+
+fn link_lost(err: impl std::fmt::Display) -> RobotError {
+    RobotError::LinkLost {
+        reason: err.to_string(),
+    }
+}
+
+impl AiboRobot {
+    /// Connects and brings the robot up (camera settings, e-stop released, servers started).
+    pub fn connect(config: &AiboConfig) -> Result<Self, RobotError> {
+        let ports = Ports::default()
+            .with_offset(config.port_offset)
+            .map_err(|e| RobotError::Backend {
+                component: "aibo",
+                reason: e.to_string(),
+            })?;
+        let mode = if config.lockstep {
+            LinkMode::Lockstep
+        } else {
+            LinkMode::FreeRunning
+        };
+        let mut link_config = LinkConfig::new(config.host.clone(), mode);
+        link_config.ports = ports;
+        link_config.timeouts = config.timeouts;
+        let link = AiboLink::connect(link_config).map_err(link_lost)?;
+        Ok(Self {
+            link: Some(link),
+            truth: None,
+            to_linear: coded_to_linear_table(),
+        })
+    }
+
+    fn link(&mut self) -> Result<&mut AiboLink, RobotError> {
+        self.link.as_mut().ok_or_else(|| RobotError::LinkLost {
+            reason: "the link is closed".into(),
+        })
+    }
+
+    /// Prints the faults the link recovered from since the last call (stderr, one line each).
+    fn report_faults(&self) {
+        if let Some(link) = &self.link {
+            let (faults, dropped) = link.take_faults();
+            for fault in faults {
+                eprintln!("warning: aibo link: {fault}");
+            }
+            if dropped > 0 {
+                eprintln!("warning: aibo link: {dropped} more faults not shown");
+            }
+        }
+    }
+
+    /// Stops the walk, engages the e-stop and closes the link.
+    pub fn shutdown(mut self) {
+        self.report_faults();
+        if let Some(link) = self.link.take() {
+            link.shutdown();
+        }
+    }
+
+    fn observation(&self, obs: &LinkObservation) -> Result<Observation, String> {
+        let ws = &obs.world_state;
+        let (tilt_rad, pan_rad, nod_rad) = ws.head_angles_rad();
+        let (near_mm, far_mm, chest_mm) = ws.ir_mm();
+        let image = match &obs.image {
+            Some(image) => Some(self.gray_frame(image, obs.linear_luminance)?),
+            None => None,
+        };
+        Ok(Observation {
+            frame: obs.camera_frame,
+            timestamp_ms: ws.timestamp_ms,
+            head: HeadAngles {
+                tilt_rad,
+                pan_rad,
+                nod_rad,
+            },
+            ir: IrReadings {
+                near_mm,
+                far_mm,
+                chest_mm,
+            },
+            accel_m_per_s2: ws.accel_m_per_s2(),
+            image,
+        })
+    }
+
+    /// The Y channel as an 8-bit grey frame, converted to linear luminance unless it is already.
+    fn gray_frame(&self, image: &Arc<CameraImage>, linear: bool) -> Result<GrayFrame, String> {
+        let frame = luminance(image)?;
+        let (w, h, mut pixels) = frame;
+        if !linear {
+            apply_luminance_table(&self.to_linear, &mut pixels);
+        }
+        GrayFrame::new(w, h, pixels).map_err(|e| e.to_string())
+    }
+}
+
+/// The image's gamma-coded (or, in lockstep, linear) luminance: the raw Y block, or a decoded
+/// JPEG (a colour JPEG decodes to RGB; its luma is Y' = 0.299 R + 0.587 G + 0.114 B, the
+/// BT.601 weights of the JFIF YCbCr the robot compressed).
+fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
+    if let Some(block) = image.luminance_block() {
+        match &block.payload {
+            ChannelPayload::Raw(pixels) => {
+                return Ok((block.width, block.height, pixels.clone()));
+            }
+            ChannelPayload::JpegGrayscale(bytes) | ChannelPayload::JpegColor(bytes) => {
+                return decode_jpeg(bytes);
+            }
+            ChannelPayload::Blank => {}
+        }
+    }
+    // A colour JPEG can also come as the only block whatever its channel field says.
+    for block in &image.blocks {
+        if let ChannelPayload::JpegColor(bytes) = &block.payload {
+            return decode_jpeg(bytes);
+        }
+    }
+    Err(format!(
+        "camera frame {} carries no luminance channel",
+        image.frame
+    ))
+}
+
+fn decode_jpeg(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+    let decoded = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg)
+        .map_err(|e| format!("JPEG frame: {e}"))?;
+    let (w, h) = (decoded.width(), decoded.height());
+    let pixels = match decoded {
+        image::DynamicImage::ImageLuma8(grey) => grey.into_raw(),
+        other => other
+            .to_rgb8()
+            .pixels()
+            .map(|p| {
+                let [r, g, b] = p.0;
+                let y = 0.299 * r as f64 + 0.587 * g as f64 + 0.114 * b as f64;
+                libm::round(y).clamp(0.0, 255.0) as u8
+            })
+            .collect(),
+    };
+    Ok((w, h, pixels))
+}
+
+impl Robot for AiboRobot {
+    fn send_walk(&mut self, command: WalkCommand) -> Result<(), RobotError> {
+        let values = [command.forward, command.strafe, command.turn];
+        self.link()?.send_walk(values).map_err(link_lost)
+    }
+
+    fn send_head(&mut self, command: HeadCommand) -> Result<(), RobotError> {
+        let values = [command.tilt, command.pan, command.nod];
+        self.link()?.send_head(values).map_err(link_lost)
+    }
+
+    fn next_observation(&mut self) -> Result<Observation, RobotError> {
+        // A frame that cannot be used (a JPEG that does not decode) is reported and skipped.
+        for _ in 0..30 {
+            let obs = self.link()?.next_observation().map_err(link_lost)?;
+            self.report_faults();
+            match self.observation(&obs) {
+                Ok(observation) => {
+                    self.truth = obs.truth.map(|t| GroundTruth {
+                        x_m: t.x_m,
+                        y_m: t.y_m,
+                        yaw_rad: t.yaw_rad,
+                        in_contact: t.in_contact,
+                        contact_onsets: t.contact_onsets,
+                    });
+                    return Ok(observation);
+                }
+                Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),
+            }
+        }
+        Err(RobotError::Backend {
+            component: "camera",
+            reason: "30 frames in a row could not be used".into(),
+        })
+    }
+
+    fn ground_truth(&self) -> Option<GroundTruth> {
+        self.truth
+    }
+}
+
+impl Drop for AiboRobot {
+    fn drop(&mut self) {
+        if let Some(link) = self.link.take() {
+            link.shutdown();
+        }
+    }
+}
