@@ -28,3 +28,4 @@ pub mod sim;
 pub mod sim_robot;
 pub mod vision;
 pub mod world;
+pub mod zenith;

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod check_world;
+mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -21,6 +22,8 @@ pub struct Cli {
 pub enum Command {
     /// Check a world file: print a one-paragraph summary, or the error (exit 1).
     CheckWorld(check_world::Args),
+    /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
+    ZenithGrab(zenith_grab::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -28,6 +31,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
+        Command::ZenithGrab(args) => zenith_grab::run(args),
     };
     match result {
         Ok(code) => code,
