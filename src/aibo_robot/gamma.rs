@@ -77,7 +77,10 @@ mod tests {
         }
         for l in 0..=255u8 {
             let back = to_lin[to_coded[l as usize] as usize] as i32;
-            assert!((back - l as i32).abs() <= 1, "linear {l} came back as {back}");
+            assert!(
+                (back - l as i32).abs() <= 1,
+                "linear {l} came back as {back}"
+            );
         }
     }
 }
