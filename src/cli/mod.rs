@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod check_world;
+mod drive;
 mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
@@ -22,6 +23,8 @@ pub struct Cli {
 pub enum Command {
     /// Check a world file: print a one-paragraph summary, or the error (exit 1).
     CheckWorld(check_world::Args),
+    /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
+    Drive(drive::Args),
     /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
     ZenithGrab(zenith_grab::Args),
 }
@@ -31,6 +34,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
+        Command::Drive(args) => drive::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
     };
     match result {
@@ -39,5 +43,14 @@ pub fn main() -> ExitCode {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Writes a command's output to stdout; a closed pipe (`aibo-nav … | head`) is not an error.
+fn print_stdout(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
     }
 }
