@@ -37,8 +37,9 @@ pub struct AiboConfig {
     pub host: String,
     /// Added to every Tekkotsu port (several fake robots on one host).
     pub port_offset: u16,
-    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free.
-    pub lockstep: bool,
+    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free. `None`:
+    /// lockstep if the robot offers it (only the fake robot does).
+    pub lockstep: Option<bool>,
     /// Timeouts and the reconnection deadline.
     pub timeouts: LinkTimeouts,
 }
@@ -49,7 +50,7 @@ impl AiboConfig {
         Self {
             host: host.into(),
             port_offset: 0,
-            lockstep: false,
+            lockstep: Some(false),
             timeouts: LinkTimeouts::default(),
         }
     }
@@ -77,10 +78,10 @@ impl AiboRobot {
                 component: "aibo",
                 reason: e.to_string(),
             })?;
-        let mode = if config.lockstep {
-            LinkMode::Lockstep
-        } else {
-            LinkMode::FreeRunning
+        let mode = match config.lockstep {
+            Some(true) => LinkMode::Lockstep,
+            Some(false) => LinkMode::FreeRunning,
+            None => LinkMode::Auto,
         };
         let mut link_config = LinkConfig::new(config.host.clone(), mode);
         link_config.ports = ports;

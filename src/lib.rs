@@ -21,6 +21,7 @@ pub mod aibo_robot;
 pub mod cli;
 pub mod control;
 pub mod experiments;
+pub mod fake_aibo;
 pub mod recording;
 pub mod render;
 pub mod robot;

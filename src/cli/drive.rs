@@ -7,9 +7,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use super::backend::{Backend, BackendArgs, open_robot};
 use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
-use crate::sim::Simulator;
-use crate::sim_robot::SimRobot;
 use crate::world::{DEFAULT_WORLD, World};
 
 /// Arguments of `drive`.
@@ -35,6 +34,9 @@ pub struct Args {
     /// Print summary.json instead of a short human summary.
     #[arg(long)]
     pub json: bool,
+    /// Which robot to drive (`--backend sim|aibo --addr HOST [--port-offset N]`).
+    #[command(flatten)]
+    pub backend: BackendArgs,
 }
 
 /// Runs `drive`.
@@ -44,15 +46,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_noise {
         world = world.without_noise();
     }
-    let sim =
-        Simulator::new(&world, args.seed).with_context(|| format!("{}", args.world.display()))?;
-    let mut robot = SimRobot::new(sim);
+    let mut robot =
+        open_robot(&args.backend, &world, args.seed).with_context(|| match &args.backend.addr {
+            Some(addr) if args.backend.backend == Backend::Aibo => format!("aibo at {addr}"),
+            _ => format!("{}", args.world.display()),
+        })?;
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
         world_file: args.world.display().to_string(),
         noise: !args.no_noise,
-        backend: "sim".to_string(),
+        backend: args.backend.backend.name().to_string(),
         script: args.script.clone(),
     };
     let started = Instant::now();

@@ -4,8 +4,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod backend;
 mod check_world;
 mod drive;
+mod fake_aibo;
 mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
@@ -25,6 +27,8 @@ pub enum Command {
     CheckWorld(check_world::Args),
     /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
     Drive(drive::Args),
+    /// Serve Tekkotsu's servers from the simulator: a fake Aibo for `--backend aibo`.
+    FakeAibo(fake_aibo::Args),
     /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
     ZenithGrab(zenith_grab::Args),
 }
@@ -35,6 +39,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
         Command::Drive(args) => drive::run(args),
+        Command::FakeAibo(args) => fake_aibo::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
     };
     match result {

@@ -139,15 +139,21 @@ impl ServerStarter {
         }
     }
 
+    /// Sends one line, reconnecting with backoff for up to `select_wait` when the connection
+    /// is refused or reset (the Controller serves one client at a time, so a connection made
+    /// while another client is leaving can be turned away).
     fn send_locked(&self, state: &mut StarterState, command: &ControllerCommand) -> bool {
-        for _ in 0..2 {
+        let give_up = Instant::now() + self.timeouts.select_wait;
+        let mut delay = self
+            .timeouts
+            .backoff_initial
+            .max(std::time::Duration::from_millis(1));
+        let mut last_error = None;
+        loop {
             if state.client.is_none() {
                 match ControllerClient::connect(self.addr, &self.timeouts) {
                     Ok(c) => state.client = Some(c),
-                    Err(err) => {
-                        self.faults.push("controller", err.to_string());
-                        return false;
-                    }
+                    Err(err) => last_error = Some(err),
                 }
             }
             if let Some(client) = &mut state.client {
@@ -161,13 +167,20 @@ impl ServerStarter {
                         return true;
                     }
                     Err(err) => {
-                        self.faults.push("controller", err.to_string());
+                        last_error = Some(err);
                         state.client = None;
                     }
                 }
             }
+            if Instant::now() + delay > give_up {
+                if let Some(err) = last_error {
+                    self.faults.push("controller", err.to_string());
+                }
+                return false;
+            }
+            std::thread::sleep(delay);
+            delay = (delay * 2).min(self.timeouts.backoff_max);
         }
-        false
     }
 
     /// Sends the camera settings now (at startup, before any server is started).

@@ -18,7 +18,12 @@ pub struct LinkFault {
 
 impl fmt::Display for LinkFault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} server: {}", self.server, self.what)
+        let prefix = format!("{} server", self.server);
+        if self.what.starts_with(&prefix) {
+            write!(f, "{}", self.what)
+        } else {
+            write!(f, "{prefix}: {}", self.what)
+        }
     }
 }
 

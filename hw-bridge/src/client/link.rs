@@ -1,10 +1,11 @@
 //! [`AiboLink`]: the whole PC side of one robot, free running (a real Aibo, or the fake one in
 //! real time) or in lockstep with the fake robot.
 //!
-//! Bring-up, in order: the camera settings through the Controller (`!set`), the e-stop released
-//! (`start`, wait for `off`), then the world-state and camera readers and the walk and head
-//! senders, each starting its server through the Controller if its port is closed; in lockstep,
-//! the lockstep session last.
+//! Bring-up, in order: the e-stop released (`start`, wait for `off`; this also waits for a robot
+//! that is still booting), the lockstep session (or, in [`LinkMode::Auto`], one attempt at it),
+//! the camera settings through the Controller (`!set`), then the world-state and camera readers
+//! and the walk and head senders, each starting its server through the Controller if its port is
+//! closed.
 
 use std::net::{IpAddr, SocketAddr, ToSocketAddrs};
 use std::sync::Arc;
@@ -29,6 +30,10 @@ pub enum LinkMode {
     FreeRunning,
     /// The fake robot steps one frame per observation (its lockstep extension).
     Lockstep,
+    /// Lockstep if the robot offers it (only the fake robot does), free running otherwise.
+    /// Decided after the e-stop port answers, with one attempt on the lockstep port whose
+    /// connection is then kept (no probe connection ever occupies a one-client server).
+    Auto,
 }
 
 /// Everything needed to bring a robot up.
@@ -164,8 +169,6 @@ impl AiboLink {
                 .then(CameraSetup::tcp_raw_luminance_208x160),
             faults.clone(),
         ));
-        starter.configure_camera();
-        let lockstep = config.mode == LinkMode::Lockstep;
         let estop = EStopClient::connect(
             endpoint("e-stop", config.ports.estop, Some(ServerKind::EStop)),
             t,
@@ -173,6 +176,14 @@ impl AiboLink {
             faults.clone(),
             config.release_estop,
         )?;
+        let lockstep_ep = endpoint("lockstep", config.ports.lockstep, None);
+        let session = match config.mode {
+            LinkMode::FreeRunning => None,
+            LinkMode::Lockstep => Some(LockstepClient::connect(lockstep_ep, t, faults.clone())?),
+            LinkMode::Auto => LockstepClient::try_connect(lockstep_ep, t, faults.clone())?,
+        };
+        let lockstep = session.is_some();
+        starter.configure_camera();
         let stall = (!lockstep).then_some(t.stall_timeout);
         let world_state = WorldStateReader::spawn(
             endpoint(
@@ -194,7 +205,7 @@ impl AiboLink {
         )?;
         let walk_ep = endpoint("walk", config.ports.walk, Some(ServerKind::Walk));
         let head_ep = endpoint("head", config.ports.head, Some(ServerKind::Head));
-        let commands = if lockstep {
+        let commands = if let Some(session) = session {
             let walk = SyncCommandSender::connect(
                 CommandKind::Walk,
                 walk_ep,
@@ -207,11 +218,6 @@ impl AiboLink {
                 head_ep,
                 t,
                 Some(starter.clone()),
-                faults.clone(),
-            )?;
-            let session = LockstepClient::connect(
-                endpoint("lockstep", config.ports.lockstep, None),
-                t,
                 faults.clone(),
             )?;
             Commands::Lockstep {

@@ -52,6 +52,32 @@ impl LockstepClient {
         Ok(client)
     }
 
+    /// One connection attempt (no backoff): `Ok(None)` when nothing listens on the lockstep port
+    /// (a real Aibo), the session when the fake robot answers `HELO`.
+    pub fn try_connect(
+        endpoint: Endpoint,
+        timeouts: LinkTimeouts,
+        faults: FaultLog,
+    ) -> Result<Option<Self>, LinkError> {
+        let Ok(stream) = TcpStream::connect_timeout(&endpoint.addr, timeouts.connect_timeout)
+        else {
+            return Ok(None);
+        };
+        super::connect::prepare(&stream, &timeouts)
+            .map_err(|e| LinkError::io("lockstep", "setting socket options", &e))?;
+        let mut client = Self {
+            endpoint,
+            timeouts,
+            faults,
+            conn: None,
+            decoder: StreamDecoder::new(),
+            linear_luminance: false,
+            stop: AtomicBool::new(false),
+        };
+        client.hello(stream)?;
+        Ok(Some(client))
+    }
+
     /// Whether the fake robot's frames are linear luminance.
     pub fn linear_luminance(&self) -> bool {
         self.linear_luminance
@@ -60,13 +86,19 @@ impl LockstepClient {
     fn reconnect(&mut self, lost_at: Instant) -> Result<(), LinkError> {
         self.conn = None;
         self.decoder.reset();
-        let mut stream = connect_with_backoff(
+        let stream = connect_with_backoff(
             &self.endpoint,
             &self.timeouts,
             None,
             lost_at + self.timeouts.reconnect_deadline,
             &self.stop,
         )?;
+        self.hello(stream)
+    }
+
+    /// Exchanges `HELO` on a fresh connection and keeps it.
+    fn hello(&mut self, mut stream: TcpStream) -> Result<(), LinkError> {
+        self.decoder.reset();
         let hello = LockstepRequest::Hello {
             version: LOCKSTEP_PROTOCOL_VERSION,
         }

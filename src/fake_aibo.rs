@@ -1,0 +1,171 @@
+//! The fake Aibo: [`SimRobot`] behind the robot side of `hw-bridge`, so that `--backend aibo`
+//! can be driven and tested without a robot (`aibo-nav fake-aibo`).
+//!
+//! ```text
+//!   hw-bridge FakeAibo (servers, clock) ── RobotBody ──▶ SimBody ──▶ SimRobot (sim [+ render])
+//!     apply_walk [f, s, r]   ──▶ SimRobot::send_walk(WalkCommand)
+//!     apply_head [t, p, n]   ──▶ SimRobot::send_head(HeadCommand)
+//!     step                   ──▶ SimRobot::next_observation + ground_truth
+//!                                Observation → world-state record + camera frame
+//! ```
+//!
+//! The world-state record carries what an [`Observation`] holds, at Tekkotsu's indices (head
+//! joints in `outputs[12..15]`, IR in `sensors[0..3]`, the accelerometer in `sensors[3..6]`);
+//! the rest is zero. Frames: in lockstep the simulator's linear grey, sent as is (flagged linear);
+//! free running they are gamma-coded like the real camera's (`aibo_robot::linear_to_coded_table`),
+//! and a simulator without a renderer sends black frames of the robot camera's size, so a
+//! free-running client still gets its 30 Hz stream.
+
+use std::net::IpAddr;
+use std::path::Path;
+
+use hw_bridge::Ports;
+use hw_bridge::codec::{WorldState, world_state_offsets as ws};
+use hw_bridge::robot_side::{
+    BodyError, BodyFrame, BodyTruth, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody,
+    TekkotsuVersion,
+};
+
+use crate::aibo_robot::{apply_luminance_table, linear_to_coded_table};
+use crate::robot::{HeadCommand, Observation, Robot, WalkCommand};
+use crate::sim::Simulator;
+use crate::sim_robot::SimRobot;
+use crate::world::World;
+
+/// [`SimRobot`] as the fake robot's body.
+pub struct SimBody {
+    robot: SimRobot,
+    lockstep: bool,
+    to_coded: [u8; 256],
+    camera_size: (u32, u32),
+}
+
+impl SimBody {
+    /// Wraps `robot`; `lockstep` chooses linear frames (and no frame without a renderer).
+    pub fn new(robot: SimRobot, lockstep: bool) -> Self {
+        let camera = &robot.simulator().world().robot_camera;
+        let camera_size = (camera.width, camera.height);
+        Self {
+            robot,
+            lockstep,
+            to_coded: linear_to_coded_table(),
+            camera_size,
+        }
+    }
+}
+
+/// The world-state record of an observation.
+pub fn world_state_of(obs: &Observation) -> WorldState {
+    let mut record = WorldState {
+        timestamp_ms: obs.timestamp_ms,
+        ..WorldState::default()
+    };
+    record.outputs[ws::OUTPUT_NECK_TILT] = obs.head.tilt_rad;
+    record.outputs[ws::OUTPUT_NECK_PAN] = obs.head.pan_rad;
+    record.outputs[ws::OUTPUT_NECK_NOD] = obs.head.nod_rad;
+    record.sensors[ws::SENSOR_NEAR_IR] = obs.ir.near_mm;
+    record.sensors[ws::SENSOR_FAR_IR] = obs.ir.far_mm;
+    record.sensors[ws::SENSOR_CHEST_IR] = obs.ir.chest_mm;
+    record.sensors[ws::SENSOR_B_ACCEL..ws::SENSOR_B_ACCEL + 3].copy_from_slice(&obs.accel_m_per_s2);
+    record
+}
+
+fn body_error(e: impl std::fmt::Display) -> BodyError {
+    BodyError(e.to_string())
+}
+
+impl RobotBody for SimBody {
+    fn apply_walk(&mut self, [forward, strafe, turn]: [f32; 3]) -> Result<(), BodyError> {
+        self.robot
+            .send_walk(WalkCommand::new(forward, strafe, turn))
+            .map_err(body_error)
+    }
+
+    fn apply_head(&mut self, [tilt, pan, nod]: [f32; 3]) -> Result<(), BodyError> {
+        self.robot
+            .send_head(HeadCommand { tilt, pan, nod })
+            .map_err(body_error)
+    }
+
+    fn step(&mut self) -> Result<BodyFrame, BodyError> {
+        let obs = self.robot.next_observation().map_err(body_error)?;
+        let truth = self.robot.ground_truth().map(|t| BodyTruth {
+            x_m: t.x_m,
+            y_m: t.y_m,
+            yaw_rad: t.yaw_rad,
+            in_contact: t.in_contact,
+            contact_onsets: t.contact_onsets,
+        });
+        let image = match (&obs.image, self.lockstep) {
+            (Some(frame), true) => Some(GrayImage {
+                width: frame.width(),
+                height: frame.height(),
+                pixels: frame.pixels().to_vec(),
+            }),
+            (Some(frame), false) => {
+                let mut pixels = frame.pixels().to_vec();
+                apply_luminance_table(&self.to_coded, &mut pixels);
+                Some(GrayImage {
+                    width: frame.width(),
+                    height: frame.height(),
+                    pixels,
+                })
+            }
+            (None, true) => None,
+            (None, false) => {
+                let (w, h) = self.camera_size;
+                Some(GrayImage {
+                    width: w,
+                    height: h,
+                    pixels: vec![0; w as usize * h as usize],
+                })
+            }
+        };
+        Ok(BodyFrame {
+            camera_frame: obs.frame,
+            timestamp_ms: obs.timestamp_ms,
+            image,
+            linear_luminance: self.lockstep,
+            world_state: world_state_of(&obs),
+            truth,
+        })
+    }
+}
+
+/// How to run a fake Aibo.
+#[derive(Debug, Clone)]
+pub struct FakeAiboOptions {
+    /// Address to listen on (default 127.0.0.1).
+    pub listen: IpAddr,
+    /// Added to every port.
+    pub port_offset: u16,
+    /// Lockstep instead of real time.
+    pub lockstep: bool,
+    /// The Controller's menu names.
+    pub version: TekkotsuVersion,
+}
+
+/// Builds the simulator for `world` and `seed` and starts a fake Aibo serving it.
+pub fn start_fake_aibo(
+    world: &World,
+    world_file: &Path,
+    seed: u64,
+    options: &FakeAiboOptions,
+) -> anyhow::Result<FakeAibo> {
+    let sim = Simulator::new(world, seed)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", world_file.display()))?;
+    let body = SimBody::new(SimRobot::new(sim), options.lockstep);
+    let ports = Ports::default().with_offset(options.port_offset)?;
+    let config = FakeAiboConfig {
+        listen: options.listen,
+        ports,
+        mode: if options.lockstep {
+            FakeMode::Lockstep
+        } else {
+            FakeMode::FreeRunning
+        },
+        version: options.version,
+        ..FakeAiboConfig::default()
+    };
+    Ok(FakeAibo::start(config, Box::new(body))?)
+}
