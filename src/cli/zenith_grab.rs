@@ -61,18 +61,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut source = open_source(&args.zenith, &args.world, args.seed)?;
     let report = grab_frames(source.as_mut(), args.frames, &args.out)
         .with_context(|| format!("recording from {}", args.zenith))?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+    let text = if args.json {
+        format!("{}\n", serde_json::to_string_pretty(&report)?)
     } else {
-        println!(
-            "wrote {} frame{} ({}×{}) from {} to {}",
+        format!(
+            "wrote {} frame{} ({}×{}) from {} to {}\n",
             report.frames,
             if report.frames == 1 { "" } else { "s" },
             report.width,
             report.height,
             report.source,
             report.out_dir
-        );
-    }
+        )
+    };
+    super::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
