@@ -165,6 +165,8 @@ pub fn start_fake_aibo(
             FakeMode::FreeRunning
         },
         version: options.version,
+        // The simulator's walk has the walk server's 3 s dead-man already.
+        walk_timeout: None,
         ..FakeAiboConfig::default()
     };
     Ok(FakeAibo::start(config, Box::new(body))?)

@@ -233,3 +233,25 @@ fn free_running_streams_frames_and_world_states_in_real_time_and_walks() {
     link.shutdown();
     fake.shutdown();
 }
+
+#[test]
+fn without_walk_records_for_3_s_of_simulated_time_the_walk_stops() {
+    let (fake, body, ports) = fake(20600, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
+    let mut config = LinkConfig::new("127.0.0.1", LinkMode::Lockstep);
+    config.ports = ports;
+    config.timeouts = test_timeouts();
+    config.lockstep_walk_resend_frames = 10_000; // no heartbeat: let the dead-man fire
+    let mut link = AiboLink::connect(config).unwrap();
+    link.next_observation().unwrap();
+    link.send_walk([1.0, 0.0, 0.0]).unwrap();
+    for _ in 0..100 {
+        link.next_observation().unwrap();
+    }
+    // Applied before frame 1; 90 frames (3 s) later the walk server's dead-man zeroes it.
+    assert_eq!(
+        body.lock().unwrap().walk_calls,
+        [(1, [1.0, 0.0, 0.0]), (91, [0.0, 0.0, 0.0])]
+    );
+    link.shutdown();
+    fake.shutdown();
+}

@@ -221,6 +221,11 @@ impl ServerStarter {
             .insert(kind, (Instant::now(), if sent { next + 1 } else { next }));
     }
 
+    /// Closes the Controller connection (it is opened again when a line must be sent).
+    pub fn release_connection(&self) {
+        self.state.lock().unwrap_or_else(|p| p.into_inner()).client = None;
+    }
+
     /// The Controller lines sent so far, in order (for diagnostics and tests).
     pub fn lines_sent(&self) -> Vec<String> {
         self.state

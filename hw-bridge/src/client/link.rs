@@ -248,6 +248,9 @@ impl AiboLink {
                 )?,
             }
         };
+        // One client per server: leave the Controller free (e.g. for a person's ControllerGUI);
+        // the starter reconnects if a server has to be started again.
+        starter.release_connection();
         Ok(Self {
             timeouts: t,
             faults,
@@ -410,7 +413,7 @@ impl AiboLink {
                 }
                 StepStatus::OutOfOrder => {
                     return Err(LinkError::Lockstep(format!(
-                        "the fake robot has done {} steps; this client asked for step {target} (another client stepped it?)",
+                        "the fake robot has done {} steps; this client asked for step {target}: a lockstep fake robot serves one episode from its start (restart it; or another client stepped it)",
                         report.steps_done
                     )));
                 }

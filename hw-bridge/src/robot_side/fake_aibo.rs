@@ -66,9 +66,10 @@ pub struct FakeAiboConfig {
     pub version: TekkotsuVersion,
     /// Lockstep: how long a step request waits for the records it announces (default: 2 s).
     pub record_wait: Duration,
-    /// The walk stops after this long without a walk record (default: 3 s; in lockstep counted
-    /// in simulated time, 90 frames).
-    pub walk_timeout: Duration,
+    /// The walk stops after this long without a walk record, as the walk server's dead-man
+    /// timer does (default: 3 s; in lockstep counted in simulated time, 90 frames). `None` for a
+    /// body that implements the dead-man itself (the simulator's walk does).
+    pub walk_timeout: Option<Duration>,
     /// Camera frame period (default: 1/30 s).
     pub camera_period: Duration,
     /// World-state record period in free running (default: 32 ms).
@@ -85,7 +86,7 @@ impl Default for FakeAiboConfig {
             mode: FakeMode::FreeRunning,
             version: TekkotsuVersion::default(),
             record_wait: Duration::from_secs(2),
-            walk_timeout: Duration::from_secs(3),
+            walk_timeout: Some(Duration::from_secs(3)),
             camera_period: Duration::from_nanos(1_000_000_000 / 30),
             world_state_period: Duration::from_millis(32),
             camera_layer: 4,
@@ -421,10 +422,12 @@ fn run_free(shared: &Shared, mut body: Box<dyn RobotBody>) -> Result<(), BodyErr
             std::thread::sleep((due - now).min(TICK * 4));
         }
         if is_camera {
-            let timed_out = shared
-                .lock()
-                .last_walk_record
-                .is_some_and(|at| at.elapsed() >= shared.config.walk_timeout);
+            let timed_out = shared.config.walk_timeout.is_some_and(|limit| {
+                shared
+                    .lock()
+                    .last_walk_record
+                    .is_some_and(|at| at.elapsed() >= limit)
+            });
             apply_commands(shared, body.as_mut(), &mut held, timed_out)?;
             let frame = body.step()?;
             if let Some(bytes) = camera_bytes(shared, &frame, &mut jpeg_noted) {
@@ -604,9 +607,10 @@ fn step(
             session.frames_since_walk_record += 1;
         }
         session.walk_records_at_last_step = walk_applied;
-        let timeout_frames = (shared.config.walk_timeout.as_nanos()
-            / shared.config.camera_period.as_nanos().max(1)) as u64;
-        let timed_out = session.frames_since_walk_record >= timeout_frames.max(1);
+        let timed_out = shared.config.walk_timeout.is_some_and(|limit| {
+            let frames = limit.as_nanos() / shared.config.camera_period.as_nanos().max(1);
+            session.frames_since_walk_record >= (frames as u64).max(1)
+        });
         apply_commands(shared, body, &mut session.held, timed_out)?;
         let frame = body.step()?;
         session.steps_done += 1;
