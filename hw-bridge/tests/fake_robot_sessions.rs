@@ -255,3 +255,63 @@ fn without_walk_records_for_3_s_of_simulated_time_the_walk_stops() {
     link.shutdown();
     fake.shutdown();
 }
+
+#[test]
+fn free_running_recovers_from_a_dropped_and_a_stalled_camera_connection() {
+    let (fake, _body, ports) = fake(20700, FakeMode::FreeRunning, TekkotsuVersion::Tekkotsu5);
+    let mut link = link(ports, LinkMode::FreeRunning);
+    let mut last = link.next_observation().unwrap().camera_frame;
+    for fault in [
+        CameraFault::DropMidFrame,
+        CameraFault::Stall(Duration::from_millis(1500)),
+    ] {
+        fake.inject_camera_fault(fault);
+        for _ in 0..5 {
+            let obs = link.next_observation().unwrap();
+            assert_whole(&obs);
+            assert!(obs.camera_frame > last);
+            last = obs.camera_frame;
+        }
+        let (reported, _) = link.take_faults();
+        assert!(
+            reported.iter().any(|f| f.server == "camera"),
+            "{fault:?}: {reported:?}"
+        );
+    }
+    link.shutdown();
+    fake.shutdown();
+}
+
+#[test]
+fn a_walk_server_stopped_behind_the_clients_back_is_started_again_through_the_controller() {
+    use std::io::Write;
+    let (fake, body, ports) = fake(20800, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
+    let mut link = link(ports, LinkMode::Lockstep);
+    link.next_observation().unwrap();
+    link.send_walk([1.0, 0.0, 0.0]).unwrap();
+    link.next_observation().unwrap();
+    // Someone else stops the walk server (its menu name is "#WalkController" while it runs).
+    let mut controller = std::net::TcpStream::connect(SocketAddr::new(
+        IpAddr::V4(Ipv4Addr::LOCALHOST),
+        ports.controller,
+    ))
+    .unwrap();
+    controller
+        .write_all(b"!select \"#WalkController\"\n")
+        .unwrap();
+    drop(controller);
+    std::thread::sleep(Duration::from_millis(300));
+    // The next command finds the connection closed and the port shut, restarts the server
+    // through the Controller, and gets through.
+    link.send_walk([0.5, 0.0, 0.0]).unwrap();
+    link.next_observation().unwrap();
+    let calls = body.lock().unwrap().walk_calls.clone();
+    assert_eq!(calls.last(), Some(&(2, [0.5, 0.0, 0.0])), "{calls:?}");
+    let lines = link.controller_lines();
+    assert!(
+        lines.iter().any(|l| l == "!select \"-WalkController\""),
+        "{lines:?}"
+    );
+    link.shutdown();
+    fake.shutdown();
+}
