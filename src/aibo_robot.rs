@@ -252,3 +252,75 @@ impl Drop for AiboRobot {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hw_bridge::codec::{ChannelBlock, Compression, Encoding};
+
+    fn jpeg_image(payload: ChannelPayload, w: u32, h: u32) -> CameraImage {
+        CameraImage {
+            encoding: Encoding::Color,
+            compression: Compression::Jpeg,
+            width: w,
+            height: h,
+            timestamp_ms: 0,
+            frame: 7,
+            blocks: vec![ChannelBlock {
+                width: w,
+                height: h,
+                layer: 4,
+                channel: 0,
+                payload,
+            }],
+        }
+    }
+
+    fn encode_jpeg(img: image::DynamicImage) -> Vec<u8> {
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, image::ImageFormat::Jpeg).unwrap();
+        out.into_inner()
+    }
+
+    #[test]
+    fn a_raw_luminance_frame_is_taken_as_is() {
+        let image = CameraImage::raw_luminance(2, 1, 4, 0, 3, vec![128, 255]);
+        assert_eq!(luminance(&image).unwrap(), (2, 1, vec![128, 255]));
+    }
+
+    #[test]
+    fn gamma_coded_frames_become_linear_and_lockstep_frames_stay() {
+        let robot = AiboRobot {
+            link: None,
+            truth: None,
+            to_linear: coded_to_linear_table(),
+        };
+        let image = Arc::new(CameraImage::raw_luminance(2, 1, 4, 0, 3, vec![128, 255]));
+        let coded = robot.gray_frame(&image, false).unwrap();
+        assert_eq!(coded.pixels(), [55, 255]);
+        let linear = robot.gray_frame(&image, true).unwrap();
+        assert_eq!(linear.pixels(), [128, 255]);
+    }
+
+    #[test]
+    fn jpeg_frames_decode_to_their_luma() {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([200]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let (w, h, px) =
+            luminance(&jpeg_image(ChannelPayload::JpegGrayscale(bytes), 16, 8)).unwrap();
+        assert_eq!((w, h), (16, 8));
+        assert!(px.iter().all(|&p| p.abs_diff(200) <= 2), "{px:?}");
+
+        // Pure green: Y' = 0.587 · 255 ≈ 150.
+        let green = image::RgbImage::from_pixel(16, 8, image::Rgb([0, 255, 0]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageRgb8(green));
+        let (_, _, px) = luminance(&jpeg_image(ChannelPayload::JpegColor(bytes), 16, 8)).unwrap();
+        assert!(px.iter().all(|&p| p.abs_diff(150) <= 4), "{px:?}");
+    }
+
+    #[test]
+    fn a_corrupt_jpeg_is_an_error_not_a_panic() {
+        let image = jpeg_image(ChannelPayload::JpegColor(vec![0xFF, 0xD8, 1, 2, 3]), 4, 4);
+        assert!(luminance(&image).unwrap_err().contains("JPEG"));
+    }
+}
