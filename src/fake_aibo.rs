@@ -171,3 +171,50 @@ pub fn start_fake_aibo(
     };
     Ok(FakeAibo::start(config, Box::new(body))?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::DEFAULT_WORLD;
+
+    fn robot() -> SimRobot {
+        let world = World::load(Path::new(DEFAULT_WORLD)).unwrap();
+        SimRobot::new(Simulator::new(&world, 5).unwrap())
+    }
+
+    #[test]
+    fn a_step_carries_the_observation_at_tekkotsus_indices_and_the_truth() {
+        let mut reference = robot();
+        let mut body = SimBody::new(robot(), true);
+        for _ in 0..3 {
+            reference
+                .send_walk(WalkCommand::new(1.0, 0.0, 0.2))
+                .unwrap();
+            body.apply_walk([1.0, 0.0, 0.2]).unwrap();
+            let obs = reference.next_observation().unwrap();
+            let frame = body.step().unwrap();
+            assert_eq!(frame.camera_frame, obs.frame);
+            assert_eq!(frame.timestamp_ms, obs.timestamp_ms);
+            let ws = &frame.world_state;
+            assert_eq!(
+                ws.head_angles_rad(),
+                (obs.head.tilt_rad, obs.head.pan_rad, obs.head.nod_rad)
+            );
+            assert_eq!(ws.ir_mm(), (obs.ir.near_mm, obs.ir.far_mm, obs.ir.chest_mm));
+            assert_eq!(ws.accel_m_per_s2(), obs.accel_m_per_s2);
+            let truth = frame.truth.unwrap();
+            assert_eq!(truth.x_m, reference.ground_truth().unwrap().x_m);
+            assert!(frame.linear_luminance);
+        }
+    }
+
+    #[test]
+    fn without_a_renderer_lockstep_sends_no_frame_and_free_running_a_black_one() {
+        assert!(SimBody::new(robot(), true).step().unwrap().image.is_none());
+        let frame = SimBody::new(robot(), false).step().unwrap();
+        let image = frame.image.unwrap();
+        assert_eq!((image.width, image.height), (208, 160));
+        assert!(image.pixels.iter().all(|&p| p == 0));
+        assert!(!frame.linear_luminance);
+    }
+}
