@@ -12,8 +12,9 @@
 //! The world-state record carries what an [`Observation`] holds, at Tekkotsu's indices (head
 //! joints in `outputs[12..15]`, IR in `sensors[0..3]`, the accelerometer in `sensors[3..6]`);
 //! the rest is zero. Frames: in lockstep the simulator's linear grey, sent as is (flagged linear);
-//! free running they are gamma-coded like the real camera's (`aibo_robot::linear_to_coded_table`),
-//! and a simulator without a renderer sends black frames of the robot camera's size, so a
+//! free running they are gamma-coded like the real camera's (`aibo_robot::linear_to_coded_table`).
+//! The fake robot renders the robot camera by default; without a renderer (`--no-render`) it
+//! sends no frames in lockstep and black frames of the robot camera's size free running, so a
 //! free-running client still gets its 30 Hz stream.
 
 use std::net::IpAddr;
@@ -143,6 +144,9 @@ pub struct FakeAiboOptions {
     pub lockstep: bool,
     /// The Controller's menu names.
     pub version: TekkotsuVersion,
+    /// Attach the renderer, so the camera server sends the simulated robot camera (otherwise no
+    /// frames in lockstep, black ones free running).
+    pub render: bool,
 }
 
 /// Builds the simulator for `world` and `seed` and starts a fake Aibo serving it.
@@ -154,7 +158,15 @@ pub fn start_fake_aibo(
 ) -> anyhow::Result<FakeAibo> {
     let sim = Simulator::new(world, seed)
         .map_err(|e| anyhow::anyhow!("{}: {e}", world_file.display()))?;
-    let body = SimBody::new(SimRobot::new(sim), options.lockstep);
+    let robot = if options.render {
+        let gpu = crate::render::request_device()?;
+        let world_dir = world_file.parent().unwrap_or(Path::new("."));
+        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+        SimRobot::with_renderer(sim, renderer)
+    } else {
+        SimRobot::new(sim)
+    };
+    let body = SimBody::new(robot, options.lockstep);
     let ports = Ports::default().with_offset(options.port_offset)?;
     let config = FakeAiboConfig {
         listen: options.listen,

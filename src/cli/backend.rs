@@ -3,13 +3,11 @@
 //!
 //! With `aibo` the very same stack drives a real ERS-7 running stock Tekkotsu, or `aibo-nav
 //! fake-aibo`, over TCP. Lockstep is used when the robot offers it: only `fake-aibo --lockstep`
-//! does; a real Aibo runs free and its trajectory's pose columns stay empty.
+//! does; a real Aibo runs free and its trajectory's pose columns stay empty. A command builds its
+//! `SimRobot` itself (it may attach a renderer or a frame recorder) and calls [`open_aibo`] for
+//! the other backend.
 
 use crate::aibo_robot::{AiboConfig, AiboRobot};
-use crate::robot::Robot;
-use crate::sim::Simulator;
-use crate::sim_robot::SimRobot;
-use crate::world::World;
 
 /// The kinds of robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -45,23 +43,14 @@ pub struct BackendArgs {
     pub port_offset: u16,
 }
 
-/// Opens the robot the options name: a [`SimRobot`] on `world` with `seed`, or an
-/// [`AiboRobot`] at `--addr`.
-pub fn open_robot(args: &BackendArgs, world: &World, seed: u64) -> anyhow::Result<Box<dyn Robot>> {
-    match args.backend {
-        Backend::Sim => {
-            let sim = Simulator::new(world, seed)?;
-            Ok(Box::new(SimRobot::new(sim)))
-        }
-        Backend::Aibo => {
-            let host = args
-                .addr
-                .clone()
-                .ok_or_else(|| anyhow::anyhow!("--backend aibo needs --addr HOST"))?;
-            let mut config = AiboConfig::new(host);
-            config.port_offset = args.port_offset;
-            config.lockstep = None;
-            Ok(Box::new(AiboRobot::connect(&config)?))
-        }
-    }
+/// Connects to the Aibo at `--addr` (lockstep if it offers it).
+pub fn open_aibo(args: &BackendArgs) -> anyhow::Result<AiboRobot> {
+    let host = args
+        .addr
+        .clone()
+        .ok_or_else(|| anyhow::anyhow!("--backend aibo needs --addr HOST"))?;
+    let mut config = AiboConfig::new(host.clone());
+    config.port_offset = args.port_offset;
+    config.lockstep = None;
+    AiboRobot::connect(&config).map_err(|e| anyhow::anyhow!("aibo at {host}: {e}"))
 }

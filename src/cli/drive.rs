@@ -7,8 +7,10 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::backend::{Backend, BackendArgs, open_robot};
+use super::backend::{Backend, BackendArgs, open_aibo};
 use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
+use crate::sim::Simulator;
+use crate::sim_robot::{FrameRecorder, SimRobot};
 use crate::world::{DEFAULT_WORLD, World};
 
 /// Arguments of `drive`.
@@ -31,6 +33,11 @@ pub struct Args {
     /// Folder for trajectory.csv and summary.json (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Also render every frame: DIR/frames/robot_00000.png (robot camera, linear grey),
+    /// DIR/frames/zenith_00000.png (zenith camera, sRGB), … (frame k = row k of
+    /// trajectory.csv), and DIR/zenith.gif (the zenith view at 10 fps with the path drawn).
+    #[arg(long)]
+    pub frames: bool,
     /// Print summary.json instead of a short human summary.
     #[arg(long)]
     pub json: bool,
@@ -46,11 +53,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_noise {
         world = world.without_noise();
     }
-    let mut robot =
-        open_robot(&args.backend, &world, args.seed).with_context(|| match &args.backend.addr {
-            Some(addr) if args.backend.backend == Backend::Aibo => format!("aibo at {addr}"),
-            _ => format!("{}", args.world.display()),
-        })?;
+    if args.frames && args.backend.backend == Backend::Aibo {
+        anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim");
+    }
+    let mut aibo = match args.backend.backend {
+        Backend::Aibo => Some(open_aibo(&args.backend)?),
+        Backend::Sim => None,
+    };
+    let mut robot = match &aibo {
+        Some(_) => None,
+        None => {
+            let sim = Simulator::new(&world, args.seed)
+                .with_context(|| format!("{}", args.world.display()))?;
+            Some(if args.frames {
+                let gpu = crate::render::request_device()?;
+                let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
+                let renderer =
+                    crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
+                SimRobot::with_renderer(sim, renderer)
+            } else {
+                SimRobot::new(sim)
+            })
+        }
+    };
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
@@ -60,13 +85,43 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         script: args.script.clone(),
     };
     let started = Instant::now();
-    let (summary, files) = record_drive(
-        &mut robot,
-        &mut script.player(),
-        &args.out,
-        inputs,
-        DriveLimits::default(),
-    )?;
+    let (summary, files, frames) = match (&mut robot, &mut aibo) {
+        (Some(robot), _) if args.frames => {
+            let mut recorder = FrameRecorder::new(robot, &args.out)?;
+            let (summary, files) = record_drive(
+                &mut recorder,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, Some(recorder.finish()?))
+        }
+        (Some(robot), _) => {
+            let (summary, files) = record_drive(
+                robot,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, None)
+        }
+        (None, Some(aibo)) => {
+            let (summary, files) = record_drive(
+                aibo,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, None)
+        }
+        (None, None) => anyhow::bail!("no robot to drive"),
+    };
+    if let Some(aibo) = aibo {
+        aibo.shutdown();
+    }
     let text = if args.json {
         summary.to_json()
     } else {
@@ -88,7 +143,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.path_length_m,
             files.trajectory.display(),
             files.summary.display(),
-        )
+        ) + &frames
+            .map(|f| {
+                format!(
+                    "wrote {} robot and {} zenith frames to {}\nwrote {} ({} frames at 10 fps)\n",
+                    f.frames,
+                    f.frames,
+                    f.frames_dir.display(),
+                    f.gif.display(),
+                    f.gif_frames
+                )
+            })
+            .unwrap_or_default()
     };
     super::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)

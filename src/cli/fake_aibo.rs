@@ -47,6 +47,10 @@ pub struct Args {
     /// The Controller's menu names.
     #[arg(long, value_enum, default_value_t = MenuVersion::Tekkotsu5)]
     pub menu: MenuVersion,
+    /// Do not render the robot camera (physics only: no camera frames in lockstep, black ones in
+    /// real time). By default the camera is rendered (on a GPU, or on the CPU with lavapipe).
+    #[arg(long)]
+    pub no_render: bool,
 }
 
 /// Runs `fake-aibo` until it is killed or the simulation fails.
@@ -63,6 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             MenuVersion::Tekkotsu4 => TekkotsuVersion::Tekkotsu4,
             MenuVersion::Tekkotsu5 => TekkotsuVersion::Tekkotsu5,
         },
+        render: !args.no_render,
     };
     let fake = start_fake_aibo(&world, &args.world, args.seed, &options)?;
     let ports = Ports::default().with_offset(args.port_offset)?;
@@ -73,7 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|(name, port)| format!("{name} {port}"))
         .collect();
     super::print_stdout(&format!(
-        "fake-aibo: world \"{}\" ({}), seed {}{}, {}; listening on {}: {}\n",
+        "fake-aibo: world \"{}\" ({}), seed {}{}, {}{}; listening on {}: {}\n",
         world.name,
         args.world.display(),
         args.seed,
@@ -82,6 +87,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "lockstep"
         } else {
             "real time"
+        },
+        if args.no_render {
+            ", no camera rendering"
+        } else {
+            ""
         },
         args.listen,
         list.join(", ")

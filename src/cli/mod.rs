@@ -8,6 +8,7 @@ mod backend;
 mod check_world;
 mod drive;
 mod fake_aibo;
+pub mod render;
 mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
@@ -31,6 +32,8 @@ pub enum Command {
     FakeAibo(fake_aibo::Args),
     /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
     ZenithGrab(zenith_grab::Args),
+    /// Render one frame of the robot camera or the zenith camera at a given pose.
+    Render(render::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
         Command::Drive(args) => drive::run(args),
         Command::FakeAibo(args) => fake_aibo::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(code) => code,

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::world::DEFAULT_WORLD;
-use crate::zenith::{DirSource, ZenithError, ZenithSource, ZenithSpec, grab_frames};
+use crate::world::{DEFAULT_WORLD, World};
+use crate::zenith::{DirSource, SimZenith, ZenithError, ZenithSource, ZenithSpec, grab_frames};
 
 /// Arguments of `zenith-grab`.
 #[derive(Debug, clap::Args)]
@@ -39,13 +39,16 @@ pub fn open_source(
     world: &std::path::Path,
     seed: u64,
 ) -> Result<Box<dyn ZenithSource>, ZenithError> {
-    let _ = (world, seed);
     match spec {
         ZenithSpec::Dir(path) => Ok(Box::new(DirSource::open(path)?)),
-        ZenithSpec::Sim => Err(ZenithError::Unavailable(
-            "--zenith sim needs the renderer's zenith view, which this build does not have yet"
-                .into(),
-        )),
+        ZenithSpec::Sim => {
+            let world_data = World::load(world).map_err(|e| ZenithError::File {
+                path: world.to_path_buf(),
+                reason: e.to_string(),
+            })?;
+            let world_dir = world.parent().unwrap_or(std::path::Path::new("."));
+            Ok(Box::new(SimZenith::open(&world_data, world_dir, seed)?))
+        }
         #[cfg(feature = "v4l2")]
         ZenithSpec::V4l2(device) => Ok(Box::new(crate::zenith::V4l2Source::open(device)?)),
         #[cfg(not(feature = "v4l2"))]

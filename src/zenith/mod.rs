@@ -2,7 +2,7 @@
 //! for recordings.
 //!
 //! ```text
-//!   --zenith sim            the simulator's renderer, robot standing at its start pose
+//!   --zenith sim            the renderer's zenith view, the robot standing at its start pose
 //!   --zenith dir:PATH       a folder of recorded frames (PNG/JPEG), replayed in name order
 //!   --zenith v4l2:/dev/vN   a V4L2 webcam (cargo feature `v4l2`; its bindings need libclang)
 //! ```
@@ -12,12 +12,14 @@
 
 mod dir;
 mod grab;
+mod sim;
 mod spec;
 #[cfg(feature = "v4l2")]
 mod v4l2;
 
 pub use dir::DirSource;
 pub use grab::{GrabReport, grab_frames};
+pub use sim::SimZenith;
 pub use spec::ZenithSpec;
 #[cfg(feature = "v4l2")]
 pub use v4l2::V4l2Source;

@@ -8,6 +8,9 @@ use aibo_nav::sim::Simulator;
 use aibo_nav::sim_robot::SimRobot;
 use aibo_nav::world::World;
 
+pub mod render;
+pub mod snapshot;
+
 /// A file of the repository.
 pub fn repo_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)

@@ -1,0 +1,62 @@
+//! The simulator's view from above: the renderer's zenith camera over an episode in which the
+//! robot stands at its (perturbed) start pose; each frame advances simulated time by one camera
+//! frame (1/30 s), so the gait's sway, the light schedule and the occluders move as in a run.
+
+use std::path::Path;
+
+use super::{ZenithError, ZenithFrame, ZenithSource};
+use crate::render::{Renderer, request_device};
+use crate::sim::Simulator;
+use crate::sim_robot::SimRobot;
+use crate::world::World;
+
+/// The renderer's zenith view of a standing robot.
+pub struct SimZenith {
+    robot: SimRobot,
+    index: u32,
+}
+
+impl std::fmt::Debug for SimZenith {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SimZenith(next frame {})", self.index)
+    }
+}
+
+fn unavailable(e: impl std::fmt::Display) -> ZenithError {
+    ZenithError::Unavailable(format!("--zenith sim: {e}"))
+}
+
+impl SimZenith {
+    /// Builds the simulator and the renderer for `world` (texture files relative to
+    /// `world_dir`).
+    pub fn open(world: &World, world_dir: &Path, seed: u64) -> Result<Self, ZenithError> {
+        let sim = Simulator::new(world, seed).map_err(unavailable)?;
+        let gpu = request_device().map_err(unavailable)?;
+        let renderer =
+            Renderer::new(&gpu.device, &gpu.queue, world, world_dir).map_err(unavailable)?;
+        Ok(Self {
+            robot: SimRobot::with_renderer(sim, renderer),
+            index: 0,
+        })
+    }
+}
+
+impl ZenithSource for SimZenith {
+    fn next_frame(&mut self) -> Result<ZenithFrame, ZenithError> {
+        if self.index > 0 {
+            self.robot.simulator_mut().step_frame();
+        }
+        let image = self
+            .robot
+            .render_zenith()
+            .map_err(unavailable)?
+            .ok_or_else(|| unavailable("no renderer attached"))?;
+        let index = self.index;
+        self.index += 1;
+        Ok(ZenithFrame { index, image })
+    }
+
+    fn describe(&self) -> String {
+        "sim".into()
+    }
+}
