@@ -17,9 +17,11 @@
 //! and [`control`] depend only on [`robot`] types; [`cli`] and [`experiments`] sit on top.
 #![warn(missing_docs)]
 
+pub mod aibo_robot;
 pub mod cli;
 pub mod control;
 pub mod experiments;
+pub mod fake_aibo;
 pub mod recording;
 pub mod render;
 pub mod robot;
@@ -27,3 +29,4 @@ pub mod sim;
 pub mod sim_robot;
 pub mod vision;
 pub mod world;
+pub mod zenith;

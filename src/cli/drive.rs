@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use super::backend::{Backend, BackendArgs, open_aibo};
 use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
 use crate::sim::Simulator;
 use crate::sim_robot::{FrameRecorder, SimRobot};
@@ -40,6 +41,9 @@ pub struct Args {
     /// Print summary.json instead of a short human summary.
     #[arg(long)]
     pub json: bool,
+    /// Which robot to drive (`--backend sim|aibo --addr HOST [--port-offset N]`).
+    #[command(flatten)]
+    pub backend: BackendArgs,
 }
 
 /// Runs `drive`.
@@ -49,45 +53,75 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_noise {
         world = world.without_noise();
     }
-    let sim =
-        Simulator::new(&world, args.seed).with_context(|| format!("{}", args.world.display()))?;
-    let mut robot = if args.frames {
-        let gpu = crate::render::request_device()?;
-        let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
-        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
-        SimRobot::with_renderer(sim, renderer)
-    } else {
-        SimRobot::new(sim)
+    if args.frames && args.backend.backend == Backend::Aibo {
+        anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim");
+    }
+    let mut aibo = match args.backend.backend {
+        Backend::Aibo => Some(open_aibo(&args.backend)?),
+        Backend::Sim => None,
+    };
+    let mut robot = match &aibo {
+        Some(_) => None,
+        None => {
+            let sim = Simulator::new(&world, args.seed)
+                .with_context(|| format!("{}", args.world.display()))?;
+            Some(if args.frames {
+                let gpu = crate::render::request_device()?;
+                let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
+                let renderer =
+                    crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
+                SimRobot::with_renderer(sim, renderer)
+            } else {
+                SimRobot::new(sim)
+            })
+        }
     };
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
         world_file: args.world.display().to_string(),
         noise: !args.no_noise,
-        backend: "sim".to_string(),
+        backend: args.backend.backend.name().to_string(),
         script: args.script.clone(),
     };
     let started = Instant::now();
-    let (summary, files, frames) = if args.frames {
-        let mut recorder = FrameRecorder::new(&mut robot, &args.out)?;
-        let (summary, files) = record_drive(
-            &mut recorder,
-            &mut script.player(),
-            &args.out,
-            inputs,
-            DriveLimits::default(),
-        )?;
-        (summary, files, Some(recorder.finish()?))
-    } else {
-        let (summary, files) = record_drive(
-            &mut robot,
-            &mut script.player(),
-            &args.out,
-            inputs,
-            DriveLimits::default(),
-        )?;
-        (summary, files, None)
+    let (summary, files, frames) = match (&mut robot, &mut aibo) {
+        (Some(robot), _) if args.frames => {
+            let mut recorder = FrameRecorder::new(robot, &args.out)?;
+            let (summary, files) = record_drive(
+                &mut recorder,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, Some(recorder.finish()?))
+        }
+        (Some(robot), _) => {
+            let (summary, files) = record_drive(
+                robot,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, None)
+        }
+        (None, Some(aibo)) => {
+            let (summary, files) = record_drive(
+                aibo,
+                &mut script.player(),
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, None)
+        }
+        (None, None) => anyhow::bail!("no robot to drive"),
     };
+    if let Some(aibo) = aibo {
+        aibo.shutdown();
+    }
     let text = if args.json {
         summary.to_json()
     } else {

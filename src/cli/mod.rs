@@ -4,13 +4,16 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod backend;
 mod check_world;
 mod drive;
 mod experiment;
+mod fake_aibo;
 mod features;
 mod gray_image;
 pub mod render;
 mod vision;
+mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -36,6 +39,10 @@ pub enum Command {
     Features(features::Args),
     /// One of the thesis's chapter-4 experiments in simulation, beside the thesis's figures.
     Experiment(experiment::Args),
+    /// Serve Tekkotsu's servers from the simulator: a fake Aibo for `--backend aibo`.
+    FakeAibo(fake_aibo::Args),
+    /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
+    ZenithGrab(zenith_grab::Args),
     /// Render one frame of the robot camera or the zenith camera at a given pose.
     Render(render::Args),
 }
@@ -49,6 +56,8 @@ pub fn main() -> ExitCode {
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),
         Command::Experiment(args) => experiment::run(args),
+        Command::FakeAibo(args) => fake_aibo::run(args),
+        Command::ZenithGrab(args) => zenith_grab::run(args),
         Command::Render(args) => render::run(args),
     };
     match result {

@@ -1,0 +1,326 @@
+//! `AiboRobot`: a real ERS-7 running stock Tekkotsu (or the fake one) behind the [`Robot`]
+//! interface, over the `hw-bridge` crate.
+//!
+//! ```text
+//!   send_walk(WalkCommand)  ──▶ AiboLink::send_walk  ── 'f' 's' 'r' records ──▶ port 10050
+//!   send_head(HeadCommand)  ──▶ AiboLink::send_head  ── 't' 'p' 'r' records ──▶ port 10052
+//!   next_observation        ◀── newest complete camera frame + newest world state
+//!                               (lockstep: the frame and record of one step)
+//!                               Y channel → 8-bit grey; gamma-coded → linear (gamma.rs)
+//!   ground_truth            ◀── the lockstep reply's pose and contacts; None on a real robot
+//! ```
+//!
+//! Observation fields come straight from the wire: the frame number from the camera header, the
+//! timestamp from the world state, head angles from `outputs[12..15]`, IR from `sensors[0..3]`,
+//! the accelerometer from `sensors[3..6]`. Against the fake robot in lockstep the frames are sent
+//! linear and unconverted, so an observation is the simulator's own, bit for bit.
+
+mod gamma;
+
+pub use gamma::{apply as apply_luminance_table, coded_to_linear_table, linear_to_coded_table};
+
+use std::sync::Arc;
+
+use hw_bridge::Ports;
+use hw_bridge::client::{AiboLink, LinkConfig, LinkMode, LinkObservation, LinkTimeouts};
+use hw_bridge::codec::{CameraImage, ChannelPayload};
+
+use crate::robot::{
+    GrayFrame, GroundTruth, HeadAngles, HeadCommand, IrReadings, Observation, Robot, RobotError,
+    WalkCommand,
+};
+
+/// How to reach a robot.
+#[derive(Debug, Clone)]
+pub struct AiboConfig {
+    /// The robot's host name or address (no default: it is required).
+    pub host: String,
+    /// Added to every Tekkotsu port (several fake robots on one host).
+    pub port_offset: u16,
+    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free. `None`:
+    /// lockstep if the robot offers it (only the fake robot does).
+    pub lockstep: Option<bool>,
+    /// Timeouts and the reconnection deadline.
+    pub timeouts: LinkTimeouts,
+}
+
+impl AiboConfig {
+    /// Defaults for `host`: no offset, free running, the bridge's default timeouts.
+    pub fn new(host: impl Into<String>) -> Self {
+        Self {
+            host: host.into(),
+            port_offset: 0,
+            lockstep: Some(false),
+            timeouts: LinkTimeouts::default(),
+        }
+    }
+}
+
+/// A robot over the Tekkotsu link.
+pub struct AiboRobot {
+    link: Option<AiboLink>,
+    truth: Option<GroundTruth>,
+    to_linear: [u8; 256],
+}
+
+fn link_lost(err: impl std::fmt::Display) -> RobotError {
+    RobotError::LinkLost {
+        reason: err.to_string(),
+    }
+}
+
+impl AiboRobot {
+    /// Connects and brings the robot up (camera settings, e-stop released, servers started).
+    pub fn connect(config: &AiboConfig) -> Result<Self, RobotError> {
+        let ports = Ports::default()
+            .with_offset(config.port_offset)
+            .map_err(|e| RobotError::Backend {
+                component: "aibo",
+                reason: e.to_string(),
+            })?;
+        let mode = match config.lockstep {
+            Some(true) => LinkMode::Lockstep,
+            Some(false) => LinkMode::FreeRunning,
+            None => LinkMode::Auto,
+        };
+        let mut link_config = LinkConfig::new(config.host.clone(), mode);
+        link_config.ports = ports;
+        link_config.timeouts = config.timeouts;
+        let link = AiboLink::connect(link_config).map_err(link_lost)?;
+        Ok(Self {
+            link: Some(link),
+            truth: None,
+            to_linear: coded_to_linear_table(),
+        })
+    }
+
+    fn link(&mut self) -> Result<&mut AiboLink, RobotError> {
+        self.link.as_mut().ok_or_else(|| RobotError::LinkLost {
+            reason: "the link is closed".into(),
+        })
+    }
+
+    /// Prints the faults the link recovered from since the last call (stderr, one line each).
+    fn report_faults(&self) {
+        if let Some(link) = &self.link {
+            let (faults, dropped) = link.take_faults();
+            for fault in faults {
+                eprintln!("warning: aibo link: {fault}");
+            }
+            if dropped > 0 {
+                eprintln!("warning: aibo link: {dropped} more faults not shown");
+            }
+        }
+    }
+
+    /// Stops the walk, engages the e-stop and closes the link.
+    pub fn shutdown(mut self) {
+        self.report_faults();
+        if let Some(link) = self.link.take() {
+            link.shutdown();
+        }
+    }
+
+    fn observation(&self, obs: &LinkObservation) -> Result<Observation, String> {
+        let ws = &obs.world_state;
+        let (tilt_rad, pan_rad, nod_rad) = ws.head_angles_rad();
+        let (near_mm, far_mm, chest_mm) = ws.ir_mm();
+        let image = match &obs.image {
+            Some(image) => Some(self.gray_frame(image, obs.linear_luminance)?),
+            None => None,
+        };
+        Ok(Observation {
+            frame: obs.camera_frame,
+            timestamp_ms: ws.timestamp_ms,
+            head: HeadAngles {
+                tilt_rad,
+                pan_rad,
+                nod_rad,
+            },
+            ir: IrReadings {
+                near_mm,
+                far_mm,
+                chest_mm,
+            },
+            accel_m_per_s2: ws.accel_m_per_s2(),
+            image,
+        })
+    }
+
+    /// The Y channel as an 8-bit grey frame, converted to linear luminance unless it is already.
+    fn gray_frame(&self, image: &Arc<CameraImage>, linear: bool) -> Result<GrayFrame, String> {
+        let frame = luminance(image)?;
+        let (w, h, mut pixels) = frame;
+        if !linear {
+            apply_luminance_table(&self.to_linear, &mut pixels);
+        }
+        GrayFrame::new(w, h, pixels).map_err(|e| e.to_string())
+    }
+}
+
+/// The image's gamma-coded (or, in lockstep, linear) luminance: the raw Y block, or a decoded
+/// JPEG (a colour JPEG decodes to RGB; its luma is Y' = 0.299 R + 0.587 G + 0.114 B, the
+/// BT.601 weights of the JFIF YCbCr the robot compressed).
+fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
+    if let Some(block) = image.luminance_block() {
+        match &block.payload {
+            ChannelPayload::Raw(pixels) => {
+                return Ok((block.width, block.height, pixels.clone()));
+            }
+            ChannelPayload::JpegGrayscale(bytes) | ChannelPayload::JpegColor(bytes) => {
+                return decode_jpeg(bytes);
+            }
+            ChannelPayload::Blank => {}
+        }
+    }
+    // A colour JPEG can also come as the only block whatever its channel field says.
+    for block in &image.blocks {
+        if let ChannelPayload::JpegColor(bytes) = &block.payload {
+            return decode_jpeg(bytes);
+        }
+    }
+    Err(format!(
+        "camera frame {} carries no luminance channel",
+        image.frame
+    ))
+}
+
+fn decode_jpeg(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+    let decoded = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg)
+        .map_err(|e| format!("JPEG frame: {e}"))?;
+    let (w, h) = (decoded.width(), decoded.height());
+    let pixels = match decoded {
+        image::DynamicImage::ImageLuma8(grey) => grey.into_raw(),
+        other => other
+            .to_rgb8()
+            .pixels()
+            .map(|p| {
+                let [r, g, b] = p.0;
+                let y = 0.299 * r as f64 + 0.587 * g as f64 + 0.114 * b as f64;
+                libm::round(y).clamp(0.0, 255.0) as u8
+            })
+            .collect(),
+    };
+    Ok((w, h, pixels))
+}
+
+impl Robot for AiboRobot {
+    fn send_walk(&mut self, command: WalkCommand) -> Result<(), RobotError> {
+        let values = [command.forward, command.strafe, command.turn];
+        self.link()?.send_walk(values).map_err(link_lost)
+    }
+
+    fn send_head(&mut self, command: HeadCommand) -> Result<(), RobotError> {
+        let values = [command.tilt, command.pan, command.nod];
+        self.link()?.send_head(values).map_err(link_lost)
+    }
+
+    fn next_observation(&mut self) -> Result<Observation, RobotError> {
+        // A frame that cannot be used (a JPEG that does not decode) is reported and skipped.
+        for _ in 0..30 {
+            let obs = self.link()?.next_observation().map_err(link_lost)?;
+            self.report_faults();
+            match self.observation(&obs) {
+                Ok(observation) => {
+                    self.truth = obs.truth.map(|t| GroundTruth {
+                        x_m: t.x_m,
+                        y_m: t.y_m,
+                        yaw_rad: t.yaw_rad,
+                        in_contact: t.in_contact,
+                        contact_onsets: t.contact_onsets,
+                    });
+                    return Ok(observation);
+                }
+                Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),
+            }
+        }
+        Err(RobotError::Backend {
+            component: "camera",
+            reason: "30 frames in a row could not be used".into(),
+        })
+    }
+
+    fn ground_truth(&self) -> Option<GroundTruth> {
+        self.truth
+    }
+}
+
+impl Drop for AiboRobot {
+    fn drop(&mut self) {
+        if let Some(link) = self.link.take() {
+            link.shutdown();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hw_bridge::codec::{ChannelBlock, Compression, Encoding};
+
+    fn jpeg_image(payload: ChannelPayload, w: u32, h: u32) -> CameraImage {
+        CameraImage {
+            encoding: Encoding::Color,
+            compression: Compression::Jpeg,
+            width: w,
+            height: h,
+            timestamp_ms: 0,
+            frame: 7,
+            blocks: vec![ChannelBlock {
+                width: w,
+                height: h,
+                layer: 4,
+                channel: 0,
+                payload,
+            }],
+        }
+    }
+
+    fn encode_jpeg(img: image::DynamicImage) -> Vec<u8> {
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, image::ImageFormat::Jpeg).unwrap();
+        out.into_inner()
+    }
+
+    #[test]
+    fn a_raw_luminance_frame_is_taken_as_is() {
+        let image = CameraImage::raw_luminance(2, 1, 4, 0, 3, vec![128, 255]);
+        assert_eq!(luminance(&image).unwrap(), (2, 1, vec![128, 255]));
+    }
+
+    #[test]
+    fn gamma_coded_frames_become_linear_and_lockstep_frames_stay() {
+        let robot = AiboRobot {
+            link: None,
+            truth: None,
+            to_linear: coded_to_linear_table(),
+        };
+        let image = Arc::new(CameraImage::raw_luminance(2, 1, 4, 0, 3, vec![128, 255]));
+        let coded = robot.gray_frame(&image, false).unwrap();
+        assert_eq!(coded.pixels(), [55, 255]);
+        let linear = robot.gray_frame(&image, true).unwrap();
+        assert_eq!(linear.pixels(), [128, 255]);
+    }
+
+    #[test]
+    fn jpeg_frames_decode_to_their_luma() {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([200]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let (w, h, px) =
+            luminance(&jpeg_image(ChannelPayload::JpegGrayscale(bytes), 16, 8)).unwrap();
+        assert_eq!((w, h), (16, 8));
+        assert!(px.iter().all(|&p| p.abs_diff(200) <= 2), "{px:?}");
+
+        // Pure green: Y' = 0.587 · 255 ≈ 150.
+        let green = image::RgbImage::from_pixel(16, 8, image::Rgb([0, 255, 0]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageRgb8(green));
+        let (_, _, px) = luminance(&jpeg_image(ChannelPayload::JpegColor(bytes), 16, 8)).unwrap();
+        assert!(px.iter().all(|&p| p.abs_diff(150) <= 4), "{px:?}");
+    }
+
+    #[test]
+    fn a_corrupt_jpeg_is_an_error_not_a_panic() {
+        let image = jpeg_image(ChannelPayload::JpegColor(vec![0xFF, 0xD8, 1, 2, 3]), 4, 4);
+        assert!(luminance(&image).unwrap_err().contains("JPEG"));
+    }
+}
