@@ -5,13 +5,16 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod act;
+mod backend;
 mod check_world;
 mod drive;
 mod experiment;
+mod fake_aibo;
 mod features;
 mod gray_image;
 pub mod render;
 mod vision;
+mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
 /// finding on a Sony Aibo ERS-7.
@@ -30,8 +33,6 @@ pub enum Command {
     CheckWorld(check_world::Args),
     /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
     Drive(drive::Args),
-    /// Render one frame of the robot camera or the zenith camera at a given pose.
-    Render(render::Args),
     /// The vision step on a pair of images: keypoints, matches, correspondences, and the
     /// vanishing point (forward/backward) or steering angle (turn).
     Vision(vision::Args),
@@ -41,9 +42,14 @@ pub enum Command {
     /// open loop, from the world's start pose; writes the files of drive (with a phase column)
     /// and the outcome.
     Act(act::Args),
-    /// An experiment of the thesis's chapter 4 in simulation (markdown table beside the
-    /// thesis's figures, DIR/NAME.json, DIR/NAME.csv).
+    /// One of the thesis's chapter-4 experiments in simulation, beside the thesis's figures.
     Experiment(experiment::Args),
+    /// Serve Tekkotsu's servers from the simulator: a fake Aibo for `--backend aibo`.
+    FakeAibo(fake_aibo::Args),
+    /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
+    ZenithGrab(zenith_grab::Args),
+    /// Render one frame of the robot camera or the zenith camera at a given pose.
+    Render(render::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -52,11 +58,13 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
         Command::Drive(args) => drive::run(args),
-        Command::Render(args) => render::run(args),
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),
         Command::Act(args) => act::run(args),
         Command::Experiment(args) => experiment::run(args),
+        Command::FakeAibo(args) => fake_aibo::run(args),
+        Command::ZenithGrab(args) => zenith_grab::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(code) => code,

@@ -12,10 +12,9 @@
 
 use std::time::Instant;
 
-use anyhow::Context;
-
+use super::ExperimentError;
 use crate::control::{Action, ActionParams, ActionReport, ActionRunner, LoopMode};
-use crate::recording::{DriveLimits, TrajectoryWriter, drive};
+use crate::recording::{DriveError, DriveLimits, TrajectoryWriter, drive};
 use crate::render::Renderer;
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 use crate::sim::Simulator;
@@ -124,9 +123,9 @@ pub fn run_episode(
     mode: LoopMode,
     params: &ActionParams,
     renderer: Option<Renderer>,
-) -> anyhow::Result<(Episode, Option<Renderer>)> {
+) -> Result<(Episode, Option<Renderer>), ExperimentError> {
     let started = Instant::now();
-    let sim = Simulator::new(world, seed).context("simulator")?;
+    let sim = Simulator::new(world, seed)?;
     let start = sim.start_pose();
     // Open loop needs no images: it runs on the physics alone and the renderer waits.
     let (mut robot, spare) = match (mode, renderer) {
@@ -149,13 +148,14 @@ fn record(
     mode: LoopMode,
     params: &ActionParams,
     started: Instant,
-) -> anyhow::Result<Episode> {
+) -> Result<Episode, ExperimentError> {
     let mut runner = ActionRunner::new(action, extent, mode, params.clone())?;
     let mut recorder = PathRecorder {
         robot,
         path: Vec::new(),
     };
-    let mut sink = TrajectoryWriter::with_extra_columns(std::io::sink(), &["phase"])?;
+    let mut sink = TrajectoryWriter::with_extra_columns(std::io::sink(), &["phase"])
+        .map_err(DriveError::Write)?;
     let outcome = drive(
         &mut recorder,
         &mut runner,

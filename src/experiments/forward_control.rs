@@ -19,16 +19,17 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
 use std::time::Instant;
 
-use anyhow::Context;
 use serde::Serialize;
 
 use super::episode::{Episode, action_params_for_world, run_episode};
 use super::paths::draw_paths_over_zenith;
 use super::stats::{count_with_share, quantile, round_to};
+use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
 use crate::control::{Action, ActionParams, LoopMode};
-use crate::render::{Gpu, Renderer};
+use crate::render::{Gpu, Renderer, request_device};
 use crate::world::World;
 
 /// The experiment's name (file stem of its outputs).
@@ -204,30 +205,16 @@ pub struct ForwardResult {
     pub image: image::RgbImage,
 }
 
-/// The files written.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ForwardFiles {
-    /// `DIR/forward-control.json`.
-    pub json: PathBuf,
-    /// `DIR/forward-control.csv`.
-    pub csv: PathBuf,
-    /// `DIR/forward-control.png`.
-    pub png: PathBuf,
-}
-
 /// Runs the experiment on `gpu`; `progress` is called after each run with (done, total).
 pub fn run(
     config: &Config,
     gpu: &Gpu,
     mut progress: impl FnMut(usize, usize),
-) -> anyhow::Result<ForwardResult> {
+) -> Result<ForwardResult, ExperimentError> {
     let started = Instant::now();
     let world = World::load(&config.world_file)?;
     let world_dir = config.world_file.parent().unwrap_or(Path::new("."));
-    let mut renderer = Some(
-        Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)
-            .with_context(|| format!("{}", config.world_file.display()))?,
-    );
+    let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
     let params = config
         .params
         .clone()
@@ -259,7 +246,7 @@ pub fn run(
         let selected: Vec<&ForwardRun> = runs.iter().filter(|r| r.mode == mode).collect();
         ForwardSummary::of(&selected)
     };
-    let mut renderer = renderer.context("the renderer was lost")?;
+    let mut renderer = renderer.expect("run_episode hands the renderer back");
     let image = draw_paths_over_zenith(
         &mut renderer,
         &world,
@@ -367,24 +354,45 @@ impl ForwardResult {
         s
     }
 
-    /// Writes `DIR/forward-control.{json,csv,png}` (the folder is created).
-    pub fn write(&self, out_dir: &Path) -> anyhow::Result<ForwardFiles> {
-        std::fs::create_dir_all(out_dir).with_context(|| format!("{}", out_dir.display()))?;
-        let files = ForwardFiles {
-            json: out_dir.join(format!("{NAME}.json")),
-            csv: out_dir.join(format!("{NAME}.csv")),
-            png: out_dir.join(format!("{NAME}.png")),
-        };
-        let mut json = serde_json::to_string_pretty(&self.report)?;
-        json.push('\n');
-        std::fs::write(&files.json, json).with_context(|| format!("{}", files.json.display()))?;
-        std::fs::write(&files.csv, self.csv())
-            .with_context(|| format!("{}", files.csv.display()))?;
+    /// The report of the experiment registry: the JSON layout of the issue, the CSV and the
+    /// PNG.
+    pub fn into_report(self) -> Result<ExperimentReport, ExperimentError> {
+        let mut png = Vec::new();
         self.image
-            .save(&files.png)
-            .with_context(|| format!("{}", files.png.display()))?;
-        Ok(files)
+            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
+        let layout = serde_json::to_value(&self.report)?;
+        Ok(ExperimentReport {
+            markdown: self.markdown(),
+            ours: serde_json::json!({
+                "closed_loop": layout["closed_loop"],
+                "open_loop": layout["open_loop"],
+            }),
+            thesis: layout["thesis"].clone(),
+            criterion: format!(
+                "closed loop correct (|lateral| < {:.0} cm, |heading| < {HEADING_LIMIT_DEG:.0}°, \
+                 no wall contact) in at least 95 % of the runs, and more often than open loop",
+                LATERAL_LIMIT_M * 100.0
+            ),
+            timing: layout["timing"].clone(),
+            files: vec![
+                (format!("{NAME}.csv"), self.csv().into_bytes()),
+                (format!("{NAME}.png"), png),
+            ],
+            layout: Some(layout),
+        })
     }
+}
+
+/// The registry's entry: runs per `--runs` (default 50, `--quick` 10) on a device of its own.
+pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
+    let gpu = request_device()?;
+    let config = Config {
+        world_file: options.world.clone(),
+        runs: options.runs.unwrap_or(if options.quick { 10 } else { 50 }),
+        seed: options.seed,
+        params: None,
+    };
+    run(&config, &gpu, progress_bar(NAME))?.into_report()
 }
 
 /// `closed_loop` or `open_loop`.

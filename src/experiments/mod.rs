@@ -1,21 +1,220 @@
-//! Experiments of the thesis's chapter 4, in simulation, with ground truth. Each prints a
-//! markdown table with the thesis's figures beside ours and writes `DIR/NAME.json` (results,
-//! `thesis`, and wall-clock figures under `timing`) and `DIR/NAME.csv` (one row per run).
+//! Experiments of the thesis's chapter 4, in simulation, with ground truth.
 //!
-//! | file | experiment |
-//! | --- | --- |
-//! | `forward_control.rs` | `forward-control`, Table 4.3: FORWARD 1.5 m, closed vs open loop |
-//! | `turn_control.rs` | `turn-control`, Table 4.5: turns of ±20, ±45, ±90°, closed vs open loop |
-//! | `episode.rs` | one action from the start pose, with its ground-truth path |
-//! | `paths.rs` | ground-truth paths over the zenith view |
-//! | `stats.rs` | medians and percentiles, stable rounding |
+//! Each experiment is an entry of [`EXPERIMENTS`]: a name (`aibo-nav experiment NAME`), a line
+//! of help, and a function from [`ExperimentOptions`] to an [`ExperimentReport`] (a markdown
+//! table beside the thesis's figures, and the JSON `{"ours", "thesis", "criterion", "timing"}`
+//! that `aibo-nav experiment` writes to `DIR/NAME.json`). Adding an experiment is one file and
+//! one entry. The control experiments keep the JSON layout their issue fixes
+//! ([`ExperimentReport::layout`]: `closed_loop`, `open_loop`, `thesis`, `timing`, or `rows`)
+//! and write more files beside it (`NAME.csv`, one row per run; `forward-control.png`).
+//!
+//! ```text
+//!   sim_run:      a rendering SimRobot, a schedule of walk commands ─▶ frames + true poses (+ depth)
+//!   ground_truth: true heading, true yaw change, match errors from the depth readback
+//!   correspondences (Table 4.1) · forward_matching (Table 4.2) · turn_matching (Table 4.4)
+//!   episode:      one action (control::ActionRunner) from the start pose ─▶ its true path
+//!   forward_control (Table 4.3) · turn_control (Table 4.5), closed vs open loop; paths, stats
+//! ```
+//!
+//! Everything but the `timing` key is a function of the world, the seed, `--quick` and
+//! `--runs`.
 
+mod correspondences;
 mod episode;
 pub mod forward_control;
+mod forward_matching;
+pub mod ground_truth;
 mod paths;
+pub mod sim_run;
 mod stats;
 pub mod turn_control;
+mod turn_matching;
 
 pub use episode::{Episode, action_params_for_world, run_episode};
 pub use paths::{CLOSED_LOOP_COLOUR, OPEN_LOOP_COLOUR, draw_paths_over_zenith};
 pub use stats::{median, quantile, round_to};
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::recording::DriveError;
+use crate::render::RenderError;
+use crate::robot::RobotError;
+use crate::sim::SimError;
+use crate::vision::{SurfParamsError, VisionError};
+use crate::world::{World, WorldError};
+
+/// What every experiment is run with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentOptions {
+    /// The world file.
+    pub world: PathBuf,
+    /// The episode's seed.
+    pub seed: u64,
+    /// A short run (for tests and CI): fewer frame pairs, fewer runs.
+    pub quick: bool,
+    /// Runs (the control experiments: per mode, or per angle and mode); `None`: the
+    /// experiment's default for `quick`.
+    pub runs: Option<usize>,
+}
+
+/// An experiment's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentReport {
+    /// A markdown table of ours beside the thesis's figures.
+    pub markdown: String,
+    /// Our figures (deterministic).
+    pub ours: Value,
+    /// The thesis's figures.
+    pub thesis: Value,
+    /// How ours are judged against the thesis's, in words.
+    pub criterion: String,
+    /// Wall-clock measurements (not deterministic).
+    pub timing: Value,
+    /// The whole JSON, where an experiment's issue fixes another layout than the one above
+    /// (the control experiments); `None` for the standard layout.
+    pub layout: Option<Value>,
+    /// More files to write beside `NAME.json`: (file name, bytes).
+    pub files: Vec<(String, Vec<u8>)>,
+}
+
+impl ExperimentReport {
+    /// The JSON written to `DIR/NAME.json`.
+    pub fn to_json(&self) -> Value {
+        match &self.layout {
+            Some(layout) => layout.clone(),
+            None => serde_json::json!({
+                "ours": self.ours,
+                "thesis": self.thesis,
+                "criterion": self.criterion,
+                "timing": self.timing,
+            }),
+        }
+    }
+}
+
+/// Why an experiment could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// The world file.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The simulator.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The renderer.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The robot backend.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// The vision module.
+    #[error(transparent)]
+    Vision(#[from] VisionError),
+    /// SURF's parameters.
+    #[error(transparent)]
+    Surf(#[from] SurfParamsError),
+    /// A drive (an action's episode).
+    #[error(transparent)]
+    Drive(#[from] DriveError),
+    /// Encoding an image.
+    #[error(transparent)]
+    Image(#[from] image::ImageError),
+    /// Encoding JSON.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+}
+
+/// An experiment of the registry.
+#[derive(Debug, Clone, Copy)]
+pub struct Experiment {
+    /// Its name on the command line.
+    pub name: &'static str,
+    /// One line of help.
+    pub about: &'static str,
+    /// Runs it.
+    pub run: fn(&ExperimentOptions) -> Result<ExperimentReport, ExperimentError>,
+}
+
+/// Every experiment, in the order of the thesis's tables.
+pub const EXPERIMENTS: &[Experiment] = &[
+    Experiment {
+        name: "correspondences",
+        about: "Table 4.1: exhaustive search against the KD-tree (time, correspondences)",
+        run: correspondences::run,
+    },
+    Experiment {
+        name: "forward-matching",
+        about: "Table 4.2: 80 forward pairs (correspondences, vanishing points against the truth)",
+        run: forward_matching::run,
+    },
+    Experiment {
+        name: "forward-control",
+        about: "Table 4.3: FORWARD 1.5 m down the stem, closed loop (vanishing point) and open loop",
+        run: forward_control::run_experiment,
+    },
+    Experiment {
+        name: "turn-matching",
+        about: "Table 4.4: 125 turning pairs (correspondences, steering against the truth)",
+        run: turn_matching::run,
+    },
+    Experiment {
+        name: "turn-control",
+        about: "Table 4.5: turns of ±20, ±45, ±90° in place, closed loop (head leads) and open loop",
+        run: turn_control::run_experiment,
+    },
+];
+
+/// The experiment of this name.
+pub fn find(name: &str) -> Option<&'static Experiment> {
+    EXPERIMENTS.iter().find(|e| e.name == name)
+}
+
+/// The world of the options and the folder its texture files are relative to.
+pub fn load_world(options: &ExperimentOptions) -> Result<(World, PathBuf), ExperimentError> {
+    let world = World::load(&options.world)?;
+    let dir = options
+        .world
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    Ok((world, dir))
+}
+
+/// A share as a percentage, rounded to 0.01.
+pub fn pct(share: f64) -> f64 {
+    (share * 10_000.0).round() / 100.0
+}
+
+/// A progress bar on stderr for long experiments (hidden when stderr is not a terminal):
+/// call it with (runs done, runs in all).
+pub fn progress_bar(name: &str) -> impl FnMut(usize, usize) {
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{prefix} [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta})",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(name.to_string());
+    move |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        if done >= total {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// A markdown table.
+pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        " --- |".repeat(header.len())
+    );
+    for r in rows {
+        out += &format!("| {} |\n", r.join(" | "));
+    }
+    out
+}

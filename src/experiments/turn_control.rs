@@ -17,16 +17,17 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
 use std::time::Instant;
 
-use anyhow::Context;
 use serde::Serialize;
 
 use super::episode::{Episode, action_params_for_world, run_episode};
 use super::forward_control::mode_name;
 use super::stats::{count_with_share, median, round_to};
+use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
 use crate::control::{Action, ActionParams, LoopMode};
-use crate::render::{Gpu, Renderer};
+use crate::render::{Gpu, Renderer, request_device};
 use crate::world::World;
 
 /// The experiment's name (file stem of its outputs).
@@ -226,28 +227,16 @@ pub struct TurnResult {
     pub runs: Vec<TurnRun>,
 }
 
-/// The files written.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TurnFiles {
-    /// `DIR/turn-control.json`.
-    pub json: PathBuf,
-    /// `DIR/turn-control.csv`.
-    pub csv: PathBuf,
-}
-
 /// Runs the experiment on `gpu`; `progress` is called after each run with (done, total).
 pub fn run(
     config: &Config,
     gpu: &Gpu,
     mut progress: impl FnMut(usize, usize),
-) -> anyhow::Result<TurnResult> {
+) -> Result<TurnResult, ExperimentError> {
     let started = Instant::now();
     let world = World::load(&config.world_file)?;
     let world_dir = config.world_file.parent().unwrap_or(Path::new("."));
-    let mut renderer = Some(
-        Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)
-            .with_context(|| format!("{}", config.world_file.display()))?,
-    );
+    let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
     let params = config
         .params
         .clone()
@@ -396,18 +385,33 @@ impl TurnResult {
         s
     }
 
-    /// Writes `DIR/turn-control.{json,csv}` (the folder is created).
-    pub fn write(&self, out_dir: &Path) -> anyhow::Result<TurnFiles> {
-        std::fs::create_dir_all(out_dir).with_context(|| format!("{}", out_dir.display()))?;
-        let files = TurnFiles {
-            json: out_dir.join(format!("{NAME}.json")),
-            csv: out_dir.join(format!("{NAME}.csv")),
-        };
-        let mut json = serde_json::to_string_pretty(&self.report)?;
-        json.push('\n');
-        std::fs::write(&files.json, json).with_context(|| format!("{}", files.json.display()))?;
-        std::fs::write(&files.csv, self.csv())
-            .with_context(|| format!("{}", files.csv.display()))?;
-        Ok(files)
+    /// The report of the experiment registry: the JSON layout of the issue and the CSV.
+    pub fn into_report(self) -> Result<ExperimentReport, ExperimentError> {
+        let layout = serde_json::to_value(&self.report)?;
+        Ok(ExperimentReport {
+            markdown: self.markdown(),
+            ours: serde_json::json!({ "rows": layout["rows"] }),
+            thesis: layout["thesis"].clone(),
+            criterion: format!(
+                "closed loop within ±{ERROR_LIMIT_DEG:.0}° of the target in at least 95 % of the \
+                 runs of every angle, and more often than open loop"
+            ),
+            timing: layout["timing"].clone(),
+            files: vec![(format!("{NAME}.csv"), self.csv().into_bytes())],
+            layout: Some(layout),
+        })
     }
+}
+
+/// The registry's entry: runs per angle per `--runs` (default 20, `--quick` 5) on a device of
+/// its own.
+pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
+    let gpu = request_device()?;
+    let config = Config {
+        world_file: options.world.clone(),
+        runs: options.runs.unwrap_or(if options.quick { 5 } else { 20 }),
+        seed: options.seed,
+        params: None,
+    };
+    run(&config, &gpu, progress_bar(NAME))?.into_report()
 }
