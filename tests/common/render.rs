@@ -23,6 +23,14 @@ pub fn gpu() -> &'static Gpu {
     })
 }
 
+/// Holds the device for one test at a time: tests that render with renderers of their own on
+/// the one device of the binary take it, since two renderers reading frames back from two
+/// threads at once made a readback fail ("0 of 1 staging buffers mapped after the wait").
+pub fn exclusive_gpu() -> (MutexGuard<'static, ()>, &'static Gpu) {
+    static LOCK: Mutex<()> = Mutex::new(());
+    (LOCK.lock().unwrap_or_else(|e| e.into_inner()), gpu())
+}
+
 /// A world file relative to the repository root.
 pub fn world_file(relative: &str) -> World {
     World::load(repo().join(relative)).expect("world loads")
