@@ -24,7 +24,7 @@
 //! about 4.4·k0): with the average of the last h = 20 points (one gait period, a moving
 //! average that lags h/2 frames) k0 = 2.5 already rings, and a proportional loop leaves a
 //! residual rotation ω_b/(1 + K) of the walk's yaw bias ω_b, which over a 1.5 m walk left
-//! heading errors of about 1.6·ω_b·(1 s) (up to 4.9° in 50 runs at k0 = 1).
+//! heading errors of about 1.9·ω_b·(1 s): 3 of 20 runs beyond 5° (up to 6.5°) at k0 = 1.
 //!
 //! This departs from Table 3.2 by an integral term: da = vdaMAX·(k0·eN + ki·∫eN dt). The
 //! integral cancels the bias's residual rotation, and since ∫ex dt ≈ (Z/v)·Δheading it also
@@ -33,7 +33,8 @@
 //! ([`super::ViewingPose::walking`]): with the camera levelled, the gait's roll biased ex by
 //! +3° and the integral turned that into a steady left turn. Tuning (20 runs of 1.5 m each,
 //! README "Closed-loop control"): k0 = 1, ki = 1/s gave heading errors within ±2.3° and
-//! lateral errors within 4 cm; ki = 2.5/s starts to overshoot, ki = 0.3/s is too slow.
+//! lateral errors within 4 cm (in the 50 runs of the experiment: ±3.3°, 7 cm); ki = 2.5/s
+//! starts to overshoot, ki = 0.3/s is too slow.
 //!
 //! The error is clamped to the image's half-width (28.45°), as the thesis's vanishing point is
 //! inside the image, and the speed dx = vdxMAX·k0·(1 − |eN|) is clamped to [0, vdxMAX].
