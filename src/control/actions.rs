@@ -28,6 +28,12 @@
 //! - `vetoed`: the collision veto refused a forward command ([`super::CollisionVeto`]); only
 //!   FORWARD walks forward, so only FORWARD is ever vetoed.
 //! - `timed_out`: the action took longer than `timeout_base_s + timeout_factor × nominal`.
+//!
+//! As a [`CommandSource`] the runner names one extra `trajectory.csv` column, `phase`: a row's
+//! phase is the one in which the command in force during the frame interval that ends at the
+//! row was decided (as the row's `cmd_*` columns; row 0, before any command, shows the first
+//! phase), so a turn's rows read `head_lead`, …, `body_follow`, …, `aligned`; its `outcome` is
+//! `summary.json`'s.
 
 use std::sync::Arc;
 
