@@ -5,7 +5,7 @@
 mod common;
 
 use aibo_nav::control::{Action, LoopMode, Outcome};
-use aibo_nav::experiments::{action_params_for_world, run_episode};
+use aibo_nav::experiments::{EpisodeSpec, action_params_for_world, run_episode};
 use aibo_nav::render::Renderer;
 use aibo_nav::world::World;
 
@@ -29,16 +29,15 @@ fn walking_at_a_wall_is_vetoed_before_contact() {
         Some(Renderer::new(&g.device, &g.queue, &world, &common::repo_path("worlds")).unwrap());
     for (mode, seeds) in [(LoopMode::Open, 0..12u64), (LoopMode::Closed, 0..3u64)] {
         for seed in seeds {
-            let (episode, r) = run_episode(
-                &world,
+            let spec = EpisodeSpec {
+                world: &world,
                 seed,
-                Action::Forward,
-                1.0,
+                action: Action::Forward,
+                extent: 1.0,
                 mode,
-                &params,
-                renderer.take(),
-            )
-            .unwrap();
+                params: &params,
+            };
+            let (episode, r) = run_episode(&spec, renderer.take()).unwrap();
             renderer = r;
             let last = episode.final_truth();
             assert_eq!(
@@ -64,16 +63,15 @@ fn backing_into_a_wall_is_not_vetoed() {
     let world = common::world("tmaze");
     let params = action_params_for_world(&world);
     // From the start pose the back wall is 0.16 m behind the robot's tail.
-    let (episode, _) = run_episode(
-        &world,
-        1,
-        Action::Backward,
-        0.5,
-        LoopMode::Open,
-        &params,
-        None,
-    )
-    .unwrap();
+    let spec = EpisodeSpec {
+        world: &world,
+        seed: 1,
+        action: Action::Backward,
+        extent: 0.5,
+        mode: LoopMode::Open,
+        params: &params,
+    };
+    let (episode, _) = run_episode(&spec, None).unwrap();
     assert_eq!(episode.report.outcome, Some(Outcome::Completed));
     assert!(episode.touched_a_wall());
 }

@@ -112,56 +112,55 @@ impl<R: Robot> Robot for PathRecorder<'_, R> {
     }
 }
 
-/// Runs `action` of `extent` in `mode` from the world's (perturbed) start pose with `seed`.
-/// Closed loop needs the renderer (`Some`); it is handed back either way.
-#[allow(clippy::too_many_arguments)]
+/// One action to run: in `world` from its start pose, perturbed by `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct EpisodeSpec<'a> {
+    /// The world.
+    pub world: &'a World,
+    /// The episode's seed (start pose, walk errors, sensor noise).
+    pub seed: u64,
+    /// The action.
+    pub action: Action,
+    /// Its extent (metres or radians).
+    pub extent: f64,
+    /// Closed or open loop.
+    pub mode: LoopMode,
+    /// The actions' parameters.
+    pub params: &'a ActionParams,
+}
+
+/// Runs the episode of `spec`. Closed loop needs the renderer (`Some`); it is handed back
+/// either way (open loop runs on the physics alone and the renderer waits).
 pub fn run_episode(
-    world: &World,
-    seed: u64,
-    action: Action,
-    extent: f64,
-    mode: LoopMode,
-    params: &ActionParams,
+    spec: &EpisodeSpec<'_>,
     renderer: Option<Renderer>,
 ) -> Result<(Episode, Option<Renderer>), ExperimentError> {
     let started = Instant::now();
-    let sim = Simulator::new(world, seed)?;
+    let sim = Simulator::new(spec.world, spec.seed)?;
     let start = sim.start_pose();
-    // Open loop needs no images: it runs on the physics alone and the renderer waits.
-    let (mut robot, spare) = match (mode, renderer) {
+    let (mut robot, spare) = match (spec.mode, renderer) {
         (LoopMode::Closed, Some(r)) => (SimRobot::with_renderer(sim, r), None),
         (_, r) => (SimRobot::new(sim), r),
     };
-    let episode = record(
-        &mut robot, start, seed, action, extent, mode, params, started,
-    )?;
+    let mut runner = ActionRunner::new(spec.action, spec.extent, spec.mode, spec.params.clone())?;
+    let episode = record(&mut robot, &mut runner, start, spec.seed, started)?;
     Ok((episode, robot.take_renderer().or(spare)))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn record(
     robot: &mut SimRobot,
+    runner: &mut ActionRunner,
     start: (f64, f64, f64),
     seed: u64,
-    action: Action,
-    extent: f64,
-    mode: LoopMode,
-    params: &ActionParams,
     started: Instant,
 ) -> Result<Episode, ExperimentError> {
-    let mut runner = ActionRunner::new(action, extent, mode, params.clone())?;
     let mut recorder = PathRecorder {
         robot,
         path: Vec::new(),
     };
     let mut sink = TrajectoryWriter::with_extra_columns(std::io::sink(), &["phase"])
         .map_err(DriveError::Write)?;
-    let outcome = drive(
-        &mut recorder,
-        &mut runner,
-        &mut sink,
-        DriveLimits::default(),
-    )?;
+    let outcome = drive(&mut recorder, runner, &mut sink, DriveLimits::default())?;
     Ok(Episode {
         seed,
         start,

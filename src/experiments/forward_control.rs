@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::episode::{Episode, action_params_for_world, run_episode};
+use super::episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
 use super::paths::draw_paths_over_zenith;
 use super::stats::{count_with_share, quantile, round_to};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
@@ -224,15 +224,15 @@ pub fn run(
     for i in 0..config.runs {
         let seed = config.seed.wrapping_add(i as u64);
         for mode in [LoopMode::Closed, LoopMode::Open] {
-            let (episode, r) = run_episode(
-                &world,
+            let spec = EpisodeSpec {
+                world: &world,
                 seed,
-                Action::Forward,
-                EXTENT_M,
+                action: Action::Forward,
+                extent: EXTENT_M,
                 mode,
-                &params,
-                renderer.take(),
-            )?;
+                params: &params,
+            };
+            let (episode, r) = run_episode(&spec, renderer.take())?;
             renderer = r;
             match mode {
                 LoopMode::Closed => closed_s += episode.wall_s,

@@ -30,7 +30,7 @@ mod stats;
 pub mod turn_control;
 mod turn_matching;
 
-pub use episode::{Episode, action_params_for_world, run_episode};
+pub use episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
 pub use paths::{CLOSED_LOOP_COLOUR, OPEN_LOOP_COLOUR, draw_paths_over_zenith};
 pub use stats::{median, quantile, round_to};
 

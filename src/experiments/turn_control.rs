@@ -22,7 +22,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::episode::{Episode, action_params_for_world, run_episode};
+use super::episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
 use super::forward_control::mode_name;
 use super::stats::{count_with_share, median, round_to};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
@@ -253,15 +253,15 @@ pub fn run(
         for j in 0..config.runs {
             let seed = config.seed.wrapping_add((i * config.runs + j) as u64);
             for mode in [LoopMode::Closed, LoopMode::Open] {
-                let (episode, r) = run_episode(
-                    &world,
+                let spec = EpisodeSpec {
+                    world: &world,
                     seed,
                     action,
-                    angle.abs().to_radians(),
+                    extent: angle.abs().to_radians(),
                     mode,
-                    &params,
-                    renderer.take(),
-                )?;
+                    params: &params,
+                };
+                let (episode, r) = run_episode(&spec, renderer.take())?;
                 renderer = r;
                 match mode {
                     LoopMode::Closed => closed_s += episode.wall_s,
