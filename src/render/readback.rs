@@ -9,6 +9,7 @@
 //! ```
 
 use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 use super::error::RenderError;
 
@@ -94,42 +95,62 @@ impl Readback {
     }
 }
 
-/// Maps every staging buffer after the submitted copies, waits once, and returns each one's
-/// tight rows (in the order given).
-pub(crate) fn read_back(
+/// How long [`submit_and_read_back`] waits for its submission and its map callbacks before it
+/// gives up with [`RenderError::Readback`]. A frame takes milliseconds even on lavapipe; the
+/// margin is for a machine loaded by other work (and a submission that carries another
+/// renderer's texture uploads, which `Queue::write_texture` queues until the next submit by
+/// anyone).
+pub(crate) const READBACK_TIMEOUT: Duration = Duration::from_secs(60);
+
+/// How often the wait for map callbacks polls the device again while it waits.
+const REPOLL_INTERVAL: Duration = Duration::from_millis(5);
+
+/// Submits `commands` (which end with the copies into the staging buffers), maps every
+/// staging buffer, and returns each one's tight rows (in the order given).
+///
+/// Safe with several renderers on one device, each reading back from its own thread: it waits
+/// for *its* submission (`PollType::Wait` with the submission index, not whatever another
+/// thread submitted last), and then for the map callbacks themselves, which arrive on a channel
+/// of this readback's own. A device poll runs every callback it finds ready, whoever asked for
+/// it, and runs them after it returns: another thread's poll can collect this frame's
+/// mappings, so they may be signalled a moment after this thread's own wait has returned.
+/// Checking right after the wait (as this function once did) then found "0 of 1 staging
+/// buffers mapped after the wait". Gives up after [`READBACK_TIMEOUT`] with an error that says
+/// what was still missing, and leaves the staging buffers unmapped so that the renderer can go
+/// on.
+pub(crate) fn submit_and_read_back(
     device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    commands: wgpu::CommandBuffer,
     readbacks: &[&Readback],
 ) -> Result<Vec<Vec<u8>>, RenderError> {
+    // Mapping must follow the submission that uses the buffers (a buffer with a pending map
+    // cannot be submitted).
+    let submission = queue.submit(Some(commands));
     let (sender, receiver) = mpsc::channel();
     for (i, r) in readbacks.iter().enumerate() {
         let sender = sender.clone();
         r.buffer
             .slice(..)
             .map_async(wgpu::MapMode::Read, move |result| {
-                // The receiver outlives the poll below; a failed send cannot happen.
+                // The receiver may be gone if this readback gave up; nothing to tell then.
                 let _ = sender.send((i, result));
             });
     }
+    // Only the callbacks hold senders now: if wgpu dropped one uncalled, the channel says so.
     drop(sender);
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| RenderError::Readback {
-            message: e.to_string(),
-        })?;
-    let results: Vec<_> = receiver.try_iter().collect();
-    if results.len() != readbacks.len() {
-        return Err(RenderError::Readback {
-            message: format!(
-                "{} of {} staging buffers mapped after the wait",
-                results.len(),
-                readbacks.len()
-            ),
-        });
-    }
-    for (i, result) in results {
-        result.map_err(|e| RenderError::Readback {
-            message: format!("staging buffer {i}: {e}"),
-        })?;
+    let mut mapped: Vec<Option<Result<(), wgpu::BufferAsyncError>>> =
+        readbacks.iter().map(|_| None).collect();
+    let outcome = wait_for_mappings(device, submission, &receiver, &mut mapped);
+    if let Err(e) = outcome {
+        // Abort the maps still pending (and undo those made) so that the next frame's submit
+        // does not meet a mapped buffer. A buffer whose mapping failed is not mapped.
+        for (r, m) in readbacks.iter().zip(&mapped) {
+            if !matches!(m, Some(Err(_))) {
+                r.buffer.unmap();
+            }
+        }
+        return Err(e);
     }
     let mut out = Vec::with_capacity(readbacks.len());
     for r in readbacks {
@@ -153,6 +174,69 @@ pub(crate) fn read_back(
         out.push(tight);
     }
     Ok(out)
+}
+
+/// Waits for `submission` and then until every staging buffer's map callback has reported
+/// (into `mapped`, by index), or [`READBACK_TIMEOUT`] has passed.
+fn wait_for_mappings(
+    device: &wgpu::Device,
+    submission: wgpu::SubmissionIndex,
+    receiver: &mpsc::Receiver<(usize, Result<(), wgpu::BufferAsyncError>)>,
+    mapped: &mut [Option<Result<(), wgpu::BufferAsyncError>>],
+) -> Result<(), RenderError> {
+    let deadline = Instant::now() + READBACK_TIMEOUT;
+    let poll_error = |what: &str, e: wgpu::PollError| RenderError::Readback {
+        message: format!("{what} (at most {} s): {e}", READBACK_TIMEOUT.as_secs()),
+    };
+    device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(READBACK_TIMEOUT),
+        })
+        .map_err(|e| poll_error("waiting for the frame's submission", e))?;
+    let count = |mapped: &[Option<_>]| mapped.iter().filter(|m| m.is_some()).count();
+    while count(mapped) < mapped.len() {
+        let now = Instant::now();
+        if now >= deadline {
+            return Err(RenderError::Readback {
+                message: format!(
+                    "{} of {} staging buffers mapped within {} s of the submission (the other \
+                     map callbacks never came)",
+                    count(mapped),
+                    mapped.len(),
+                    READBACK_TIMEOUT.as_secs()
+                ),
+            });
+        }
+        match receiver.recv_timeout(REPOLL_INTERVAL.min(deadline - now)) {
+            Ok((i, result)) => mapped[i] = Some(result),
+            // The submission is done, so the mappings have been made and their callbacks are
+            // with some thread's poll (perhaps this one's); poll again in case none runs them.
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                device
+                    .poll(wgpu::PollType::Poll)
+                    .map_err(|e| poll_error("polling the device", e))?;
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(RenderError::Readback {
+                    message: format!(
+                        "{} of {} staging buffers mapped: wgpu dropped the other map callbacks \
+                         without calling them",
+                        count(mapped),
+                        mapped.len()
+                    ),
+                });
+            }
+        }
+    }
+    for (i, m) in mapped.iter().enumerate() {
+        if let Some(Err(e)) = m {
+            return Err(RenderError::Readback {
+                message: format!("staging buffer {i} of {}: {e}", mapped.len()),
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use wgpu::util::DeviceExt;
 use super::camera::{Pinhole, world_from_zenith_camera};
 use super::error::RenderError;
 use super::lens::{BrownConrady, LensRemap, undistortion_map};
-use super::readback::{Readback, read_back};
+use super::readback::{Readback, submit_and_read_back};
 use super::scene::{
     Mesh, Patch, Vertex, build_static_scene, occluder_mesh, patch_mesh, robot_mesh,
 };
@@ -603,8 +603,12 @@ impl Renderer {
             &self.zenith.colour,
             wgpu::TextureAspect::All,
         );
-        self.queue.submit(Some(encoder.finish()));
-        let mut rgba = read_back(&self.device, &[&self.zenith.colour_readback])?;
+        let mut rgba = submit_and_read_back(
+            &self.device,
+            &self.queue,
+            encoder.finish(),
+            &[&self.zenith.colour_readback],
+        )?;
         let rgba = rgba.pop().unwrap_or_default();
         let rgb: Vec<u8> = rgba
             .chunks_exact(4)
@@ -654,8 +658,9 @@ impl Renderer {
                 readbacks.push(&m.readback);
             }
         }
-        self.queue.submit(Some(encoder.finish()));
-        let mut out = read_back(&self.device, &readbacks)?.into_iter();
+        let mut out =
+            submit_and_read_back(&self.device, &self.queue, encoder.finish(), &readbacks)?
+                .into_iter();
         let grey = out.next().unwrap_or_default();
         Ok((grey, out.next()))
     }
