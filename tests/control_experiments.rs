@@ -21,7 +21,7 @@ fn closed_loop_walks_straight_where_open_loop_drifts() {
         seed: 0,
         params: None,
     };
-    let (_gpu, gpu) = common::render::exclusive_gpu();
+    let gpu = common::render::gpu();
     let result = forward_control::run(&config, gpu, |_, _| {}).unwrap();
     eprintln!("{}", result.markdown());
     let r = &result.report;
@@ -56,7 +56,7 @@ fn closed_loop_turns_land_within_five_degrees_where_open_loop_misses() {
         seed: 0,
         params: None,
     };
-    let (_gpu, gpu) = common::render::exclusive_gpu();
+    let gpu = common::render::gpu();
     let result = turn_control::run(&config, gpu, |_, _| {}).unwrap();
     eprintln!("{}", result.markdown());
     let rows = &result.report.rows;

@@ -11,8 +11,6 @@ use aibo_nav::control::{
     ActionParams, ForwardController, ForwardParams, TurnController, TurnGeometry, TurnPhase,
     ViewingPose, WalkSense,
 };
-use std::sync::MutexGuard;
-
 use aibo_nav::render::Renderer;
 use aibo_nav::robot::{HeadCommand, Robot, WalkCommand};
 use aibo_nav::sim::Simulator;
@@ -20,11 +18,11 @@ use aibo_nav::sim_robot::SimRobot;
 use aibo_nav::vision::{Estimate, Motion, VisionModule};
 use aibo_nav::world::World;
 
-/// A renderer of `world` on the test binary's device, and the device held for this test.
-fn renderer(world: &World) -> (MutexGuard<'static, ()>, Renderer) {
-    let (held, g) = common::render::exclusive_gpu();
-    let r = Renderer::new(&g.device, &g.queue, world, &common::repo_path("worlds")).unwrap();
-    (held, r)
+/// A renderer of `world` on the test binary's device (shared with the other tests' renderers,
+/// which render at the same time).
+fn renderer(world: &World) -> Renderer {
+    let g = common::render::gpu();
+    Renderer::new(&g.device, &g.queue, world, &common::repo_path("worlds")).unwrap()
 }
 
 /// Walks the noise-free T-maze with `walk` (the walk's gait motion included) and the head in
@@ -32,7 +30,7 @@ fn renderer(world: &World) -> (MutexGuard<'static, ()>, Renderer) {
 /// after the first second.
 fn walk_and_see(walk: WalkCommand, motion: Motion, frames: usize) -> Vec<f32> {
     let world = common::world("tmaze").without_noise();
-    let (_gpu, renderer) = renderer(&world);
+    let renderer = renderer(&world);
     let mut robot = SimRobot::with_renderer(Simulator::new(&world, 0).unwrap(), renderer);
     let params = ActionParams::default();
     let mut vision = VisionModule::new(params.vision.clone()).unwrap();
@@ -86,7 +84,7 @@ fn a_left_yaw_walking_backward_moves_the_vanishing_point_right_and_turns_right()
 #[test]
 fn a_left_turn_moves_the_scene_right_and_the_head_pans_right() {
     let world = common::world("tmaze").without_noise();
-    let (_gpu, renderer) = renderer(&world);
+    let renderer = renderer(&world);
     let mut robot = SimRobot::with_renderer(Simulator::new(&world, 0).unwrap(), renderer);
     let params = ActionParams::default();
     let pose = ViewingPose::turning();

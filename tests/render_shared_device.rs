@@ -176,9 +176,9 @@ fn a_renderer_reads_back_its_own_frames_while_another_renders_on_the_same_device
         }
         // A renderer built while the other one renders works too.
         let mut late = new_renderer(&world);
-        for k in 0..6 {
+        for (k, expected) in alone.iter().enumerate().take(6) {
             match render(&mut late, &world, k) {
-                Ok(bytes) if bytes == alone[k] => {}
+                Ok(bytes) if bytes == *expected => {}
                 Ok(_) => problems.push(format!("late renderer: frame {k} differs")),
                 Err(e) => problems.push(format!("late renderer: {e}")),
             }

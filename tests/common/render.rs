@@ -15,20 +15,13 @@ pub fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The device of this test binary.
+/// The device of this test binary, shared by all its tests: renderers of their own on it may
+/// render and read back from the test threads at once (`tests/render_shared_device.rs`).
 pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
         request_device().expect("a graphics adapter (lavapipe: mesa-vulkan-drivers)")
     })
-}
-
-/// Holds the device for one test at a time: tests that render with renderers of their own on
-/// the one device of the binary take it, since two renderers reading frames back from two
-/// threads at once made a readback fail ("0 of 1 staging buffers mapped after the wait").
-pub fn exclusive_gpu() -> (MutexGuard<'static, ()>, &'static Gpu) {
-    static LOCK: Mutex<()> = Mutex::new(());
-    (LOCK.lock().unwrap_or_else(|e| e.into_inner()), gpu())
 }
 
 /// A world file relative to the repository root.
