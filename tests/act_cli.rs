@@ -1,6 +1,7 @@
 //! Guards `aibo-nav act`: the files of `drive` with `outcome` in the summary, byte-identical for
 //! the same seed (closed loop included, which renders and runs the vision), different for
-//! another seed; the open loop; clear errors for a bad action or extent.
+//! another seed; the open loop; clear errors for a bad action or extent, and for `--backend aibo`
+//! without `--addr` or with `--frames`.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -97,4 +98,25 @@ fn bad_actions_and_extents_are_refused() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("at most 360°"));
     let out = act(&["FORWARD", "--extent", "-0.2", "--open-loop"], dir.path());
     assert!(!out.status.success());
+}
+
+#[test]
+fn the_aibo_backend_needs_an_address_and_takes_no_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = act(&["FORWARD", "--backend", "aibo"], dir.path());
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--addr"));
+    let out = act(
+        &[
+            "FORWARD",
+            "--backend",
+            "aibo",
+            "--addr",
+            "127.0.0.1",
+            "--frames",
+        ],
+        dir.path(),
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--backend sim"));
 }

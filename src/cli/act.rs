@@ -3,10 +3,13 @@
 //! (`trajectory.csv` with a `phase` column after the standard ones, `summary.json` with
 //! `outcome`).
 //!
-//! Built like `drive`: the world, the simulator, the robot (a `SimRobot`, with a renderer for
-//! the closed loop and for `--frames`), then `record_drive` with the action as the command
-//! source. The action only sees the `Robot` interface, so another backend drops in where the
-//! robot is built.
+//! Built like `drive`: the world, the robot, then `record_drive` with the action as the command
+//! source. With `--backend sim` the robot is a `SimRobot` (with a renderer for the closed loop
+//! and for `--frames`); with `--backend aibo --addr HOST [--port-offset N]` it is an `AiboRobot`
+//! (a real ERS-7 or `aibo-nav fake-aibo`), whose camera the closed loop sees over the link. The
+//! action only sees the `Robot` interface. With `aibo` the world file still describes the robot
+//! to the controllers (camera intrinsics, the walk's maxima for the odometry), and the seed
+//! drives nothing here (the fake robot has its own `--seed`); both go into `summary.json`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,9 +17,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use super::backend::{Backend, BackendArgs, open_aibo};
 use crate::control::{Action, ActionRunner, LoopMode};
 use crate::experiments::action_params_for_world;
 use crate::recording::{DriveLimits, SummaryInputs, record_drive};
+use crate::robot::Robot;
 use crate::sim::Simulator;
 use crate::sim_robot::{FrameRecorder, SimRobot};
 use crate::world::{DEFAULT_WORLD, World};
@@ -51,12 +56,16 @@ pub struct Args {
     /// Turn every random bias and noise source off (the gait's head motion stays).
     #[arg(long)]
     pub no_noise: bool,
-    /// Also write every frame as in `drive --frames` (DIR/frames/…, DIR/zenith.gif).
+    /// Also write every frame as in `drive --frames` (DIR/frames/…, DIR/zenith.gif; needs
+    /// `--backend sim`).
     #[arg(long)]
     pub frames: bool,
     /// Print summary.json instead of a short human summary.
     #[arg(long)]
     pub json: bool,
+    /// Which robot to drive (`--backend sim|aibo --addr HOST [--port-offset N]`).
+    #[command(flatten)]
+    pub backend: BackendArgs,
 }
 
 /// An action by name (any case) or number.
@@ -94,20 +103,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_noise {
         world = world.without_noise();
     }
-    let sim =
-        Simulator::new(&world, args.seed).with_context(|| format!("{}", args.world.display()))?;
     let mode = if args.open_loop {
         LoopMode::Open
     } else {
         LoopMode::Closed
     };
-    let mut robot = if args.frames || mode == LoopMode::Closed {
-        let gpu = crate::render::request_device()?;
-        let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
-        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
-        SimRobot::with_renderer(sim, renderer)
-    } else {
-        SimRobot::new(sim)
+    if args.frames && args.backend.backend == Backend::Aibo {
+        anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim");
+    }
+    let (mut sim_robot, mut aibo) = match args.backend.backend {
+        Backend::Sim => {
+            let sim = Simulator::new(&world, args.seed)
+                .with_context(|| format!("{}", args.world.display()))?;
+            let robot = if args.frames || mode == LoopMode::Closed {
+                let gpu = crate::render::request_device()?;
+                let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
+                let renderer =
+                    crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
+                SimRobot::with_renderer(sim, renderer)
+            } else {
+                SimRobot::new(sim)
+            };
+            (Some(robot), None)
+        }
+        Backend::Aibo => (None, Some(open_aibo(&args.backend)?)),
     };
     let mut runner = ActionRunner::new(args.action, extent, mode, action_params_for_world(&world))?;
     let extent_text = if args.action.is_turn() {
@@ -120,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         world: world.name.clone(),
         world_file: args.world.display().to_string(),
         noise: !args.no_noise,
-        backend: "sim".to_string(),
+        backend: args.backend.backend.name().to_string(),
         script: format!(
             "act {} --extent {extent_text}{}",
             args.action,
@@ -128,26 +147,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
     };
     let started = Instant::now();
-    let (summary, files, frames) = if args.frames {
-        let mut recorder = FrameRecorder::new(&mut robot, &args.out)?;
-        let (summary, files) = record_drive(
-            &mut recorder,
-            &mut runner,
-            &args.out,
-            inputs,
-            DriveLimits::default(),
-        )?;
-        (summary, files, Some(recorder.finish()?))
-    } else {
-        let (summary, files) = record_drive(
-            &mut robot,
-            &mut runner,
-            &args.out,
-            inputs,
-            DriveLimits::default(),
-        )?;
-        (summary, files, None)
+    let (summary, files, frames) = match (&mut sim_robot, &mut aibo) {
+        (Some(robot), _) if args.frames => {
+            let mut recorder = FrameRecorder::new(robot, &args.out)?;
+            let (summary, files) = record_drive(
+                &mut recorder,
+                &mut runner,
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, Some(recorder.finish()?))
+        }
+        (robot, aibo) => {
+            let robot: &mut dyn Robot = match (robot, aibo) {
+                (Some(robot), _) => robot,
+                (None, Some(aibo)) => aibo,
+                (None, None) => anyhow::bail!("no robot to drive"),
+            };
+            let (summary, files) = record_drive(
+                robot,
+                &mut runner,
+                &args.out,
+                inputs,
+                DriveLimits::default(),
+            )?;
+            (summary, files, None)
+        }
     };
+    if let Some(aibo) = aibo {
+        aibo.shutdown();
+    }
     let text = if args.json {
         summary.to_json()
     } else {

@@ -300,7 +300,8 @@ pub struct ActionRunner {
     /// The features of the last frame the vision saw (A of the next pair).
     previous_frame: Option<Arc<FrameFeatures>>,
     sent_walk: Option<WalkCommand>,
-    since_walk_sent_s: f64,
+    /// Milliseconds of observation timestamps since the walk command was last sent.
+    since_walk_sent_ms: u64,
     sent_head: Option<HeadCommand>,
     report: ActionReport,
 }
@@ -379,7 +380,7 @@ impl ActionRunner {
             seeing_s: None,
             previous_frame: None,
             sent_walk: None,
-            since_walk_sent_s: 0.0,
+            since_walk_sent_ms: 0,
             sent_head: None,
             report: ActionReport {
                 outcome: None,
@@ -609,15 +610,15 @@ impl ActionRunner {
         (command, head)
     }
 
-    /// The commands to send: a walk command when it changed or a second has passed (the walk
-    /// stops after 3 s without one), a head command when it changed.
+    /// The commands to send: a walk command when it changed or [`WALK_RESEND_MS`] have passed
+    /// (the walk stops after 3 s without one), a head command when it changed.
     fn emit(&mut self, walk: WalkCommand, head: HeadCommand) -> Commands {
-        let walk_due = self.sent_walk != Some(walk) || self.since_walk_sent_s >= 1.0;
+        let walk_due = self.sent_walk != Some(walk) || self.since_walk_sent_ms >= WALK_RESEND_MS;
         let mut out = Commands::default();
         if walk_due {
             out.walk = Some(walk);
             self.sent_walk = Some(walk);
-            self.since_walk_sent_s = 0.0;
+            self.since_walk_sent_ms = 0;
         }
         if self.sent_head != Some(head) {
             out.head = Some(head);
@@ -628,13 +629,14 @@ impl ActionRunner {
 
     /// One decision (see [`CommandSource::next_commands`]).
     fn decide(&mut self, observation: &Observation) -> Option<Commands> {
-        let dt_s = match self.last_timestamp_ms {
-            Some(t) => observation.timestamp_ms.wrapping_sub(t) as f64 / 1000.0,
-            None => 0.0,
+        let dt_ms = match self.last_timestamp_ms {
+            Some(t) => observation.timestamp_ms.wrapping_sub(t),
+            None => 0,
         };
+        let dt_s = dt_ms as f64 / 1000.0;
         self.last_timestamp_ms = Some(observation.timestamp_ms);
         self.elapsed_s += dt_s;
-        self.since_walk_sent_s += dt_s;
+        self.since_walk_sent_ms = self.since_walk_sent_ms.saturating_add(dt_ms as u64);
         // What the robot executed since the last observation.
         let in_force = self.sent_walk.unwrap_or(WalkCommand::STOP);
         self.odometry.advance(dt_s, in_force.forward);
@@ -672,6 +674,14 @@ impl ActionRunner {
         Some(self.emit(walk, head))
     }
 }
+
+/// An unchanged walk command is sent again after this long (by the observations' timestamps):
+/// the walk server stops after 3 s without a record. 1000 ms is 30 frames at 30 fps, the period
+/// of the bridge's lockstep heartbeat (`hw_bridge::client::LinkConfig::lockstep_walk_resend_frames`),
+/// so in lockstep the runner's re-send resets that heartbeat before it fires, and the simulator in
+/// process and the one behind `fake-aibo --lockstep` take the same walk commands on the same
+/// frames. (Free running, the bridge's own wall-clock heartbeat also keeps the walk alive.)
+pub const WALK_RESEND_MS: u64 = 1000;
 
 /// The time step, or a camera frame where none has passed yet.
 fn frame_or(dt_s: f64) -> f64 {
@@ -755,6 +765,23 @@ mod tests {
             k += 1;
         }
         assert!((r.report().odometry_m - 0.3).abs() < 0.01);
+    }
+
+    #[test]
+    fn an_unchanged_walk_is_sent_again_every_thirty_frames() {
+        // 2 m open loop: the same command for ≈ 12 s, re-sent by the timestamps' clock.
+        let mut r = ActionRunner::new(
+            Action::Forward,
+            2.0,
+            LoopMode::Open,
+            ActionParams::default(),
+        )
+        .unwrap();
+        let sent: Vec<u32> = (0..200)
+            .filter(|&k| r.next_commands(&obs(k, 500.0)).unwrap().walk.is_some())
+            .collect();
+        let expected: Vec<u32> = (0..200).step_by(30).collect();
+        assert_eq!(sent, expected);
     }
 
     #[test]

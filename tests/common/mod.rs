@@ -8,6 +8,7 @@ use aibo_nav::sim::Simulator;
 use aibo_nav::sim_robot::SimRobot;
 use aibo_nav::world::World;
 
+pub mod fake_aibo;
 pub mod render;
 pub mod snapshot;
 
