@@ -307,15 +307,30 @@ impl AiboLink {
                 waited: wait,
             })?;
         self.last_camera_seq = seq;
-        let (_, world_state) = self
-            .world_state
-            .latest()
-            .wait_for(0, wait, |_| true)?
-            .ok_or(LinkError::Timeout {
-                server: "world state",
-                what: "record",
-                waited: wait,
-            })?;
+        // The world state that goes with the frame: the first one stamped at or after it (the
+        // robot stamps both from one clock; IR readings older than the image would let a
+        // forward walk creep closer to a wall than the frame shows), waiting up to 50 ms (a
+        // world-state period and a half); failing that, the newest there is.
+        let t = image.timestamp_ms;
+        let at_or_after = |w: &WorldState| w.timestamp_ms.wrapping_sub(t) as i32 >= 0;
+        let paired =
+            self.world_state
+                .latest()
+                .wait_for(0, Duration::from_millis(50), at_or_after)?;
+        let world_state = match paired {
+            Some((_, w)) => w,
+            None => {
+                self.world_state
+                    .latest()
+                    .wait_for(0, wait, |_| true)?
+                    .ok_or(LinkError::Timeout {
+                        server: "world state",
+                        what: "record",
+                        waited: wait,
+                    })?
+                    .1
+            }
+        };
         Ok(LinkObservation {
             camera_frame: image.frame,
             image: Some(image),
