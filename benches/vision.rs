@@ -1,8 +1,10 @@
 //! Criterion benchmarks of the vision module on a 208×160 frame pair, one thread:
 //! `surf_208x160` (SURF of one frame), `match_kdtree` and `match_exhaustive` (the matching of a
 //! pair, both directions, within the groups of one sign of the Laplacian as the module matches,
-//! ratio test and mutual check; the KD-tree's time includes building the new frame's trees), `vanishing_point` (Table 3.1 from the correspondences) and `vision_step`
-//! (the whole Table 2.2 step: SURF of the new frame, its tree, matching, the vanishing point).
+//! ratio test and mutual check; the KD-tree's time includes building the new frame's trees;
+//! `match_kdtree_leaf1` is the tree with leaves of one descriptor, as `CvFeatureTree`'s),
+//! `vanishing_point` (Table 3.1 from the correspondences) and `vision_step` (the whole Table 2.2
+//! step: SURF of the new frame, its tree, matching, the vanishing point).
 //!
 //! The pair is the first two frames of the committed rendered sequence (`snapshots/vision/frames/`:
 //! a walk down the T-maze's stem, 3 camera frames apart), or, where it is missing, a synthetic
@@ -72,33 +74,41 @@ fn benches(c: &mut Criterion) {
 
     // As the vision module matches: within the groups of one sign of the Laplacian.
     let params = CorrespondenceParams::default();
-    let kd = KdTreeParams::default();
     let (ga, gb) = (
         DescriptorGroups::new(&fa, true),
         DescriptorGroups::new(&fb, true),
     );
-    let build = |g: &DescriptorGroups| -> Vec<KdTree> {
-        g.groups
-            .iter()
-            .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
-            .collect()
-    };
-    let trees_a = build(&ga);
     let mut scratch = SearchScratch::default();
-    c.bench_function("match_kdtree", |bench| {
-        bench.iter(|| {
-            let trees_b = build(&gb);
-            let mut ab = vec![NearestTwo::NONE; fa.len()];
-            let mut ba = vec![NearestTwo::NONE; fb.len()];
-            for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
-                let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
-                let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
-                scatter(&x, &xa.indices, &xb.indices, &mut ab);
-                scatter(&y, &xb.indices, &xa.indices, &mut ba);
-            }
-            black_box(correspondences(&ab, &ba, &params))
-        })
-    });
+    for (name, leaf_size) in [
+        ("match_kdtree", KdTreeParams::default().leaf_size),
+        ("match_kdtree_leaf1", 1),
+    ] {
+        let kd = KdTreeParams {
+            leaf_size,
+            ..Default::default()
+        };
+        let build = |g: &DescriptorGroups| -> Vec<KdTree> {
+            g.groups
+                .iter()
+                .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
+                .collect()
+        };
+        let trees_a = build(&ga);
+        c.bench_function(name, |bench| {
+            bench.iter(|| {
+                let trees_b = build(&gb);
+                let mut ab = vec![NearestTwo::NONE; fa.len()];
+                let mut ba = vec![NearestTwo::NONE; fb.len()];
+                for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
+                    let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
+                    let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
+                    scatter(&x, &xa.indices, &xb.indices, &mut ab);
+                    scatter(&y, &xb.indices, &xa.indices, &mut ba);
+                }
+                black_box(correspondences(&ab, &ba, &params))
+            })
+        });
+    }
     c.bench_function("match_exhaustive", |bench| {
         bench.iter(|| {
             let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);

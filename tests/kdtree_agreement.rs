@@ -1,8 +1,10 @@
 //! Guards the best-bin-first KD-tree against exhaustive search on SURF descriptors: on single
 //! frames (≤ 500 descriptors) it finds the same nearest neighbour for ≥ 90 % of the queries at
-//! the thesis's 250 leaves; on ≥ 5,000 descriptors pooled from many frames, in a tree of single
-//! descriptors (so 250 leaves are 5 % of it), a counter shows that no query scans more leaves
-//! than its budget, and the agreement there is reported.
+//! the thesis's 250 leaves, with the default leaves (at most 8 descriptors) and with leaves of
+//! one as `CvFeatureTree`'s; on ≥ 5,000 descriptors pooled from many frames, in a tree of single
+//! descriptors (so 250 leaves are 5 % of it) and in one of the default leaves (250 of some
+//! 1,000), a counter shows that no query scans more leaves than its budget and that the budget
+//! binds, and the agreement there is reported.
 
 #[path = "vision_common/mod.rs"]
 mod common;
@@ -51,22 +53,28 @@ fn agreement(
 
 #[test]
 fn on_single_frames_the_tree_agrees_with_exhaustive_search() {
-    let params = KdTreeParams::default();
     for seed in [1u64, 2, 3] {
         let a = frame_features(seed, Affine::identity());
         let b = frame_features(seed, Affine::rotate_zoom_about(0.05, 1.03, 100.0, 80.0));
         assert!(a.len() <= 500 && b.len() <= 500);
-        let tree = KdTree::build(&a.descriptors, a.descriptor_len, params.leaf_size);
-        let (share, most) = agreement(&tree, &a, &b, &params);
-        println!(
-            "frame {seed}: {} train, {} queries, {} leaves: {:.1} % agree, at most {most} leaves",
-            a.len(),
-            b.len(),
-            tree.leaf_count(),
-            100.0 * share
-        );
-        assert!(share >= 0.9, "frame {seed}: {share}");
-        assert!(most <= params.max_leaves);
+        for leaf_size in [KdTreeParams::default().leaf_size, 1] {
+            let params = KdTreeParams {
+                leaf_size,
+                ..Default::default()
+            };
+            let tree = KdTree::build(&a.descriptors, a.descriptor_len, params.leaf_size);
+            let (share, most) = agreement(&tree, &a, &b, &params);
+            println!(
+                "frame {seed}: {} train, {} queries, {} leaves of at most {leaf_size}: \
+                 {:.1} % agree, at most {most} leaves",
+                a.len(),
+                b.len(),
+                tree.leaf_count(),
+                100.0 * share
+            );
+            assert!(share >= 0.9, "frame {seed}, leaf size {leaf_size}: {share}");
+            assert!(most <= params.max_leaves);
+        }
     }
 }
 
@@ -82,23 +90,26 @@ fn on_pooled_descriptors_the_leaf_budget_holds() {
         seed += 1;
     }
     let queries = frame_features(1000, Affine::identity());
-    let params = KdTreeParams {
-        leaf_size: 1,
-        ..Default::default()
-    };
-    let tree = KdTree::build(&pooled.descriptors, pooled.descriptor_len, params.leaf_size);
-    assert!(tree.leaf_count() >= 5_000);
-    let (share, most) = agreement(&tree, &pooled, &queries, &params);
-    println!(
-        "{} pooled descriptors from {} frames, {} leaves, budget {}: at most {most} leaves per query, \
-         {:.1} % agree with exhaustive search",
-        pooled.len(),
-        seed - 10,
-        tree.leaf_count(),
-        params.max_leaves,
-        100.0 * share
-    );
-    assert!(most <= params.max_leaves, "a query scanned {most} leaves");
-    // The budget binds: some query had to stop at it.
-    assert_eq!(most, params.max_leaves);
+    // Leaves of one descriptor, as `CvFeatureTree`'s; then the default leaves, reported.
+    for leaf_size in [1, KdTreeParams::default().leaf_size] {
+        let params = KdTreeParams {
+            leaf_size,
+            ..Default::default()
+        };
+        let tree = KdTree::build(&pooled.descriptors, pooled.descriptor_len, params.leaf_size);
+        assert!(tree.leaf_count() >= 5_000 / leaf_size);
+        let (share, most) = agreement(&tree, &pooled, &queries, &params);
+        println!(
+            "{} pooled descriptors from {} frames, {} leaves of at most {leaf_size}, budget {}: \
+             at most {most} leaves per query, {:.1} % agree with exhaustive search",
+            pooled.len(),
+            seed - 10,
+            tree.leaf_count(),
+            params.max_leaves,
+            100.0 * share
+        );
+        assert!(most <= params.max_leaves, "a query scanned {most} leaves");
+        // The budget binds: some query had to stop at it.
+        assert_eq!(most, params.max_leaves);
+    }
 }

@@ -6,7 +6,9 @@
 //! 5 neighbours) 36.535 ms, 59.4 %. The time is the matching of a pair (both directions, the
 //! ratio test and the mutual check; SURF excluded; for the KD-tree, building the new frame's
 //! trees included), as there. Both match as the vision module does, within the groups of one
-//! sign of the Laplacian.
+//! sign of the Laplacian. The KD-tree runs twice: with the default leaves (at most 8
+//! descriptors; `vision::kdtree` says why) and with leaves of one descriptor, as
+//! `CvFeatureTree`'s.
 
 use std::time::Instant;
 
@@ -14,8 +16,8 @@ use serde_json::json;
 
 use crate::robot::WalkCommand;
 use crate::vision::{
-    CorrespondenceParams, DescriptorGroups, Features, KdTree, KdTreeParams, NearestTwo,
-    SearchScratch, Surf, SurfParams, correspondence_ratio, correspondences,
+    Correspondence, CorrespondenceParams, DescriptorGroups, Features, KdTree, KdTreeParams,
+    NearestTwo, SearchScratch, Surf, SurfParams, correspondence_ratio, correspondences,
     nearest_two_both_ways_grouped, scatter,
 };
 
@@ -61,9 +63,13 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         .collect();
     let params = CorrespondenceParams::default();
     let kd = KdTreeParams::default();
+    let kd1 = KdTreeParams {
+        leaf_size: 1,
+        ..KdTreeParams::default()
+    };
     let mut scratch = SearchScratch::default();
-    let mut stats = [Stats::default(), Stats::default()];
-    let (mut same, mut compared) = (0usize, 0usize);
+    let mut stats = [Stats::default(), Stats::default(), Stats::default()];
+    let (mut same, mut same1, mut compared) = (0usize, 0usize, 0usize);
     // As the vision module matches: within the groups of one sign of the Laplacian.
     let by_sign = params.same_laplacian_sign;
     for &(a, b) in &pairs {
@@ -76,66 +82,59 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         let t0 = Instant::now();
         let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);
         let exhaustive = correspondences(&ab, &ba, &params);
-        let t1 = Instant::now();
-        // A's trees were built when A was new: the pair's time builds B's only.
-        let build = |g: &DescriptorGroups| -> Vec<KdTree> {
-            g.groups
-                .iter()
-                .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
-                .collect()
-        };
-        let trees_a = build(&ga);
-        let t1b = Instant::now();
-        let trees_b = build(&gb);
-        let (mut kab, mut kba) = (
-            vec![NearestTwo::NONE; fa.len()],
-            vec![NearestTwo::NONE; fb.len()],
-        );
-        for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
-            let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
-            let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
-            scatter(&x, &xa.indices, &xb.indices, &mut kab);
-            scatter(&y, &xb.indices, &xa.indices, &mut kba);
-        }
-        let kdtree = correspondences(&kab, &kba, &params);
-        let t2 = Instant::now();
-        same += ab
-            .iter()
-            .zip(&kab)
-            .filter(|(x, y)| x.best == y.best)
-            .count();
+        let exhaustive_s = t0.elapsed().as_secs_f64();
+        let (kab, kdtree, kdtree_s) = kdtree_matching(&ga, &gb, dim, &kd, &params, &mut scratch);
+        let (kab1, kdtree1, kdtree1_s) =
+            kdtree_matching(&ga, &gb, dim, &kd1, &params, &mut scratch);
+        let agreeing =
+            |k: &[NearestTwo]| ab.iter().zip(k).filter(|(x, y)| x.best == y.best).count();
+        same += agreeing(&kab);
+        same1 += agreeing(&kab1);
         compared += ab.len();
         let results = [
-            (&exhaustive, (t1 - t0).as_secs_f64()),
-            (&kdtree, (t2 - t1b).as_secs_f64()),
+            (&exhaustive, exhaustive_s),
+            (&kdtree, kdtree_s),
+            (&kdtree1, kdtree1_s),
         ];
         for (s, (corrs, seconds)) in stats.iter_mut().zip(results) {
             s.add(fa, fb, corrs, &frames[a], &frames[b], &camera, seconds);
         }
     }
-    let names = ["exhaustive", "kdtree"];
+    let names = [
+        "exhaustive".to_string(),
+        format!("kdtree (leaves ≤ {})", kd.leaf_size),
+        "kdtree (leaves of 1)".to_string(),
+    ];
     let thesis = [(120.006, 62.1), (36.535, 59.4)];
     let agreement = same as f64 / compared.max(1) as f64;
+    let agreement1 = same1 as f64 / compared.max(1) as f64;
     let ours = json!({
         "pairs": pairs.len(),
         "walking_pairs": pairs_each,
         "turning_pairs": pairs_each,
         "exhaustive": stats[0].json(),
         "kdtree": stats[1].json(),
+        "kdtree_leaf_size": kd.leaf_size,
         "kdtree_agrees_with_exhaustive_pct": pct(agreement),
+        "kdtree_leaf1": stats[2].json(),
+        "kdtree_leaf1_agrees_with_exhaustive_pct": pct(agreement1),
     });
     let timing = json!({
         "exhaustive_ms_per_pair": stats[0].ms_per_pair(),
         "kdtree_ms_per_pair": stats[1].ms_per_pair(),
+        "kdtree_leaf1_ms_per_pair": stats[2].ms_per_pair(),
     });
     let mut rows = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        rows.push(vec![
-            format!("thesis, {name}"),
-            format!("{:.1} ms", thesis[i].0),
-            format!("{:.1} %", thesis[i].1),
-            "–".to_string(),
-        ]);
+        if let Some(&(ms, share)) = thesis.get(i) {
+            let label = if i == 0 { "exhaustive" } else { "kdtree" };
+            rows.push(vec![
+                format!("thesis, {label}"),
+                format!("{ms:.1} ms"),
+                format!("{share:.1} %"),
+                "–".to_string(),
+            ]);
+        }
         rows.push(vec![
             format!("ours, {name}"),
             format!("{:.2} ms", stats[i].ms_per_pair()),
@@ -145,7 +144,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     }
     let markdown = format!(
         "Table 4.1, correspondences ({} frame pairs: {pairs_each} walking, {pairs_each} turning)\n\n{}\n\
-         KD-tree nearest neighbours equal to exhaustive search's: {:.1} %\n",
+         KD-tree nearest neighbours equal to exhaustive search's: {:.1} % (leaves of 1: {:.1} %)\n",
         pairs.len(),
         table(
             &[
@@ -156,7 +155,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             ],
             &rows
         ),
-        pct(agreement)
+        pct(agreement),
+        pct(agreement1)
     );
     Ok(ExperimentReport {
         markdown,
@@ -172,6 +172,40 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 .to_string(),
         timing,
     })
+}
+
+/// The KD-tree matching of a pair, as the vision module matches (A's trees were built when A
+/// was new: the time builds B's only): A's nearest neighbours in B, the correspondences and the
+/// seconds taken.
+fn kdtree_matching(
+    ga: &DescriptorGroups,
+    gb: &DescriptorGroups,
+    dim: usize,
+    kd: &KdTreeParams,
+    params: &CorrespondenceParams,
+    scratch: &mut SearchScratch,
+) -> (Vec<NearestTwo>, Vec<Correspondence>, f64) {
+    let build = |g: &DescriptorGroups| -> Vec<KdTree> {
+        g.groups
+            .iter()
+            .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
+            .collect()
+    };
+    let trees_a = build(ga);
+    let t0 = Instant::now();
+    let trees_b = build(gb);
+    let (mut ab, mut ba) = (
+        vec![NearestTwo::NONE; ga.len],
+        vec![NearestTwo::NONE; gb.len],
+    );
+    for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
+        let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, kd, scratch);
+        let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, kd, scratch);
+        scatter(&x, &xa.indices, &xb.indices, &mut ab);
+        scatter(&y, &xb.indices, &xa.indices, &mut ba);
+    }
+    let corrs = correspondences(&ab, &ba, params);
+    (ab, corrs, t0.elapsed().as_secs_f64())
 }
 
 /// What one method gave over the pairs.
