@@ -342,7 +342,21 @@ impl KdTree {
             loop {
                 let n = self.nodes[node as usize];
                 if n.dim == LEAF {
-                    pending.extend(n.a..n.b);
+                    // The leaf's rows are contiguous: blocks of four at once, the rest pending.
+                    let mut p = n.a;
+                    while p + 4 <= n.b {
+                        self.scan4(
+                            kernel,
+                            query,
+                            query_norm,
+                            [p, p + 1, p + 2, p + 3],
+                            k,
+                            results,
+                        );
+                        p += 4;
+                    }
+                    distances += (p - n.a) as usize;
+                    pending.extend(p..n.b);
                     leaves += 1;
                     break;
                 }
@@ -371,9 +385,9 @@ impl KdTree {
             }
             if pending.len() >= 4 {
                 distances += self.scan(kernel, query, query_norm, pending, false, k, results);
-                if results.len() == k {
-                    worst = results[k - 1].dist2;
-                }
+            }
+            if results.len() == k {
+                worst = results[k - 1].dist2;
             }
             if leaves >= max_leaves {
                 break;
@@ -419,18 +433,7 @@ impl KdTree {
         let mut i = 0;
         while i + 4 <= full {
             let ps = [pending[i], pending[i + 1], pending[i + 2], pending[i + 3]];
-            let d = kernel.dot_1x4(query, ps.map(row));
-            for (&p, &dot) in ps.iter().zip(&d) {
-                let dist2 = distance_from_dot(query_norm, self.norms[p as usize], dot);
-                insert(
-                    results,
-                    k,
-                    Neighbour {
-                        index: self.indices[p as usize],
-                        dist2,
-                    },
-                );
-            }
+            self.scan4(kernel, query, query_norm, ps, k, results);
             i += 4;
         }
         while i < full {
@@ -452,6 +455,35 @@ impl KdTree {
         }
         pending.drain(..full);
         full
+    }
+
+    /// Takes the four points `ps` into `results`, their distances from one 1×4 kernel call.
+    #[inline(always)]
+    fn scan4<K: DotKernel>(
+        &self,
+        kernel: K,
+        query: &[f32],
+        query_norm: f32,
+        ps: [u32; 4],
+        k: usize,
+        results: &mut Vec<Neighbour>,
+    ) {
+        let dim = self.dim;
+        let d = kernel.dot_1x4(
+            query,
+            ps.map(|p| &self.points[p as usize * dim..(p as usize + 1) * dim]),
+        );
+        for (&p, &dot) in ps.iter().zip(&d) {
+            let dist2 = distance_from_dot(query_norm, self.norms[p as usize], dot);
+            insert(
+                results,
+                k,
+                Neighbour {
+                    index: self.indices[p as usize],
+                    dist2,
+                },
+            );
+        }
     }
 
     /// The two nearest neighbours of every query (rows of `queries`), with what the searches
