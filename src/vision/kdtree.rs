@@ -303,11 +303,11 @@ impl KdTree {
     /// The leaves come out of the queue in the order of their bounds, whatever the distances
     /// found; the distances of their points are computed four at a time (the query read once
     /// for four rows), so the k-th best distance that prunes the queue and ends the search may
-    /// lag up to three points behind the points visited. That can only keep a cell that a fresh
-    /// distance would have dropped, never drop one it would have kept: the leaves visited are
-    /// those of a search that computed every distance at once, plus at most three leaves past
-    /// the point where that search would have found its neighbours exact and stopped; the
-    /// neighbours are the same.
+    /// not yet count up to three points already visited. That can only keep a cell that a
+    /// fresh distance would have dropped, never drop one it would have kept: the search visits
+    /// the leaves that one computing every distance at once would visit, in the same order, and
+    /// at most continues past the point where that one would have stopped with its neighbours
+    /// exact (never past the budget); the neighbours are the same.
     #[inline(always)]
     fn knn_with<'s, K: DotKernel>(
         &self,
