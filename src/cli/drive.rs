@@ -143,18 +143,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.path_length_m,
             files.trajectory.display(),
             files.summary.display(),
-        ) + &frames
-            .map(|f| {
-                format!(
-                    "wrote {} robot and {} zenith frames to {}\nwrote {} ({} frames at 10 fps)\n",
-                    f.frames,
-                    f.frames,
-                    f.frames_dir.display(),
-                    f.gif.display(),
-                    f.gif_frames
-                )
-            })
-            .unwrap_or_default()
+        ) + &super::frames_written_text(frames.as_ref())
     };
     super::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)

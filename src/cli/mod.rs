@@ -83,3 +83,20 @@ fn print_stdout(text: &str) -> std::io::Result<()> {
         other => other,
     }
 }
+
+/// The lines `drive --frames` and `act --frames` print about the frames they wrote (nothing
+/// without `--frames`).
+fn frames_written_text(frames: Option<&crate::sim_robot::FramesWritten>) -> String {
+    frames
+        .map(|f| {
+            format!(
+                "wrote {} robot and {} zenith frames to {}\nwrote {} ({} frames at 10 fps)\n",
+                f.frames,
+                f.frames,
+                f.frames_dir.display(),
+                f.gif.display(),
+                f.gif_frames
+            )
+        })
+        .unwrap_or_default()
+}
