@@ -160,7 +160,7 @@ pub fn start_fake_aibo(
         .map_err(|e| anyhow::anyhow!("{}: {e}", world_file.display()))?;
     let robot = if options.render {
         let gpu = crate::render::request_device()?;
-        let world_dir = world_file.parent().unwrap_or(Path::new("."));
+        let world_dir = crate::world::asset_dir(world_file);
         let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
         SimRobot::with_renderer(sim, renderer)
     } else {

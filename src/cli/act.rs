@@ -15,15 +15,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::Context;
-
-use super::backend::{Backend, BackendArgs, open_aibo};
+use super::backend::{BackendArgs, DrivenRobot};
 use crate::control::{Action, ActionRunner, LoopMode};
 use crate::experiments::action_params_for_world;
-use crate::recording::{DriveLimits, SummaryInputs, record_drive};
-use crate::robot::Robot;
-use crate::sim::Simulator;
-use crate::sim_robot::{FrameRecorder, SimRobot};
+use crate::recording::SummaryInputs;
 use crate::world::{DEFAULT_WORLD, World};
 
 /// Longest walk `--extent` accepts (metres).
@@ -108,26 +103,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         LoopMode::Closed
     };
-    if args.frames && args.backend.backend == Backend::Aibo {
-        anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim");
-    }
-    let (mut sim_robot, mut aibo) = match args.backend.backend {
-        Backend::Sim => {
-            let sim = Simulator::new(&world, args.seed)
-                .with_context(|| format!("{}", args.world.display()))?;
-            let robot = if args.frames || mode == LoopMode::Closed {
-                let gpu = crate::render::request_device()?;
-                let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
-                let renderer =
-                    crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
-                SimRobot::with_renderer(sim, renderer)
-            } else {
-                SimRobot::new(sim)
-            };
-            (Some(robot), None)
-        }
-        Backend::Aibo => (None, Some(open_aibo(&args.backend)?)),
-    };
+    let mut robot = DrivenRobot::open(
+        &args.backend,
+        &world,
+        &args.world,
+        args.seed,
+        mode == LoopMode::Closed,
+        args.frames,
+    )?;
     let mut runner = ActionRunner::new(args.action, extent, mode, action_params_for_world(&world))?;
     let extent_text = if args.action.is_turn() {
         format!("{}", extent.to_degrees())
@@ -147,37 +130,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
     };
     let started = Instant::now();
-    let (summary, files, frames) = match (&mut sim_robot, &mut aibo) {
-        (Some(robot), _) if args.frames => {
-            let mut recorder = FrameRecorder::new(robot, &args.out)?;
-            let (summary, files) = record_drive(
-                &mut recorder,
-                &mut runner,
-                &args.out,
-                inputs,
-                DriveLimits::default(),
-            )?;
-            (summary, files, Some(recorder.finish()?))
-        }
-        (robot, aibo) => {
-            let robot: &mut dyn Robot = match (robot, aibo) {
-                (Some(robot), _) => robot,
-                (None, Some(aibo)) => aibo,
-                (None, None) => anyhow::bail!("no robot to drive"),
-            };
-            let (summary, files) = record_drive(
-                robot,
-                &mut runner,
-                &args.out,
-                inputs,
-                DriveLimits::default(),
-            )?;
-            (summary, files, None)
-        }
-    };
-    if let Some(aibo) = aibo {
-        aibo.shutdown();
-    }
+    let (summary, files, frames) = robot.record(&mut runner, &args.out, inputs, args.frames)?;
+    robot.shutdown();
     let text = if args.json {
         summary.to_json()
     } else {

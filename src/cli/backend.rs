@@ -3,11 +3,18 @@
 //!
 //! With `aibo` the very same stack drives a real ERS-7 running stock Tekkotsu, or `aibo-nav
 //! fake-aibo`, over TCP. Lockstep is used when the robot offers it: only `fake-aibo --lockstep`
-//! does; a real Aibo runs free and its trajectory's pose columns stay empty. A command builds its
-//! `SimRobot` itself (it may attach a renderer or a frame recorder) and calls [`open_aibo`] for
-//! the other backend.
+//! does; a real Aibo runs free and its trajectory's pose columns stay empty. [`DrivenRobot`] opens
+//! either and records a drive on it (`--frames` through a frame recorder, simulator only).
+
+use std::path::Path;
+
+use anyhow::Context;
 
 use crate::aibo_robot::{AiboConfig, AiboRobot};
+use crate::recording::{CommandSource, DriveLimits, RecordedFiles, Summary, SummaryInputs};
+use crate::sim::Simulator;
+use crate::sim_robot::{FrameRecorder, FramesWritten, SimRobot};
+use crate::world::World;
 
 /// The kinds of robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -53,4 +60,87 @@ pub fn open_aibo(args: &BackendArgs) -> anyhow::Result<AiboRobot> {
     config.port_offset = args.port_offset;
     config.lockstep = None;
     AiboRobot::connect(&config).map_err(|e| anyhow::anyhow!("aibo at {host}: {e}"))
+}
+
+/// The robot a driving command (`drive`, `act`) runs.
+pub enum DrivenRobot {
+    /// The simulator, in process (with a renderer when the command needs camera frames).
+    Sim(Box<SimRobot>),
+    /// An Aibo over Tekkotsu's servers.
+    Aibo(Box<AiboRobot>),
+}
+
+impl DrivenRobot {
+    /// Opens the robot `args` names. For the simulator: `world` (loaded from `world_file`)
+    /// seeded with `seed`, rendering its cameras when `render` or `frames` asks (`frames`:
+    /// `--frames`, which needs the simulator).
+    pub fn open(
+        args: &BackendArgs,
+        world: &World,
+        world_file: &Path,
+        seed: u64,
+        render: bool,
+        frames: bool,
+    ) -> anyhow::Result<DrivenRobot> {
+        match args.backend {
+            Backend::Aibo if frames => {
+                anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim")
+            }
+            Backend::Aibo => Ok(DrivenRobot::Aibo(Box::new(open_aibo(args)?))),
+            Backend::Sim => {
+                let sim = Simulator::new(world, seed)
+                    .with_context(|| format!("{}", world_file.display()))?;
+                Ok(DrivenRobot::Sim(Box::new(if render || frames {
+                    let gpu = crate::render::request_device()?;
+                    let renderer = crate::render::Renderer::new(
+                        &gpu.device,
+                        &gpu.queue,
+                        world,
+                        crate::world::asset_dir(world_file),
+                    )?;
+                    SimRobot::with_renderer(sim, renderer)
+                } else {
+                    SimRobot::new(sim)
+                })))
+            }
+        }
+    }
+
+    /// Records a drive from `source` into `out` (`record_drive`), with `frames` also every
+    /// frame through a [`FrameRecorder`] (the simulator only: [`DrivenRobot::open`] refused
+    /// `--frames` for an Aibo).
+    pub fn record<S: CommandSource + ?Sized>(
+        &mut self,
+        source: &mut S,
+        out: &Path,
+        inputs: SummaryInputs,
+        frames: bool,
+    ) -> anyhow::Result<(Summary, RecordedFiles, Option<FramesWritten>)> {
+        let limits = DriveLimits::default();
+        Ok(match self {
+            DrivenRobot::Sim(robot) if frames => {
+                let mut recorder = FrameRecorder::new(robot.as_mut(), out)?;
+                let (summary, files) =
+                    crate::recording::record_drive(&mut recorder, source, out, inputs, limits)?;
+                (summary, files, Some(recorder.finish()?))
+            }
+            DrivenRobot::Sim(robot) => {
+                let (summary, files) =
+                    crate::recording::record_drive(robot.as_mut(), source, out, inputs, limits)?;
+                (summary, files, None)
+            }
+            DrivenRobot::Aibo(robot) => {
+                let (summary, files) =
+                    crate::recording::record_drive(robot.as_mut(), source, out, inputs, limits)?;
+                (summary, files, None)
+            }
+        })
+    }
+
+    /// Ends the run: an Aibo is stopped and its connections closed.
+    pub fn shutdown(self) {
+        if let DrivenRobot::Aibo(aibo) = self {
+            aibo.shutdown();
+        }
+    }
 }

@@ -7,10 +7,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::backend::{Backend, BackendArgs, open_aibo};
-use crate::recording::{DriveLimits, Script, SummaryInputs, record_drive};
-use crate::sim::Simulator;
-use crate::sim_robot::{FrameRecorder, SimRobot};
+use super::backend::{BackendArgs, DrivenRobot};
+use crate::recording::{Script, SummaryInputs};
 use crate::world::{DEFAULT_WORLD, World};
 
 /// Arguments of `drive`.
@@ -53,29 +51,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_noise {
         world = world.without_noise();
     }
-    if args.frames && args.backend.backend == Backend::Aibo {
-        anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim");
-    }
-    let mut aibo = match args.backend.backend {
-        Backend::Aibo => Some(open_aibo(&args.backend)?),
-        Backend::Sim => None,
-    };
-    let mut robot = match &aibo {
-        Some(_) => None,
-        None => {
-            let sim = Simulator::new(&world, args.seed)
-                .with_context(|| format!("{}", args.world.display()))?;
-            Some(if args.frames {
-                let gpu = crate::render::request_device()?;
-                let world_dir = args.world.parent().unwrap_or(std::path::Path::new("."));
-                let renderer =
-                    crate::render::Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
-                SimRobot::with_renderer(sim, renderer)
-            } else {
-                SimRobot::new(sim)
-            })
-        }
-    };
+    let mut robot = DrivenRobot::open(
+        &args.backend,
+        &world,
+        &args.world,
+        args.seed,
+        false,
+        args.frames,
+    )?;
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
@@ -85,43 +68,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         script: args.script.clone(),
     };
     let started = Instant::now();
-    let (summary, files, frames) = match (&mut robot, &mut aibo) {
-        (Some(robot), _) if args.frames => {
-            let mut recorder = FrameRecorder::new(robot, &args.out)?;
-            let (summary, files) = record_drive(
-                &mut recorder,
-                &mut script.player(),
-                &args.out,
-                inputs,
-                DriveLimits::default(),
-            )?;
-            (summary, files, Some(recorder.finish()?))
-        }
-        (Some(robot), _) => {
-            let (summary, files) = record_drive(
-                robot,
-                &mut script.player(),
-                &args.out,
-                inputs,
-                DriveLimits::default(),
-            )?;
-            (summary, files, None)
-        }
-        (None, Some(aibo)) => {
-            let (summary, files) = record_drive(
-                aibo,
-                &mut script.player(),
-                &args.out,
-                inputs,
-                DriveLimits::default(),
-            )?;
-            (summary, files, None)
-        }
-        (None, None) => anyhow::bail!("no robot to drive"),
-    };
-    if let Some(aibo) = aibo {
-        aibo.shutdown();
-    }
+    let (summary, files, frames) =
+        robot.record(&mut script.player(), &args.out, inputs, args.frames)?;
+    robot.shutdown();
     let text = if args.json {
         summary.to_json()
     } else {

@@ -4,7 +4,7 @@
 //! motion) and the head at `--head PAN,TILT,NOD` degrees; the camera pose is
 //! `sim::world_from_body ∘ sim::body_from_camera`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
@@ -122,7 +122,7 @@ pub fn head_joints(world: &World, head_deg: Triple) -> anyhow::Result<HeadJoints
 /// Runs `render`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let world = World::load(&args.world)?;
-    let world_dir = args.world.parent().unwrap_or(Path::new("."));
+    let world_dir = crate::world::asset_dir(&args.world);
     if args.depth.is_some() && args.camera != CameraKind::Robot {
         bail!("--depth needs --camera robot");
     }

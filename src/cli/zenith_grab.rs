@@ -46,7 +46,7 @@ pub fn open_source(
                 path: world.to_path_buf(),
                 reason: e.to_string(),
             })?;
-            let world_dir = world.parent().unwrap_or(std::path::Path::new("."));
+            let world_dir = crate::world::asset_dir(world);
             Ok(Box::new(SimZenith::open(&world_data, world_dir, seed)?))
         }
         #[cfg(feature = "v4l2")]

@@ -18,7 +18,7 @@
 //! markdown table.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use std::time::Instant;
 
@@ -213,7 +213,7 @@ pub fn run(
 ) -> Result<ForwardResult, ExperimentError> {
     let started = Instant::now();
     let world = World::load(&config.world_file)?;
-    let world_dir = config.world_file.parent().unwrap_or(Path::new("."));
+    let world_dir = crate::world::asset_dir(&config.world_file);
     let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
     let params = config
         .params

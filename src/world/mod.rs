@@ -118,6 +118,12 @@ pub enum WorldError {
     },
 }
 
+/// The folder a world file's relative file references (texture images) are resolved against:
+/// the file's own folder (`.` for a bare file name).
+pub fn asset_dir(world_file: &Path) -> &Path {
+    world_file.parent().unwrap_or(Path::new("."))
+}
+
 impl World {
     /// Loads and validates a world file.
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
