@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::backend::{BackendArgs, DrivenRobot};
+use super::backend::{BackendArgs, Cameras, DrivenRobot};
 use crate::control::{Action, ActionRunner, LoopMode};
 use crate::experiments::action_params_for_world;
 use crate::recording::SummaryInputs;
@@ -108,8 +108,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &world,
         &args.world,
         args.seed,
-        mode == LoopMode::Closed,
-        args.frames,
+        if args.frames {
+            Cameras::Recorded
+        } else if mode == LoopMode::Closed {
+            Cameras::Rendered
+        } else {
+            Cameras::Off
+        },
     )?;
     let mut runner = ActionRunner::new(args.action, extent, mode, action_params_for_world(&world))?;
     let extent_text = if args.action.is_turn() {
@@ -130,7 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
     };
     let started = Instant::now();
-    let (summary, files, frames) = robot.record(&mut runner, &args.out, inputs, args.frames)?;
+    let (summary, files, frames) = robot.record(&mut runner, &args.out, inputs)?;
     robot.shutdown();
     let text = if args.json {
         summary.to_json()

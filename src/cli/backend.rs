@@ -62,35 +62,52 @@ pub fn open_aibo(args: &BackendArgs) -> anyhow::Result<AiboRobot> {
     AiboRobot::connect(&config).map_err(|e| anyhow::anyhow!("aibo at {host}: {e}"))
 }
 
+/// What a driving command needs of the simulator's cameras.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cameras {
+    /// Nothing rendered (an open-loop drive).
+    Off,
+    /// The robot camera rendered into every observation (closed-loop vision).
+    Rendered,
+    /// Rendered, and every frame written as `--frames` does (the simulator only).
+    Recorded,
+}
+
 /// The robot a driving command (`drive`, `act`) runs.
 pub enum DrivenRobot {
-    /// The simulator, in process (with a renderer when the command needs camera frames).
-    Sim(Box<SimRobot>),
+    /// The simulator, in process; `recorded`: `--frames`.
+    Sim {
+        /// The robot (with a renderer unless the cameras are off).
+        robot: Box<SimRobot>,
+        /// Every frame also written (`Cameras::Recorded`).
+        recorded: bool,
+    },
     /// An Aibo over Tekkotsu's servers.
     Aibo(Box<AiboRobot>),
 }
 
 impl DrivenRobot {
     /// Opens the robot `args` names. For the simulator: `world` (loaded from `world_file`)
-    /// seeded with `seed`, rendering its cameras when `render` or `frames` asks (`frames`:
-    /// `--frames`, which needs the simulator).
+    /// seeded with `seed`, with the `cameras` the command needs; an Aibo has its own camera,
+    /// and `Cameras::Recorded` (`--frames`) is refused for it.
     pub fn open(
         args: &BackendArgs,
         world: &World,
         world_file: &Path,
         seed: u64,
-        render: bool,
-        frames: bool,
+        cameras: Cameras,
     ) -> anyhow::Result<DrivenRobot> {
         match args.backend {
-            Backend::Aibo if frames => {
+            Backend::Aibo if cameras == Cameras::Recorded => {
                 anyhow::bail!("--frames renders the simulator's cameras: it needs --backend sim")
             }
             Backend::Aibo => Ok(DrivenRobot::Aibo(Box::new(open_aibo(args)?))),
             Backend::Sim => {
                 let sim = Simulator::new(world, seed)
                     .with_context(|| format!("{}", world_file.display()))?;
-                Ok(DrivenRobot::Sim(Box::new(if render || frames {
+                let robot = if cameras == Cameras::Off {
+                    SimRobot::new(sim)
+                } else {
                     let gpu = crate::render::request_device()?;
                     let renderer = crate::render::Renderer::new(
                         &gpu.device,
@@ -99,32 +116,35 @@ impl DrivenRobot {
                         crate::world::asset_dir(world_file),
                     )?;
                     SimRobot::with_renderer(sim, renderer)
-                } else {
-                    SimRobot::new(sim)
-                })))
+                };
+                Ok(DrivenRobot::Sim {
+                    robot: Box::new(robot),
+                    recorded: cameras == Cameras::Recorded,
+                })
             }
         }
     }
 
-    /// Records a drive from `source` into `out` (`record_drive`), with `frames` also every
-    /// frame through a [`FrameRecorder`] (the simulator only: [`DrivenRobot::open`] refused
-    /// `--frames` for an Aibo).
+    /// Records a drive from `source` into `out` (`record_drive`), with `--frames` also every
+    /// frame through a [`FrameRecorder`].
     pub fn record<S: CommandSource + ?Sized>(
         &mut self,
         source: &mut S,
         out: &Path,
         inputs: SummaryInputs,
-        frames: bool,
     ) -> anyhow::Result<(Summary, RecordedFiles, Option<FramesWritten>)> {
         let limits = DriveLimits::default();
         Ok(match self {
-            DrivenRobot::Sim(robot) if frames => {
+            DrivenRobot::Sim {
+                robot,
+                recorded: true,
+            } => {
                 let mut recorder = FrameRecorder::new(robot.as_mut(), out)?;
                 let (summary, files) =
                     crate::recording::record_drive(&mut recorder, source, out, inputs, limits)?;
                 (summary, files, Some(recorder.finish()?))
             }
-            DrivenRobot::Sim(robot) => {
+            DrivenRobot::Sim { robot, .. } => {
                 let (summary, files) =
                     crate::recording::record_drive(robot.as_mut(), source, out, inputs, limits)?;
                 (summary, files, None)

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::backend::{BackendArgs, DrivenRobot};
+use super::backend::{BackendArgs, Cameras, DrivenRobot};
 use crate::recording::{Script, SummaryInputs};
 use crate::world::{DEFAULT_WORLD, World};
 
@@ -56,8 +56,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &world,
         &args.world,
         args.seed,
-        false,
-        args.frames,
+        if args.frames {
+            Cameras::Recorded
+        } else {
+            Cameras::Off
+        },
     )?;
     let inputs = SummaryInputs {
         seed: args.seed,
@@ -68,8 +71,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         script: args.script.clone(),
     };
     let started = Instant::now();
-    let (summary, files, frames) =
-        robot.record(&mut script.player(), &args.out, inputs, args.frames)?;
+    let (summary, files, frames) = robot.record(&mut script.player(), &args.out, inputs)?;
     robot.shutdown();
     let text = if args.json {
         summary.to_json()
