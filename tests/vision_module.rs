@@ -71,6 +71,36 @@ fn an_observation_without_a_frame_is_an_error() {
 }
 
 #[test]
+fn cell_and_bin_sizes_that_are_not_positive_are_refused() {
+    for bad in [0.0, -40.0, f32::NAN] {
+        let mut p = VisionParams::default();
+        p.vanishing_point.precision_px = bad;
+        assert!(
+            matches!(
+                VisionModule::new(p).unwrap_err(),
+                VisionError::NotPositive {
+                    name: "vanishing_point.precision_px",
+                    ..
+                }
+            ),
+            "{bad}"
+        );
+        let mut p = VisionParams::default();
+        p.steering.precision_rad = bad;
+        assert!(
+            matches!(
+                VisionModule::new(p).unwrap_err(),
+                VisionError::NotPositive {
+                    name: "steering.precision_rad",
+                    ..
+                }
+            ),
+            "{bad}"
+        );
+    }
+}
+
+#[test]
 fn features_are_computed_once_and_shared() {
     let frames = walk(2, (90.0, 85.0), 2);
     let mut m = VisionModule::new(VisionParams::default()).unwrap();

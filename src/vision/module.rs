@@ -142,6 +142,14 @@ pub enum VisionError {
     /// The SURF parameters cannot work.
     #[error(transparent)]
     Surf(#[from] SurfParamsError),
+    /// A cell or bin size of the estimators is not a positive number.
+    #[error("vision parameter {name} must be a positive number, got {value}")]
+    NotPositive {
+        /// The parameter, e.g. `vanishing_point.precision_px`.
+        name: &'static str,
+        /// Its value.
+        value: f32,
+    },
 }
 
 /// One frame's features, computed once and shared by every consumer.
@@ -270,6 +278,18 @@ impl VisionModule {
     /// A module with these parameters.
     pub fn new(params: VisionParams) -> Result<Self, VisionError> {
         let surf = Surf::new(params.surf.clone())?;
+        for (name, value) in [
+            (
+                "vanishing_point.precision_px",
+                params.vanishing_point.precision_px,
+            ),
+            ("steering.precision_rad", params.steering.precision_rad),
+        ] {
+            // Written so that NaN fails too.
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(VisionError::NotPositive { name, value });
+            }
+        }
         // A named sub-stream of the seed for the RANSAC draws.
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         rng.set_stream(0x5641_4e49_5348_494e); // "VANISHIN"

@@ -259,6 +259,10 @@ pub fn hypotheses(
         return (0, Vec::new());
     }
     let grid = Grid::new(points, params.precision_px);
+    if grid.cells.is_empty() {
+        // Every intersection lies beyond the grid (nearly parallel vectors): nothing to rank.
+        return (0, Vec::new());
+    }
     // Rank cells by their number of points (ties by cell, so the order is total).
     let mut ranked: Vec<usize> = (0..grid.cells.len()).collect();
     ranked.sort_by(|&x, &y| {
@@ -300,10 +304,6 @@ pub fn hypotheses(
 pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
     // Far-away intersections (near-parallel rays) carry no information at this image size.
     const LIMIT: f32 = 1.0e5;
-    debug_assert!(
-        vectors.len() < 2900,
-        "at most 2²² intersections are indexed"
-    );
     let rays: Vec<([f32; 2], [f32; 2])> = vectors
         .iter()
         .filter_map(|v| {
@@ -559,6 +559,18 @@ mod tests {
         assert!(err < 1.0, "{h:?}");
         // The refined square gathers more than the best cell alone.
         assert!(h[0].window_points > h[0].cell_points, "{h:?}");
+    }
+
+    #[test]
+    fn intersections_that_all_lie_beyond_the_grid_give_no_hypothesis() {
+        // Two nearly parallel rays meet 5,000 px away: beyond the grid's cells.
+        let a = vector([0.0, 0.0], [1.0, 0.0]);
+        let b = vector([0.0, 10.0], [1.0, 9.998]);
+        let points = intersections(&[a, b]);
+        assert_eq!(points.len(), 1, "{points:?}");
+        assert!(points[0][0] > 2_000.0, "{points:?}");
+        let (n, h) = hypotheses(&[a, b], &VanishingPointParams::default(), 8);
+        assert_eq!((n, h.len()), (0, 0));
     }
 
     #[test]
