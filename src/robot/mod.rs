@@ -26,7 +26,9 @@ pub use ers7::{
     WALK_MAX_BACKWARD_M_PER_S, WALK_MAX_FORWARD_M_PER_S, WALK_MAX_STRAFE_M_PER_S,
     WALK_MAX_TURN_RAD_PER_S,
 };
-pub use observation::{GrayFrame, GrayFrameError, HeadAngles, IrReadings, Observation};
+pub use observation::{
+    GrayFrame, GrayFrameError, HeadAngles, IrReadings, Observation, roll_pitch_from_specific_force,
+};
 
 use std::fmt;
 

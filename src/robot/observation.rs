@@ -121,15 +121,24 @@ impl Observation {
     /// measures at rest: roll > 0 is the left side up, pitch > 0 nose down (body frame x forward,
     /// y left, z up). Valid when the robot is not accelerating much.
     pub fn gravity_roll_pitch_rad(&self) -> (f32, f32) {
-        // Specific force in the body frame (x forward, y left, z up) from Tekkotsu's axes.
-        let [b, l, d] = self.accel_m_per_s2;
-        let (fx, fy, fz) = (-b, l, -d);
-        let roll = fy.atan2(fz);
-        // Nose down tips the body's +x towards the ground: gravity's reaction then has a
-        // backward component (fx < 0), so the nose-down pitch is atan2(−fx, …).
-        let pitch = (-fx).atan2((fy * fy + fz * fz).sqrt());
-        (roll, pitch)
+        roll_pitch_from_specific_force(self.accel_m_per_s2)
     }
+}
+
+/// Roll and pitch (radians; roll > 0 left side up, pitch > 0 nose down) from a specific-force
+/// reading in Tekkotsu's axes (backward, left, downward; m/s²): gravity's direction, valid when
+/// the robot is not accelerating much (or for readings averaged over a gait cycle). The one
+/// definition of the accelerometer's attitude, for [`Observation::gravity_roll_pitch_rad`] and
+/// the vision's derotation.
+pub fn roll_pitch_from_specific_force(accel_m_per_s2: [f32; 3]) -> (f32, f32) {
+    // Specific force in the body frame (x forward, y left, z up) from Tekkotsu's axes.
+    let [b, l, d] = accel_m_per_s2;
+    let (fx, fy, fz) = (-b, l, -d);
+    let roll = libm::atan2f(fy, fz);
+    // Nose down tips the body's +x towards the ground: gravity's reaction then has a
+    // backward component (fx < 0), so the nose-down pitch is atan2(−fx, …).
+    let pitch = libm::atan2f(-fx, libm::sqrtf(fy * fy + fz * fz));
+    (roll, pitch)
 }
 
 #[cfg(test)]

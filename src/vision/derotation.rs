@@ -30,7 +30,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::robot::{HeadAngles, Observation};
+use crate::robot::{HeadAngles, Observation, roll_pitch_from_specific_force};
 
 use super::camera::CameraIntrinsics;
 
@@ -60,23 +60,6 @@ pub fn level_from_camera(head: HeadAngles, roll_rad: f32, pitch_rad: f32) -> Rot
     Rotation3::from_axis_angle(&Vector3::y_axis(), pitch_rad)
         * Rotation3::from_axis_angle(&Vector3::x_axis(), roll_rad)
         * body_from_camera_rotation(head)
-}
-
-/// The measured attitude of the camera for an observation, from its one accelerometer reading.
-pub fn measured_attitude(observation: &Observation) -> Rotation3<f32> {
-    let (roll, pitch) = observation.gravity_roll_pitch_rad();
-    level_from_camera(observation.head, roll, pitch)
-}
-
-/// Roll and pitch (radians) from a specific-force reading in Tekkotsu's axes (backward, left,
-/// downward), as [`Observation::gravity_roll_pitch_rad`] reads them.
-pub fn roll_pitch_from_accel(accel_m_per_s2: [f32; 3]) -> (f32, f32) {
-    let [b, l, d] = accel_m_per_s2;
-    let (fx, fy, fz) = (-b, l, -d);
-    (
-        libm::atan2f(fy, fz),
-        libm::atan2f(fx, libm::sqrtf(fy * fy + fz * fz)),
-    )
 }
 
 /// The mean of the last `window` accelerometer readings: gravity's direction with the gait's
@@ -120,7 +103,7 @@ impl GravityFilter {
     /// The camera's attitude for an observation: its head joints and the filtered gravity
     /// (the observation's reading added to the filter first).
     pub fn attitude(&mut self, observation: &Observation) -> Rotation3<f32> {
-        let (roll, pitch) = roll_pitch_from_accel(self.push(observation.accel_m_per_s2));
+        let (roll, pitch) = roll_pitch_from_specific_force(self.push(observation.accel_m_per_s2));
         level_from_camera(observation.head, roll, pitch)
     }
 }
@@ -173,8 +156,38 @@ mod tests {
             last = f.push([2.0, sway, -9.6]);
         }
         assert_eq!(last, [2.0, 0.0, -9.6]);
-        let (roll, pitch) = roll_pitch_from_accel(last);
-        assert!(roll.abs() < 1e-6 && (pitch - (-2.0f32).atan2(9.6)).abs() < 1e-6);
+        // A backward specific force of 2 m/s²: the nose is down, pitch > 0 (as the simulator's
+        // accelerometer and `level_from_camera` have it).
+        let (roll, pitch) = roll_pitch_from_specific_force(last);
+        assert!(roll.abs() < 1e-6 && (pitch - 2.0f32.atan2(9.6)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_nose_down_pitch_measured_by_the_accelerometer_is_derotated_away() {
+        // The body pitches nose down by 0.05 rad between A and B (the head still): the point
+        // straight ahead at A's centre appears fy·tan(0.05) above B's centre, and derotating
+        // B's pixel with the accelerometer's attitudes brings it back to the centre.
+        let g = 9.81f32;
+        let observation = |pitch: f32| Observation {
+            frame: 0,
+            timestamp_ms: 0,
+            head: HeadAngles::default(),
+            ir: Default::default(),
+            // Tekkotsu's axes: backward, left, downward.
+            accel_m_per_s2: [g * pitch.sin(), 0.0, -g * pitch.cos()],
+            image: None,
+        };
+        let a = GravityFilter::new(1).attitude(&observation(0.0));
+        let b = GravityFilter::new(1).attitude(&observation(0.05));
+        let k = CameraIntrinsics::default();
+        let p_b = [k.cx, k.cy - k.fy * 0.05f32.tan()];
+        let p_a = Derotation::between(&a, &b).apply(&k, p_b).unwrap();
+        assert!(
+            (p_a[0] - k.cx).abs() < 1e-3 && (p_a[1] - k.cy).abs() < 1e-3,
+            "{p_a:?} against ({}, {})",
+            k.cx,
+            k.cy
+        );
     }
 
     #[test]

@@ -31,7 +31,7 @@ pub use correspondence::{
     Correspondence, CorrespondenceParams, WindowPairs, correspondence_ratio, correspondences,
     passes_ratio,
 };
-pub use derotation::{Derotation, body_from_camera_rotation, level_from_camera, measured_attitude};
+pub use derotation::{Derotation, body_from_camera_rotation, level_from_camera};
 pub use kdtree::{KdTree, KdTreeParams, Neighbour, SearchScratch, SearchStats};
 pub use matching::{
     DescriptorGroup, DescriptorGroups, NearestTwo, nearest_two, nearest_two_both_ways,
