@@ -381,7 +381,12 @@ impl VisionModule {
             }
             None => (None, Estimate::NotRequested),
         };
-        let keep = self.params.ransac.baseline_frames.max(1);
+        // The thesis's estimator compares consecutive frames: only the RANSAC baseline needs
+        // older ones (each frame holds its descriptors twice and its trees).
+        let keep = match self.params.estimator {
+            EstimatorKind::Ransac => self.params.ransac.baseline_frames.max(1),
+            EstimatorKind::Thesis => 1,
+        };
         self.history.push_back(current.clone());
         while self.history.len() > keep {
             self.history.pop_front();
