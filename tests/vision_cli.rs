@@ -209,3 +209,34 @@ fn unreadable_and_empty_images_are_clear_errors() {
         assert!(!ok && err.contains(p), "{err}");
     }
 }
+
+#[test]
+fn a_pair_of_images_of_different_sizes_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, _) = frames();
+    let pa = dir.path().join("a.png");
+    save_gray(&a, &pa);
+    let pb = dir.path().join("b_small.png");
+    let small = image::imageops::crop_imm(
+        &image::GrayImage::from_raw(b.width as u32, b.height as u32, b.to_u8()).unwrap(),
+        0,
+        0,
+        104,
+        80,
+    )
+    .to_image();
+    small.save(&pb).unwrap();
+    let (ok, _, err) = aibo_nav(&[
+        "vision",
+        pa.to_str().unwrap(),
+        pb.to_str().unwrap(),
+        "--motion",
+        "forward",
+        "--json",
+    ]);
+    assert!(!ok, "different sizes should fail");
+    assert!(
+        err.contains(pb.to_str().unwrap()) && err.contains("104×80") && err.contains("208×160"),
+        "{err}"
+    );
+}

@@ -130,6 +130,17 @@ fn observation(frame: u32, image: GrayFrame) -> Observation {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let a = load_gray(&args.a)?;
     let b = load_gray(&args.b)?;
+    if (a.width(), a.height()) != (b.width(), b.height()) {
+        anyhow::bail!(
+            "{}: {}×{} pixels, but {} is {}×{}: a pair must come from one camera",
+            args.b.display(),
+            b.width(),
+            b.height(),
+            args.a.display(),
+            a.width(),
+            a.height()
+        );
+    }
     let params = VisionParams {
         matcher: match args.matcher {
             MatcherArg::Kdtree => MatcherKind::KdTree,
