@@ -20,10 +20,10 @@ mod common;
 
 use aibo_nav::robot::GrayFrame;
 use aibo_nav::vision::{
-    CorrespondenceParams, DescriptorGroups, KdTree, KdTreeParams, Motion, NearestTwo, PhaseTimings,
-    SearchScratch, Surf, SurfParams, VanishingPointParams, VisionModule, VisionParams,
-    WalkDirection, WindowPairs, correspondences, estimate_vanishing_point,
-    nearest_two_both_ways_grouped, scatter,
+    CorrespondenceParams, DescriptorGroups, KdTreeParams, Motion, PhaseTimings, SearchScratch,
+    Surf, SurfParams, VanishingPointParams, VisionModule, VisionParams, WalkDirection, WindowPairs,
+    build_group_trees, correspondences, estimate_vanishing_point, nearest_two_both_ways_grouped,
+    nearest_two_both_ways_trees,
 };
 
 /// The benchmark pair (A, B) and where it came from.
@@ -87,24 +87,12 @@ fn benches(c: &mut Criterion) {
             leaf_size,
             ..Default::default()
         };
-        let build = |g: &DescriptorGroups| -> Vec<KdTree> {
-            g.groups
-                .iter()
-                .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
-                .collect()
-        };
-        let trees_a = build(&ga);
+        let trees_a = build_group_trees(&ga, dim, kd.leaf_size);
         c.bench_function(name, |bench| {
             bench.iter(|| {
-                let trees_b = build(&gb);
-                let mut ab = vec![NearestTwo::NONE; fa.len()];
-                let mut ba = vec![NearestTwo::NONE; fb.len()];
-                for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
-                    let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, &kd, &mut scratch);
-                    let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, &kd, &mut scratch);
-                    scatter(&x, &xa.indices, &xb.indices, &mut ab);
-                    scatter(&y, &xb.indices, &xa.indices, &mut ba);
-                }
+                let trees_b = build_group_trees(&gb, dim, kd.leaf_size);
+                let (ab, ba, _) =
+                    nearest_two_both_ways_trees(&ga, &gb, &trees_a, &trees_b, &kd, &mut scratch);
                 black_box(correspondences(&ab, &ba, &params))
             })
         });

@@ -16,9 +16,9 @@ use serde_json::json;
 
 use crate::robot::WalkCommand;
 use crate::vision::{
-    Correspondence, CorrespondenceParams, DescriptorGroups, Features, KdTree, KdTreeParams,
-    NearestTwo, SearchScratch, Surf, SurfParams, correspondence_ratio, correspondences,
-    nearest_two_both_ways_grouped, scatter,
+    Correspondence, CorrespondenceParams, DescriptorGroups, Features, KdTreeParams, NearestTwo,
+    SearchScratch, Surf, SurfParams, build_group_trees, correspondence_ratio, correspondences,
+    nearest_two_both_ways_grouped, nearest_two_both_ways_trees,
 };
 
 use super::ground_truth::{match_errors_px, precision};
@@ -187,25 +187,10 @@ fn kdtree_matching(
     params: &CorrespondenceParams,
     scratch: &mut SearchScratch,
 ) -> (Vec<NearestTwo>, Vec<Correspondence>, f64) {
-    let build = |g: &DescriptorGroups| -> Vec<KdTree> {
-        g.groups
-            .iter()
-            .map(|x| KdTree::build(&x.descriptors, dim, kd.leaf_size))
-            .collect()
-    };
-    let trees_a = build(ga);
+    let trees_a = build_group_trees(ga, dim, kd.leaf_size);
     let t0 = Instant::now();
-    let trees_b = build(gb);
-    let (mut ab, mut ba) = (
-        vec![NearestTwo::NONE; ga.len],
-        vec![NearestTwo::NONE; gb.len],
-    );
-    for (g, (xa, xb)) in ga.groups.iter().zip(&gb.groups).enumerate() {
-        let (x, _) = trees_b[g].nearest_two_all(&xa.descriptors, kd, scratch);
-        let (y, _) = trees_a[g].nearest_two_all(&xb.descriptors, kd, scratch);
-        scatter(&x, &xa.indices, &xb.indices, &mut ab);
-        scatter(&y, &xb.indices, &xa.indices, &mut ba);
-    }
+    let trees_b = build_group_trees(gb, dim, kd.leaf_size);
+    let (ab, ba, _) = nearest_two_both_ways_trees(ga, gb, &trees_a, &trees_b, kd, scratch);
     let corrs = correspondences(&ab, &ba, params);
     (ab, corrs, t0.elapsed().as_secs_f64())
 }

@@ -40,7 +40,7 @@ use std::collections::BinaryHeap;
 use serde::{Deserialize, Serialize};
 
 use super::dot::{DotKernel, KernelTask, with_best_kernel};
-use super::matching::{NearestTwo, distance_from_dot, dot};
+use super::matching::{DescriptorGroups, NearestTwo, distance_from_dot, dot, scatter};
 
 /// Parameters of the tree and of its search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -118,6 +118,14 @@ pub struct SearchStats {
 }
 
 impl SearchStats {
+    /// Adds the costs of another batch of searches.
+    pub fn merge(&mut self, other: &SearchStats) {
+        self.queries += other.queries;
+        self.leaves_visited += other.leaves_visited;
+        self.max_leaves_per_query = self.max_leaves_per_query.max(other.max_leaves_per_query);
+        self.distances += other.distances;
+    }
+
     fn add(&mut self, leaves: usize, distances: usize) {
         self.queries += 1;
         self.leaves_visited += leaves;
@@ -608,6 +616,40 @@ fn insert(results: &mut Vec<Neighbour>, k: usize, n: Neighbour) {
         .position(|r| before(&n, r))
         .unwrap_or(results.len());
     results.insert(pos, n);
+}
+
+/// One tree per matching group of a frame (the groups' descriptors, `dim` values each).
+pub fn build_group_trees(groups: &DescriptorGroups, dim: usize, leaf_size: usize) -> Vec<KdTree> {
+    groups
+        .groups
+        .iter()
+        .map(|g| KdTree::build(&g.descriptors, dim, leaf_size))
+        .collect()
+}
+
+/// The KD-tree counterpart of `nearest_two_both_ways_grouped`: A's two nearest neighbours in B
+/// and B's in A, group by group (`trees_a`, `trees_b` from [`build_group_trees`]), indexed by
+/// frame feature, with what the searches cost.
+pub fn nearest_two_both_ways_trees(
+    a: &DescriptorGroups,
+    b: &DescriptorGroups,
+    trees_a: &[KdTree],
+    trees_b: &[KdTree],
+    params: &KdTreeParams,
+    scratch: &mut SearchScratch,
+) -> (Vec<NearestTwo>, Vec<NearestTwo>, SearchStats) {
+    let mut a_to_b = vec![NearestTwo::NONE; a.len];
+    let mut b_to_a = vec![NearestTwo::NONE; b.len];
+    let mut stats = SearchStats::default();
+    for (g, (ga, gb)) in a.groups.iter().zip(&b.groups).enumerate() {
+        let (ab, s1) = trees_b[g].nearest_two_all(&ga.descriptors, params, scratch);
+        let (ba, s2) = trees_a[g].nearest_two_all(&gb.descriptors, params, scratch);
+        scatter(&ab, &ga.indices, &gb.indices, &mut a_to_b);
+        scatter(&ba, &gb.indices, &ga.indices, &mut b_to_a);
+        stats.merge(&s1);
+        stats.merge(&s2);
+    }
+    (a_to_b, b_to_a, stats)
 }
 
 #[cfg(test)]

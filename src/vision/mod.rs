@@ -32,7 +32,10 @@ pub use correspondence::{
     passes_ratio,
 };
 pub use derotation::{Derotation, body_from_camera_rotation, level_from_camera};
-pub use kdtree::{KdTree, KdTreeParams, Neighbour, SearchScratch, SearchStats};
+pub use kdtree::{
+    KdTree, KdTreeParams, Neighbour, SearchScratch, SearchStats, build_group_trees,
+    nearest_two_both_ways_trees,
+};
 pub use matching::{
     DescriptorGroup, DescriptorGroups, NearestTwo, nearest_two, nearest_two_both_ways,
     nearest_two_both_ways_grouped, scatter, squared_distance,

@@ -36,8 +36,11 @@ use super::correspondence::{
     Correspondence, CorrespondenceParams, WindowPairs, correspondence_ratio, correspondences,
 };
 use super::derotation::{Derotation, GravityFilter};
-use super::kdtree::{KdTree, KdTreeParams, SearchScratch, SearchStats};
-use super::matching::{DescriptorGroups, NearestTwo, nearest_two_both_ways_grouped, scatter};
+use super::kdtree::{
+    KdTree, KdTreeParams, SearchScratch, SearchStats, build_group_trees,
+    nearest_two_both_ways_trees,
+};
+use super::matching::{DescriptorGroups, NearestTwo, nearest_two_both_ways_grouped};
 use super::ransac::{Flow, RansacParams, estimate_focus};
 use super::steering::{self, Steering, SteeringParams};
 use super::surf::{Features, Surf, SurfParams, SurfParamsError};
@@ -330,11 +333,7 @@ impl VisionModule {
             DescriptorGroups::new(&features, self.params.correspondence.same_laplacian_sign);
         let dim = features.descriptor_len.max(1);
         let trees = if self.params.matcher == MatcherKind::KdTree {
-            groups
-                .groups
-                .iter()
-                .map(|g| KdTree::build(&g.descriptors, dim, self.params.kdtree.leaf_size))
-                .collect()
+            build_group_trees(&groups, dim, self.params.kdtree.leaf_size)
         } else {
             Vec::new()
         };
@@ -488,25 +487,14 @@ impl VisionModule {
             && b.trees.len() == b.groups.groups.len();
         let (a_to_b, b_to_a, stats): (Vec<NearestTwo>, Vec<NearestTwo>, Option<SearchStats>) =
             if use_trees {
-                let mut ab = vec![NearestTwo::NONE; fa.len()];
-                let mut ba = vec![NearestTwo::NONE; fb.len()];
-                let mut stats = SearchStats::default();
-                for (g, (ga, gb)) in a.groups.groups.iter().zip(&b.groups.groups).enumerate() {
-                    let kd = &self.params.kdtree;
-                    let (x, s1) =
-                        b.trees[g].nearest_two_all(&ga.descriptors, kd, &mut self.scratch);
-                    let (y, s2) =
-                        a.trees[g].nearest_two_all(&gb.descriptors, kd, &mut self.scratch);
-                    scatter(&x, &ga.indices, &gb.indices, &mut ab);
-                    scatter(&y, &gb.indices, &ga.indices, &mut ba);
-                    for s in [s1, s2] {
-                        stats.queries += s.queries;
-                        stats.leaves_visited += s.leaves_visited;
-                        stats.max_leaves_per_query =
-                            stats.max_leaves_per_query.max(s.max_leaves_per_query);
-                        stats.distances += s.distances;
-                    }
-                }
+                let (ab, ba, stats) = nearest_two_both_ways_trees(
+                    &a.groups,
+                    &b.groups,
+                    &a.trees,
+                    &b.trees,
+                    &self.params.kdtree,
+                    &mut self.scratch,
+                );
                 (ab, ba, Some(stats))
             } else {
                 let (ab, ba) = nearest_two_both_ways_grouped(&a.groups, &b.groups, dim);
