@@ -333,15 +333,6 @@ pub fn intersections(vectors: &[MotionVector]) -> Vec<[f32; 2]> {
     out
 }
 
-/// ⌊x⌋ for |x| < 2⁵⁰, without a call to the maths library.
-#[inline(always)]
-fn floor_i64(x: f64) -> i64 {
-    const OFFSET: f64 = 4_503_599_627_370_496.0; // 2⁵²
-    let t = (x + OFFSET) as i64 - OFFSET as i64;
-    // x + 2⁵² rounds to an integer: step back where it rounded up.
-    if (t as f64) > x { t - 1 } else { t }
-}
-
 /// Half the side of the table of cells (cells from −FAR to FAR − 1 on each axis).
 const FAR: i64 = 32;
 
@@ -432,8 +423,9 @@ impl Grid {
         for step in 0..=steps {
             let (mut sx, mut sy) = (0.0f64, 0.0f64);
             count = 0;
-            let kx0 = floor_i64(f64::from((centre[0] - half) / self.size)) as i32;
-            let ky0 = floor_i64(f64::from((centre[1] - half) / self.size)) as i32;
+            // Floor is exact (IEEE 754), the same bits on every machine.
+            let kx0 = f64::from((centre[0] - half) / self.size).floor() as i32;
+            let ky0 = f64::from((centre[1] - half) / self.size).floor() as i32;
             for ky in ky0..=ky0 + 1 {
                 for kx in kx0..=kx0 + 1 {
                     let Ok(c) = self.cells.binary_search_by(|c| c.key.cmp(&(kx, ky))) else {
@@ -591,9 +583,6 @@ mod tests {
             g.points,
             vec![[-3.0, 2.0], [5.0, 5.0], [1.0, 1.0], [6.0, 45.0]]
         );
-        for x in [-2.5f64, -2.0, -0.0, 0.0, 0.3, 7.0, 1e9, -1e9] {
-            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
-        }
     }
 
     #[test]

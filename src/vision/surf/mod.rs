@@ -203,50 +203,6 @@ impl Surf {
         )
     }
 
-    /// Describes given keypoints (their position, scale and orientation as they are) of
-    /// `width × height` row-major 8-bit pixels, like OpenCV's `compute`.
-    pub fn describe_pixels(
-        &mut self,
-        width: usize,
-        height: usize,
-        pixels: &[u8],
-        keypoints: &[Keypoint],
-    ) -> Features {
-        assert_eq!(
-            pixels.len(),
-            width * height,
-            "pixel buffer does not match the size"
-        );
-        let dim = self.params.descriptor_len();
-        let mut features = Features {
-            width: width as u32,
-            height: height as u32,
-            keypoints: keypoints.to_vec(),
-            descriptors: vec![0.0; keypoints.len() * dim],
-            descriptor_len: dim,
-        };
-        if width == 0 || height == 0 {
-            return features;
-        }
-        self.integral.rebuild(width, height, pixels, BORDER_PX);
-        self.boxes.invalidate();
-        for (k, out) in keypoints
-            .iter()
-            .zip(features.descriptors.chunks_exact_mut(dim))
-        {
-            self.descriptor.describe(
-                &self.integral,
-                &mut self.boxes,
-                [k.x, k.y],
-                k.scale,
-                k.orientation_rad,
-                self.params.extended,
-                out,
-            );
-        }
-        features
-    }
-
     /// Detects and describes the keypoints of `width × height` row-major 8-bit pixels.
     pub fn extract_pixels(&mut self, width: usize, height: usize, pixels: &[u8]) -> Features {
         assert_eq!(
