@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use aibo_nav::experiments::ground_truth::{match_errors_px, precision};
+use aibo_nav::experiments::ground_truth::{match_errors_px, precision_counts};
 use aibo_nav::experiments::sim_run::{intrinsics, record, rendering_robot};
 use aibo_nav::robot::WalkCommand;
 use aibo_nav::vision::{FrameFeatures, Motion, VisionModule, VisionParams};
@@ -43,8 +43,8 @@ fn pooled_precision(forward: f32, turn: f32, motion: Motion, stride: usize) -> (
             &frames[a].world_from_camera,
             &f.world_from_camera,
         );
-        let (p, n) = precision(&errors, 2.0);
-        good += (p * n as f64).round() as usize;
+        let (within, n) = precision_counts(&errors, 2.0);
+        good += within;
         known += n;
         pairs += 1;
     }

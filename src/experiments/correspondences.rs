@@ -21,7 +21,7 @@ use crate::vision::{
     nearest_two_both_ways_grouped, nearest_two_both_ways_trees,
 };
 
-use super::ground_truth::{match_errors_px, precision};
+use super::ground_truth::{match_errors_px, precision_counts};
 use super::sim_run::{SimFrame, intrinsics, record, rendering_robot};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
 
@@ -228,8 +228,8 @@ impl Stats {
             &a.world_from_camera,
             &b.world_from_camera,
         );
-        let (p, n) = precision(&errors, 2.0);
-        self.correct += (p * n as f64).round() as usize;
+        let (within, n) = precision_counts(&errors, 2.0);
+        self.correct += within;
         self.known += n;
         self.seconds += seconds;
     }

@@ -9,7 +9,7 @@
 //! focus over its baseline of one gait period. Match precision: the final inliers of each pair
 //! against the depth readback, within 2 px.
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 use serde_json::json;
@@ -17,7 +17,7 @@ use serde_json::json;
 use crate::robot::WalkCommand;
 use crate::vision::{Estimate, EstimatorKind, FrameFeatures, Motion, VisionModule, VisionParams};
 
-use super::ground_truth::{match_errors_px, precision, true_heading_rad};
+use super::ground_truth::{match_errors_px, precision_counts, true_heading_rad};
 use super::sim_run::{intrinsics, record, rendering_robot};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
 
@@ -51,7 +51,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         estimator: EstimatorKind::Ransac,
         ..params.clone()
     })?;
-    let mut kept: BTreeMap<u32, Arc<FrameFeatures>> = BTreeMap::new();
+    // The thesis's module compares each of its frames with the one before.
+    let mut previous: Option<Arc<FrameFeatures>> = None;
     let mut pair_starts: VecDeque<usize> = VecDeque::new();
     let (mut ratio_sum, mut correct, mut known, mut refused) = (0.0f64, 0usize, 0usize, 0usize);
     let mut errors_deg: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
@@ -78,11 +79,13 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         }
         let step = thesis.step(&f.observation, Motion::Forward)?;
         ms += 1e3 * step.timing.total_s();
-        kept.insert(f.observation.frame, step.frame.clone());
         pair_starts.push_back(k);
-        let Some(pair) = &step.pair else { continue };
+        let fa = previous.replace(step.frame.clone());
+        let (Some(pair), Some(fa)) = (&step.pair, fa) else {
+            continue;
+        };
+        debug_assert_eq!(pair.frame_a, fa.frame);
         let a = pair.frame_a as usize;
-        let fa = &kept[&pair.frame_a];
         ratio_sum += pair.correspondence_ratio;
         let errors = match_errors_px(
             &fa.features,
@@ -93,8 +96,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             &frames[a].world_from_camera,
             &f.world_from_camera,
         );
-        let (p, n) = precision(&errors, 2.0);
-        correct += (p * n as f64).round() as usize;
+        let (within, n) = precision_counts(&errors, 2.0);
+        correct += within;
         known += n;
         match &step.estimate {
             Estimate::Heading { point, ex_rad, .. } => {
@@ -116,23 +119,11 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         while pair_starts.len() > h + 1 {
             pair_starts.pop_front();
         }
-        if kept.len() > 2 {
-            let oldest = *kept.keys().next().expect("non-empty");
-            kept.remove(&oldest);
-        }
     }
     let within = |e: &[f64], n: usize| {
         e.iter().filter(|&&x| x <= TOLERANCE_DEG).count() as f64 / n.max(1) as f64
     };
-    let median = |e: &[f64]| {
-        let mut v = e.to_vec();
-        v.sort_by(|a, b| a.total_cmp(b));
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v[v.len() / 2]
-        }
-    };
+    let median = |e: &[f64]| super::stats::median(e).unwrap_or(f64::NAN);
     let names = [
         "thesis, this pair",
         "thesis, average of h",

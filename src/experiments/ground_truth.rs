@@ -102,14 +102,12 @@ pub fn match_errors_px(
         .collect()
 }
 
-/// The share of known errors within `tolerance_px` (1 when none is known).
-pub fn precision(errors: &[Option<f64>], tolerance_px: f64) -> (f64, usize) {
-    let known: Vec<f64> = errors.iter().flatten().copied().collect();
-    if known.is_empty() {
-        return (1.0, 0);
-    }
-    let good = known.iter().filter(|&&e| e <= tolerance_px).count();
-    (good as f64 / known.len() as f64, known.len())
+/// How many of the known errors are within `tolerance_px`, and how many are known (the
+/// precision is their ratio, pooled over pairs by summing both).
+pub fn precision_counts(errors: &[Option<f64>], tolerance_px: f64) -> (usize, usize) {
+    let known = errors.iter().flatten();
+    let good = known.clone().filter(|&&e| e <= tolerance_px).count();
+    (good, known.count())
 }
 
 #[cfg(test)]

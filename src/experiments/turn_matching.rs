@@ -24,7 +24,7 @@ use crate::vision::{
     CameraIntrinsics, Estimate, FrameFeatures, Motion, VisionModule, VisionParams,
 };
 
-use super::ground_truth::{match_errors_px, precision, yaw_change_rad};
+use super::ground_truth::{match_errors_px, precision_counts, yaw_change_rad};
 use super::sim_run::{SimFrame, intrinsics, record_with_head, rendering_robot};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
 
@@ -183,8 +183,8 @@ fn evaluate(
                 &a.world_from_camera,
                 &f.world_from_camera,
             );
-            let (p, n) = precision(&errors, 2.0);
-            correct += (p * n as f64).round() as usize;
+            let (within, n) = precision_counts(&errors, 2.0);
+            correct += within;
             known += n;
             let dyaw = yaw_change_rad(&a.world_from_camera, &f.world_from_camera);
             match &step.estimate {
@@ -203,7 +203,6 @@ fn evaluate(
         }
         previous = Some(step.frame.clone());
     }
-    gains.sort_by(|a, b| a.total_cmp(b));
     Ok(Condition {
         ratio: ratio_sum / pairs.max(1) as f64,
         precision: correct as f64 / known.max(1) as f64,
@@ -211,10 +210,6 @@ fn evaluate(
         refused,
         right_sign,
         signed,
-        gain: if gains.is_empty() {
-            f64::NAN
-        } else {
-            gains[gains.len() / 2]
-        },
+        gain: super::stats::median(&gains).unwrap_or(f64::NAN),
     })
 }
