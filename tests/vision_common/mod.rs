@@ -76,16 +76,9 @@ pub fn texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> 
         let ellipse = rng.random_bool(0.5);
         let (c, s) = (angle.cos(), angle.sin());
         let r = a.max(b) + 3.0 * k;
-        let (x0, x1) = (
-            ((cx - r).floor().max(0.0)) as usize,
-            ((cx + r).ceil() as usize).min(width),
-        );
-        let (y0, y1) = (
-            ((cy - r).floor().max(0.0)) as usize,
-            ((cy + r).ceil() as usize).min(height),
-        );
-        for y in y0..y1 {
-            for x in x0..x1 {
+        let (xs, ys) = (span(cx, r, width), span(cy, r, height));
+        for y in ys {
+            for x in xs.clone() {
                 let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
                 let (p, q) = (c * dx + s * dy, -s * dx + c * dy);
                 // Signed distance (approximate), negative inside.
@@ -112,16 +105,9 @@ pub fn texture_scaled(width: usize, height: usize, seed: u64, factor: usize) -> 
         let amp = rng.random_range(-60.0..60.0f32);
         let (dx, dy) = (angle.cos(), angle.sin());
         let r = len + half + 2.0 * k;
-        let (xa, xb) = (
-            ((x0 - r).floor().max(0.0)) as usize,
-            ((x0 + r).ceil() as usize).min(width),
-        );
-        let (ya, yb) = (
-            ((y0 - r).floor().max(0.0)) as usize,
-            ((y0 + r).ceil() as usize).min(height),
-        );
-        for y in ya..yb {
-            for x in xa..xb {
+        let (xs, ys) = (span(x0, r, width), span(y0, r, height));
+        for y in ys {
+            for x in xs.clone() {
                 let (px, py) = (x as f32 + 0.5 - x0, y as f32 + 0.5 - y0);
                 let t = (px * dx + py * dy).clamp(0.0, len);
                 let d = (px - t * dx).hypot(py - t * dy) - half;
@@ -161,16 +147,9 @@ pub fn add_blob(
     amp: f32,
 ) {
     let r = 4.0 * sigma;
-    let (x0, x1) = (
-        ((cx - r).floor().max(0.0)) as usize,
-        ((cx + r).ceil() as usize).min(width),
-    );
-    let (y0, y1) = (
-        ((cy - r).floor().max(0.0)) as usize,
-        ((cy + r).ceil() as usize).min(height),
-    );
-    for y in y0..y1 {
-        for x in x0..x1 {
+    let (xs, ys) = (span(cx, r, width), span(cy, r, height));
+    for y in ys {
+        for x in xs.clone() {
             let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
             pixels[y * width + x] += amp * (-(dx * dx + dy * dy) / (2.0 * sigma * sigma)).exp();
         }
@@ -374,16 +353,9 @@ pub fn blob_texture_scaled(width: usize, height: usize, seed: u64, factor: usize
         let amp = rng.random_range(-70.0..70.0f32);
         let (c, sn) = (angle.cos(), angle.sin());
         let r = 3.5 * sa;
-        let (x0, x1) = (
-            ((cx - r).floor().max(0.0)) as usize,
-            ((cx + r).ceil().max(0.0) as usize).min(w),
-        );
-        let (y0, y1) = (
-            ((cy - r).floor().max(0.0)) as usize,
-            ((cy + r).ceil().max(0.0) as usize).min(h),
-        );
-        for y in y0..y1 {
-            for x in x0..x1 {
+        let (xs, ys) = (span(cx, r, w), span(cy, r, h));
+        for y in ys {
+            for x in xs.clone() {
                 let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
                 let (p, q) = (c * dx + sn * dy, -sn * dx + c * dy);
                 pixels[y * w + x] +=
@@ -399,4 +371,11 @@ pub fn blob_texture_scaled(width: usize, height: usize, seed: u64, factor: usize
         height: h,
         pixels,
     }
+}
+
+/// The pixel indices within `radius` of `centre` on an axis of `len` pixels, clamped to it.
+fn span(centre: f32, radius: f32, len: usize) -> std::ops::Range<usize> {
+    let start = (centre - radius).floor().max(0.0) as usize;
+    let end = ((centre + radius).ceil().max(0.0) as usize).min(len);
+    start..end
 }
