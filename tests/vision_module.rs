@@ -185,7 +185,7 @@ fn unrelated_frames_are_refused() {
             step.estimate
         );
         assert!(
-            matches!(step.estimate, Estimate::Refused { .. }),
+            matches!(step.estimate, Estimate::Refused(_)),
             "{estimator:?}: {:?}",
             step.estimate
         );
@@ -195,7 +195,7 @@ fn unrelated_frames_are_refused() {
     m.step(&common::observation(0, a), Motion::Turn).unwrap();
     let step = m.step(&common::observation(1, b), Motion::Turn).unwrap();
     assert!(
-        matches!(step.estimate, Estimate::Refused { .. }),
+        matches!(step.estimate, Estimate::Refused(_)),
         "{:?}",
         step.estimate
     );

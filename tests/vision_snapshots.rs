@@ -103,8 +103,8 @@ fn estimates(motion: Motion, estimator: EstimatorKind, names: &[String]) -> Valu
                 "angle_deg": r2(s.angle_rad.to_degrees()),
                 "magnitude_px": r2(s.magnitude_px),
             }),
-            Estimate::Refused { reason } => {
-                json!({ "pair": [pair.frame_a, pair.frame_b], "refused": reason })
+            Estimate::Refused(reason) => {
+                json!({ "pair": [pair.frame_a, pair.frame_b], "refused": reason.to_string() })
             }
             Estimate::NotRequested => continue,
         };

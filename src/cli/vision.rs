@@ -194,7 +194,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             });
             errors = Some((s.delta_ex_rad, s.delta_ey_rad));
         }
-        Estimate::Refused { reason } => refused = Some(reason.clone()),
+        Estimate::Refused(reason) => refused = Some(reason.to_string()),
         Estimate::NotRequested => {}
     }
     let pairs = args.pairs.then(|| {

@@ -41,7 +41,7 @@ pub use matching::{
     nearest_two_both_ways_grouped, scatter, squared_distance,
 };
 pub use module::{
-    Estimate, EstimatorKind, FrameFeatures, MatcherKind, Motion, PairReport, PhaseTimings,
+    Estimate, EstimatorKind, FrameFeatures, MatcherKind, Motion, PairReport, PhaseTimings, Refusal,
     VisionError, VisionModule, VisionParams, VisionStep,
 };
 pub use motion::{BasePoints, MotionVector, motion_vectors};

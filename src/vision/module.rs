@@ -41,10 +41,12 @@ use super::kdtree::{
     nearest_two_both_ways_trees,
 };
 use super::matching::{DescriptorGroups, NearestTwo, nearest_two_both_ways_grouped};
-use super::ransac::{Flow, RansacParams, estimate_focus};
-use super::steering::{self, Steering, SteeringParams};
+use super::ransac::{Flow, RansacParams, RansacRefusal, estimate_focus};
+use super::steering::{self, Steering, SteeringParams, SteeringRefusal};
 use super::surf::{Features, Surf, SurfParams, SurfParamsError};
-use super::vanishing_point::{self, VanishingPointHistory, VanishingPointParams, WalkDirection};
+use super::vanishing_point::{
+    self, VanishingPointHistory, VanishingPointParams, VanishingPointRefusal, WalkDirection,
+};
 
 /// The motion being carried out (Table 2.2's u_k, with "none" for standing still).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -231,10 +233,21 @@ pub enum Estimate {
     /// controller to accumulate.
     Steering(Steering),
     /// The estimator refused this pair; the controller keeps its previous errors.
-    Refused {
-        /// Why, in words.
-        reason: String,
-    },
+    Refused(Refusal),
+}
+
+/// Why an estimator gave nothing for a pair (its own refusal, kept typed).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    /// Table 3.1's vanishing point.
+    #[error(transparent)]
+    VanishingPoint(#[from] VanishingPointRefusal),
+    /// Table 3.3's steering angle.
+    #[error(transparent)]
+    Steering(#[from] SteeringRefusal),
+    /// The RANSAC focus of expansion.
+    #[error(transparent)]
+    Ransac(#[from] RansacRefusal),
 }
 
 impl Estimate {
@@ -440,9 +453,7 @@ impl VisionModule {
                         pair.inliers = s.inliers.clone();
                         Estimate::Steering(s)
                     }
-                    Err(e) => Estimate::Refused {
-                        reason: e.to_string(),
-                    },
+                    Err(e) => Estimate::Refused(e.into()),
                 }
             }
             Motion::Forward | Motion::Backward => {
@@ -457,7 +468,7 @@ impl VisionModule {
                 }
             }
         };
-        if matches!(estimate, Estimate::Refused { .. }) {
+        if matches!(estimate, Estimate::Refused(_)) {
             pair.inliers.clear();
         }
         timing.refine_s += t1.elapsed().as_secs_f64();
@@ -534,9 +545,7 @@ impl VisionModule {
                     ey_rad: camera.ey_rad(averaged[1]),
                 }
             }
-            Err(e) => Estimate::Refused {
-                reason: e.to_string(),
-            },
+            Err(e) => Estimate::Refused(e.into()),
         }
     }
 
@@ -580,9 +589,7 @@ impl VisionModule {
                     ey_rad: camera.ey_rad(focus.point[1]),
                 }
             }
-            Err(e) => Estimate::Refused {
-                reason: e.to_string(),
-            },
+            Err(e) => Estimate::Refused(e.into()),
         }
     }
 }
