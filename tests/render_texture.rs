@@ -1,9 +1,10 @@
 //! Guards that the walls, floor and lab give a feature detector something to work with at the
-//! scales SURF looks at, along a drive down the T-maze's stem (issue 3, "Texture").
+//! scales SURF looks at, along a drive down the T-maze's stem (issue 3, "Texture"), and that a
+//! plot far larger than the thesis's still gets (coarser) grass within the texture-size cap.
 
 mod common;
 
-use aibo_nav::render::Renderer;
+use aibo_nav::render::{Renderer, SceneState};
 use aibo_nav::robot::{GrayFrame, Robot, WalkCommand};
 use aibo_nav::sim::Simulator;
 use aibo_nav::sim_robot::SimRobot;
@@ -124,4 +125,44 @@ fn frames_down_the_stem_are_textured_at_surf_scales_and_change_while_walking() {
         failures.is_empty(),
         "frames failing: {failures:?}\n{report}"
     );
+}
+
+#[test]
+fn a_sixty_metre_plot_renders_grass_within_the_texture_cap() {
+    // Uncapped, 2.5 mm grass texels would need a 24 000-texel-wide texture: beyond the device's
+    // limit, and about half a gigabyte painted.
+    let mut world = common::render::world_file(WORLD);
+    world.plot.length_m = 60.0;
+    let g = common::render::gpu();
+    let mut renderer = Renderer::new(
+        &g.device,
+        &g.queue,
+        &world,
+        &common::render::repo().join("worlds"),
+    )
+    .expect("the plot's texture is capped");
+    let camera = common::render::camera_at(
+        &world,
+        world.start.x_m,
+        world.start.y_m,
+        0.0,
+        common::render::head_deg(0.0, -30.0, -20.0),
+    );
+    let frame = renderer
+        .render_robot_image(
+            &camera,
+            &SceneState {
+                world_from_body: nalgebra::Isometry3::identity(),
+                time_s: 0.0,
+            },
+        )
+        .unwrap();
+    // The bottom rows see the grass just ahead: textured, not one flat grey.
+    let rows = frame.height() - 40..frame.height();
+    let floor: Vec<f64> = rows
+        .flat_map(|j| (0..frame.width()).map(move |i| (i, j)))
+        .map(|(i, j)| frame.get(i, j) as f64)
+        .collect();
+    let spread = variance(floor.iter().copied());
+    assert!(spread > 4.0, "grass variance {spread:.1}");
 }

@@ -47,6 +47,8 @@ const PLOT_SIDE_TINT: [f32; 3] = [0.12, 0.1, 0.08];
 const WALL_TEXEL_M: f64 = 0.002;
 /// Texel size of the grass (metres).
 const GRASS_TEXEL_M: f64 = 0.0025;
+/// Most texels along a painted texture's long side (plot, walls, lab walls).
+const MAX_PAINTED_TEXELS: f64 = 4096.0;
 /// Rows between the faces of a wall texture.
 const WALL_GAP_TEXELS: usize = 8;
 /// Period of the lab floor's texture (metres) and its size in texels.
@@ -234,16 +236,21 @@ impl Builder<'_> {
     fn plot(&mut self) {
         let plot = &self.world.plot;
         let (hx, hy) = (plot.length_m / 2.0, plot.width_m / 2.0);
+        // At most MAX_PAINTED_TEXELS a side, as the walls and the lab: a large plot gets coarser
+        // grass rather than a canvas of gigabytes.
+        let texel = GRASS_TEXEL_M
+            .max(plot.length_m / MAX_PAINTED_TEXELS)
+            .max(plot.width_m / MAX_PAINTED_TEXELS);
         let (w, h) = (
-            (plot.length_m / GRASS_TEXEL_M).ceil() as usize,
-            (plot.width_m / GRASS_TEXEL_M).ceil() as usize,
+            (plot.length_m / texel).ceil().max(1.0) as usize,
+            (plot.width_m / texel).ceil().max(1.0) as usize,
         );
         let texture = plot.texture.clone();
         let look = self.look(&texture, |pattern| TextureJob::Paint {
             pattern,
             width: w,
             height: h,
-            texel_m: GRASS_TEXEL_M,
+            texel_m: texel,
             stream: ("plot", 0),
         });
         let (mesh, tint) = self.mesh(look);
@@ -275,7 +282,7 @@ impl Builder<'_> {
         for (i, wall) in self.world.walls.iter().enumerate() {
             let length = wall.length_m();
             let texel = WALL_TEXEL_M
-                .max(length / 4096.0)
+                .max(length / MAX_PAINTED_TEXELS)
                 .max(wall.height_m / 2000.0);
             let width = (length / texel).ceil().max(1.0) as usize;
             let face_height = (wall.height_m / texel).ceil().max(1.0) as usize;
@@ -383,7 +390,7 @@ impl Builder<'_> {
         let is_lab = matches!(room.texture, Texture::Lab);
         // Walls, unrolled: south (x from +r to −r), west, north, east.
         let perimeter = 8.0 * r;
-        let texel = (perimeter / 4096.0).max(0.005);
+        let texel = (perimeter / MAX_PAINTED_TEXELS).max(0.005);
         let (w, h) = (
             (perimeter / texel).ceil() as usize,
             ((top - floor_z) / texel).ceil().max(1.0) as usize,
@@ -621,6 +628,54 @@ pub(crate) fn patch_mesh(patches: &[Patch], mesh: &mut Mesh) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The size of the plot's painted texture for `world` (planned only: nothing is painted).
+    fn plot_texture_size(world: &World) -> (usize, usize, f64) {
+        let mut b = Builder {
+            world,
+            world_dir: Path::new("."),
+            jobs: Vec::new(),
+            parts: Vec::new(),
+            flat: Mesh::default(),
+        };
+        b.plot();
+        match b.jobs.as_slice() {
+            [
+                TextureJob::Paint {
+                    width,
+                    height,
+                    texel_m,
+                    ..
+                },
+            ] => (*width, *height, *texel_m),
+            other => panic!("expected one painted plot texture, got {other:?}"),
+        }
+    }
+
+    fn tmaze() -> World {
+        World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap()
+    }
+
+    #[test]
+    fn the_default_plot_keeps_its_two_and_a_half_millimetre_grass() {
+        assert_eq!(plot_texture_size(&tmaze()), (1360, 1000, GRASS_TEXEL_M));
+    }
+
+    #[test]
+    fn a_hundred_metre_plot_is_painted_coarser_within_the_texel_cap() {
+        // Uncapped, 2.5 mm texels would make a 40 000 × 40 000 canvas (about 19 GB).
+        let mut world = tmaze();
+        world.plot.length_m = 100.0;
+        world.plot.width_m = 100.0;
+        let (w, h, texel) = plot_texture_size(&world);
+        assert!(w <= 4097 && h <= 4097, "{w} × {h} texels");
+        assert!((texel - 100.0 / 4096.0).abs() < 1e-12, "{texel} m texels");
+        // A long, narrow plot: capped along its length only.
+        world.plot.width_m = 2.5;
+        let (w, h, texel) = plot_texture_size(&world);
+        assert!(w <= 4097, "{w} texels long");
+        assert_eq!(h, (2.5 / texel).ceil() as usize);
+    }
 
     #[test]
     fn a_cuboid_has_outward_normals() {
