@@ -1,6 +1,7 @@
 //! Guards the `render` command: negative numbers parse, the robot camera writes a 208×160
 //! greyscale PNG and a 16-bit depth PNG in millimetres, the zenith camera a 480×360 colour PNG,
-//! and a machine without an adapter gets the clear error.
+//! and a machine without an adapter gets the clear error; `--json | head -c1` (stdout closed
+//! early) is no failure.
 
 use std::process::Command;
 
@@ -113,5 +114,27 @@ fn without_an_adapter_render_says_how_to_get_one() {
     assert!(
         stderr.contains("no graphics adapter found; on Debian/Ubuntu install mesa-vulkan-drivers"),
         "{stderr}"
+    );
+}
+
+#[test]
+fn render_json_into_a_closed_pipe_still_succeeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = aibo_nav()
+        .args([
+            "render", "--pose", "0,0,0", "--camera", "zenith", "--json", "--out",
+        ])
+        .arg(dir.path().join("zenith.png"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the reading end before the command prints (it renders first), as `head -c1` would.
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
     );
 }

@@ -174,18 +174,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "time_s": args.time,
             "adapter": gpu.info.name,
         });
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&json)?))?;
     } else {
-        println!(
+        super::print_stdout(&format!(
             "wrote {} ({width}×{height}, {camera} camera, robot at ({x:.3}, {y:.3}) m heading \
-             {yaw_deg:.1}°){}; adapter: {}",
+             {yaw_deg:.1}°){}; adapter: {}\n",
             args.out.display(),
             args.depth
                 .as_ref()
                 .map(|d| format!(", depth in mm to {}", d.display()))
                 .unwrap_or_default(),
             gpu.info.name,
-        );
+        ))?;
     }
     Ok(ExitCode::SUCCESS)
 }
