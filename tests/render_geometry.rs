@@ -1,7 +1,8 @@
 //! Guards the cameras' geometry independently of the renderer's own matrices: patches at known
 //! world points land, by their image centroid, within 1 px of where a separate pinhole formula
 //! (the world file's intrinsics and the head's kinematic chain) puts them; the zenith camera
-//! likewise, the robot's marker included; the depth at known wall points is right within 1 %.
+//! likewise, the robot's marker included; the depth at known wall points is right within 1 %;
+//! through a lens too, where the image without depth is the image with it.
 
 mod common;
 
@@ -345,16 +346,15 @@ fn with_a_lens_patches_land_where_the_distorted_pinhole_puts_them() {
         })
         .collect();
         renderer.set_patches(&patches);
-        let view = renderer
-            .render_robot(
-                &camera,
-                &SceneState {
-                    world_from_body: Isometry3::identity(),
-                    time_s: 0.0,
-                },
-            )
-            .unwrap();
+        let state = SceneState {
+            world_from_body: Isometry3::identity(),
+            time_s: 0.0,
+        };
+        let view = renderer.render_robot(&camera, &state).unwrap();
         let img = &view.image;
+        // The image alone (no depth drawn) is the same image.
+        let image_only = renderer.render_robot_image(&camera, &state).unwrap();
+        assert!(&image_only == img, "the image differs without depth");
         for p in &patches {
             let expected = project(&camera, &p.centre_m);
             let ideal = pinhole_from_world(&world, &camera, &p.centre_m);

@@ -632,11 +632,9 @@ impl Renderer {
         self.queue
             .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
         let t = &self.robot;
-        // The lens remap reads the wide image's depth bits, so it needs them drawn too.
-        let metric = t
-            .metric
-            .as_ref()
-            .filter(|_| with_depth || self.lens.is_some());
+        // Depth is drawn only when asked: the lens's grey-only remap (`fs_gray` in lens.wgsl)
+        // never reads the wide depth bits (its bind group still holds their texture, unread).
+        let metric = t.metric.as_ref().filter(|_| with_depth);
         let mut encoder = self.encode(t, metric, None);
         let all = wgpu::TextureAspect::All;
         let mut readbacks = Vec::new();
