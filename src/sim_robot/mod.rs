@@ -114,11 +114,8 @@ impl SimRobot {
     /// `Observation::image` (from `Simulator::world_from_camera` and the world).
     fn observe(&mut self) -> Result<Observation, RobotError> {
         let mut observation = self.sim.observation();
+        let state = self.scene_state();
         if let Some(renderer) = self.renderer.as_mut() {
-            let state = SceneState {
-                world_from_body: self.sim.world_from_body(),
-                time_s: self.sim.time_s(),
-            };
             let image = renderer
                 .render_robot_image(&self.sim.world_from_camera(), &state)
                 .map_err(|e| RobotError::Backend {
