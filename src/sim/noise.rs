@@ -8,6 +8,8 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::world::fnv1a64;
+
 /// A named, seeded random stream.
 #[derive(Debug, Clone)]
 pub struct NoiseStream {
@@ -50,16 +52,6 @@ impl NoiseStream {
     }
 }
 
-/// 64-bit FNV-1a: a fixed, documented hash for stream names.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,11 +86,5 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!(mean.abs() < 0.05, "mean {mean}");
         assert!((var.sqrt() - 2.0).abs() < 0.05, "σ {}", var.sqrt());
-    }
-
-    #[test]
-    fn fnv_matches_the_reference_vector() {
-        // FNV-1a 64 of "a" (from the FNV reference test vectors).
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
     }
 }

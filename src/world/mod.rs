@@ -21,6 +21,7 @@
 
 mod appearance;
 mod camera;
+mod fnv;
 mod geometry;
 mod robot_params;
 mod units;
@@ -33,6 +34,8 @@ pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
 };
 pub use validate::InvalidField;
+
+pub(crate) use fnv::fnv1a64;
 
 use std::path::{Path, PathBuf};
 

@@ -26,7 +26,7 @@ use rand_chacha::ChaCha8Rng;
 pub(crate) use paint::{Canvas, Rgb};
 
 use super::error::RenderError;
-use crate::world::Texture;
+use crate::world::{Texture, fnv1a64};
 
 /// An RGBA8 sRGB texture with its mip chain (level 0 first).
 #[derive(Debug, Clone, PartialEq)]
@@ -75,13 +75,7 @@ impl Pattern {
 /// The random stream of one material: a fixed hash of its name mixed into the world seed, and
 /// its index as the ChaCha stream.
 pub(crate) fn material_rng(world_seed: u64, name: &str, index: u64) -> ChaCha8Rng {
-    // FNV-1a, 64 bit: fixed, so that textures do not change between Rust versions.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in name.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(world_seed ^ h);
+    let mut rng = ChaCha8Rng::seed_from_u64(world_seed ^ fnv1a64(name.as_bytes()));
     rng.set_stream(index);
     rng
 }
