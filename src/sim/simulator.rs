@@ -83,7 +83,7 @@ impl Simulator {
             world: world.clone(),
             seed,
         };
-        sim.measure_all_ir();
+        sim.measure_ir([true; 3]);
         sim.read_accelerometer();
         Ok(sim)
     }
@@ -210,7 +210,7 @@ impl Simulator {
     pub fn set_pose(&mut self, x_m: f64, y_m: f64, yaw_rad: f64) {
         self.physics.set_pose(x_m, y_m, yaw_rad);
         self.accel_world = (0.0, 0.0);
-        self.measure_all_ir();
+        self.measure_ir([true; 3]);
     }
 
     /// Signed distance between the robot's collider and the nearest wall (metres; negative
@@ -236,24 +236,12 @@ impl Simulator {
         self.steps += 1;
         self.head.update(dt);
         let now = self.time_s();
-        let near_due = self.near.take_due(now);
-        let far_due = self.far.take_due(now);
-        let chest_due = self.chest.take_due(now);
-        if near_due || far_due || chest_due {
-            let rays = self.ir_rays();
-            if near_due {
-                let d = self.cast(&rays[0], self.near.cast_range_m());
-                self.near.measure(d);
-            }
-            if far_due {
-                let d = self.cast(&rays[1], self.far.cast_range_m());
-                self.far.measure(d);
-            }
-            if chest_due {
-                let d = self.cast(&rays[2], self.chest.cast_range_m());
-                self.chest.measure(d);
-            }
-        }
+        let due = [
+            self.near.take_due(now),
+            self.far.take_due(now),
+            self.chest.take_due(now),
+        ];
+        self.measure_ir(due);
     }
 
     /// Origins and beam directions (world frame) of the near, far and chest IR sensors.
@@ -274,18 +262,19 @@ impl Simulator {
         ]
     }
 
-    fn cast(&self, ray: &(Point3<f64>, Vector3<f64>), max_m: f64) -> Option<f64> {
-        self.physics.cast_ray(ray.0, ray.1, max_m)
-    }
-
-    fn measure_all_ir(&mut self) {
+    /// Measures the near, far and chest IR sensors whose `due` flag (in that order) is set.
+    fn measure_ir(&mut self, due: [bool; 3]) {
+        if !due.contains(&true) {
+            return;
+        }
         let rays = self.ir_rays();
-        let near = self.cast(&rays[0], self.near.cast_range_m());
-        let far = self.cast(&rays[1], self.far.cast_range_m());
-        let chest = self.cast(&rays[2], self.chest.cast_range_m());
-        self.near.measure(near);
-        self.far.measure(far);
-        self.chest.measure(chest);
+        let sensors = [&mut self.near, &mut self.far, &mut self.chest];
+        for ((sensor, ray), due) in sensors.into_iter().zip(&rays).zip(due) {
+            if due {
+                let d = self.physics.cast_ray(ray.0, ray.1, sensor.cast_range_m());
+                sensor.measure(d);
+            }
+        }
     }
 
     /// Reads the accelerometer: specific force (acceleration minus gravity) in the body frame,
