@@ -5,8 +5,6 @@
 //! floor through the zenith pinhole. Open-loop paths are drawn first (orange), closed-loop ones
 //! over them (white).
 
-use nalgebra::Point3;
-
 use crate::control::LoopMode;
 use crate::render::{RenderError, Renderer, SceneState};
 use crate::robot::GroundTruth;
@@ -38,8 +36,6 @@ pub fn draw_paths_over_zenith(
         world_from_body: body,
         time_s: 0.0,
     })?;
-    let camera_from_world = renderer.world_from_zenith().inverse();
-    let pinhole = renderer.zenith_pinhole();
     for wanted in [LoopMode::Open, LoopMode::Closed] {
         let colour = match wanted {
             LoopMode::Closed => CLOSED_LOOP_COLOUR,
@@ -51,9 +47,7 @@ pub fn draw_paths_over_zenith(
             }
             let pixels: Vec<(f64, f64)> = path
                 .iter()
-                .filter_map(|t| {
-                    pinhole.project(&(camera_from_world * Point3::new(t.x_m, t.y_m, 0.0)))
-                })
+                .map(|t| world.zenith_camera.project(t.x_m, t.y_m, 0.0))
                 .collect();
             draw_path(&mut image, &pixels, colour);
         }

@@ -16,8 +16,6 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Point3;
-
 use super::SimRobot;
 use crate::render::RenderError;
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
@@ -67,8 +65,8 @@ pub struct FrameRecorder<'a> {
     gif: gif::Encoder<BufWriter<File>>,
     rows: u32,
     gif_frames: u32,
-    /// The ground-truth path so far, in zenith pixels.
-    path_px: Vec<(f64, f64)>,
+    /// The ground-truth path so far, in pixels of the half-size GIF frames.
+    path_half_px: Vec<(f64, f64)>,
 }
 
 impl std::fmt::Debug for FrameRecorder<'_> {
@@ -114,7 +112,7 @@ impl<'a> FrameRecorder<'a> {
             gif,
             rows: 0,
             gif_frames: 0,
-            path_px: Vec::new(),
+            path_half_px: Vec::new(),
         })
     }
 
@@ -141,30 +139,25 @@ impl<'a> FrameRecorder<'a> {
         let k = self.rows;
         let grey = observation.image.as_ref().ok_or(FramesError::NoRenderer)?;
         let robot_path = self.frames_dir.join(format!("robot_{k:05}.png"));
-        image::GrayImage::from_raw(grey.width(), grey.height(), grey.pixels().to_vec())
-            .ok_or_else(|| write_error(&robot_path, "frame of the wrong size"))?
-            .save(&robot_path)
-            .map_err(|e| write_error(&robot_path, e))?;
+        image::save_buffer(
+            &robot_path,
+            grey.pixels(),
+            grey.width(),
+            grey.height(),
+            image::ExtendedColorType::L8,
+        )
+        .map_err(|e| write_error(&robot_path, e))?;
         let top = self.robot.render_zenith()?.ok_or(FramesError::NoRenderer)?;
         let zenith_path = self.frames_dir.join(format!("zenith_{k:05}.png"));
         top.save(&zenith_path)
             .map_err(|e| write_error(&zenith_path, e))?;
-        if let Some(renderer) = self.robot.renderer() {
-            let truth = self.robot.simulator().ground_truth();
-            let camera_from_world = renderer.world_from_zenith().inverse();
-            let floor = camera_from_world * Point3::new(truth.x_m, truth.y_m, 0.0);
-            if let Some(px) = renderer.zenith_pinhole().project(&floor) {
-                self.path_px.push(px);
-            }
-        }
+        let sim = self.robot.simulator();
+        let truth = sim.ground_truth();
+        let (u, v) = sim.world().zenith_camera.project(truth.x_m, truth.y_m, 0.0);
+        self.path_half_px.push((u / 2.0, v / 2.0));
         if k.is_multiple_of(FRAMES_PER_GIF_FRAME) {
             let mut small = half_size(&top);
-            let path: Vec<(f64, f64)> = self
-                .path_px
-                .iter()
-                .map(|&(u, v)| (u / 2.0, v / 2.0))
-                .collect();
-            draw_path(&mut small, &path, PATH_COLOUR);
+            draw_path(&mut small, &self.path_half_px, PATH_COLOUR);
             let (w, h) = (small.width() as u16, small.height() as u16);
             let mut frame = gif::Frame::from_rgb_speed(w, h, small.as_raw(), 10);
             frame.delay = (FRAMES_PER_GIF_FRAME * 100 / crate::robot::CAMERA_FPS) as u16;
