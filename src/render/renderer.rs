@@ -182,7 +182,6 @@ pub struct Renderer {
     static_vertices: wgpu::Buffer,
     static_indices: wgpu::Buffer,
     batches: Vec<Batch>,
-    white: usize,
     patches: DynamicMesh,
     /// The robot's box and marker in its body frame (zenith view only).
     robot_batch: Batch,
@@ -385,7 +384,7 @@ impl Renderer {
         let mut append = |mesh: &Mesh| {
             let base = vertices.len() as u32;
             let batch = Batch {
-                material: 0,
+                material: WHITE_MATERIAL,
                 first_index: indices.len() as u32,
                 index_count: mesh.indices.len() as u32,
             };
@@ -394,7 +393,7 @@ impl Renderer {
             batch
         };
         let mut robot_local = Mesh::default();
-        robot_mesh(&world.robot, &Isometry3::identity(), &mut robot_local);
+        robot_mesh(&world.robot, &mut robot_local);
         let robot_batch = append(&robot_local);
         let occluder_batches: Vec<Batch> = world
             .occluders
@@ -497,7 +496,6 @@ impl Renderer {
             static_vertices,
             static_indices,
             batches,
-            white: 0,
             patches,
             robot_batch,
             occluder_batches,
@@ -714,7 +712,7 @@ impl Renderer {
                 pass.set_bind_group(1, &t.materials[b.material], &[]);
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
             }
-            pass.set_bind_group(1, &t.materials[self.white], &[]);
+            pass.set_bind_group(1, &t.materials[WHITE_MATERIAL], &[]);
             let draw = |pass: &mut wgpu::RenderPass<'_>, b: &Batch, slot: u32| {
                 pass.set_bind_group(2, &self.model_group, &[slot * self.model_stride]);
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
@@ -735,6 +733,9 @@ impl Renderer {
         encoder
     }
 }
+
+/// The material of flat colours: the white 1 × 1 texture, first of the static scene's.
+const WHITE_MATERIAL: usize = 0;
 
 /// Bytes of one model matrix.
 const MODEL_BYTES: u64 = 64;

@@ -1,6 +1,7 @@
 //! The scene as triangles: the static part built once from the world (plot, maze walls, goal
-//! landmark, the lab), and the moving part rebuilt each zenith frame (the robot with its marker,
-//! the occluders), plus calibration [`Patch`]es.
+//! landmark, the lab), the moving parts (the robot with its marker, the occluders) also built
+//! once, each in its own frame, and placed each zenith frame by a model matrix, plus
+//! calibration [`Patch`]es.
 //!
 //! Every vertex carries a texture coordinate and a linear-RGB tint that multiplies the texture;
 //! flat-coloured things (the robot, the marker, the goal, flat-grey textures) use a white 1 × 1
@@ -21,7 +22,7 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::error::RenderError;
@@ -569,10 +570,11 @@ pub(crate) fn build_static_scene(
     Ok(StaticScene { textures, parts })
 }
 
-/// The robot's box and its marker in the world (zenith view only): the footprint of the
-/// simulator's collider (`length_m` × `width_m`, centred `footprint_center_x_m` ahead of the
-/// body origin), `trunk_height_m` tall with its top at [`TRUNK_TOP_IN_BODY_M`].
-pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mesh: &mut Mesh) {
+/// The robot's box and its marker in the body frame (zenith view only; the renderer places it
+/// at the body's pose): the footprint of the simulator's collider (`length_m` × `width_m`,
+/// centred `footprint_center_x_m` ahead of the body origin), `trunk_height_m` tall with its top
+/// at [`TRUNK_TOP_IN_BODY_M`].
+pub(crate) fn robot_mesh(body: &RobotBody, mesh: &mut Mesh) {
     let (hx, hy) = (body.length_m / 2.0, body.width_m / 2.0);
     let cx = body.footprint_center_x_m;
     let (z0, z1) = (
@@ -583,19 +585,18 @@ pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mes
         let x = cx + if i & 1 == 1 { hx } else { -hx };
         let y = if i & 2 == 2 { hy } else { -hy };
         let z = if i & 4 == 4 { z1 } else { z0 };
-        world_from_body * Point3::new(x, y, z)
+        Point3::new(x, y, z)
     });
     mesh.cuboid(&corners, BODY_TINT);
     let (red, blue) = marker_centres_in_body(body);
-    let up = world_from_body * Vector3::z();
     for (centre, size, colour) in [
         (red, body.marker.red_size_m, MARKER_RED),
         (blue, body.marker.blue_size_m, MARKER_BLUE),
     ] {
         let h = size / 2.0;
-        let c = [(-h, -h), (h, -h), (h, h), (-h, h)]
-            .map(|(dx, dy)| world_from_body * (centre + Vector3::new(dx, dy, 0.0)));
-        mesh.flat_quad(c, up, [0.5, 0.5], colour);
+        let c =
+            [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(dx, dy)| centre + Vector3::new(dx, dy, 0.0));
+        mesh.flat_quad(c, Vector3::z(), [0.5, 0.5], colour);
     }
 }
 
@@ -681,7 +682,7 @@ mod tests {
     fn a_cuboid_has_outward_normals() {
         let body = RobotBody::default();
         let mut mesh = Mesh::default();
-        robot_mesh(&body, &Isometry3::identity(), &mut mesh);
+        robot_mesh(&body, &mut mesh);
         // Every face's normal points away from the box centre.
         let centre = Vector3::new(
             body.footprint_center_x_m,
