@@ -20,6 +20,7 @@
 //! Each face reads left to right for someone standing in front of it. A texture file is
 //! stretched over each face whole; the caps take its centre.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Point3, Vector3};
@@ -202,6 +203,9 @@ struct Builder<'a> {
     world: &'a World,
     world_dir: &'a Path,
     jobs: Vec<TextureJob>,
+    /// The look of each texture file already registered: a file used by several surfaces is
+    /// loaded and mipmapped once.
+    files: BTreeMap<PathBuf, Look>,
     parts: Vec<(usize, Mesh)>,
     flat: Mesh,
 }
@@ -212,8 +216,14 @@ impl Builder<'_> {
         match texture {
             Texture::Flat(g) => Look::Flat(*g as f32),
             Texture::File(p) => {
-                self.jobs.push(TextureJob::File(self.world_dir.join(p)));
-                Look::Textured(self.jobs.len())
+                let path = self.world_dir.join(p);
+                if let Some(look) = self.files.get(&path) {
+                    return *look;
+                }
+                self.jobs.push(TextureJob::File(path.clone()));
+                let look = Look::Textured(self.jobs.len());
+                self.files.insert(path, look);
+                look
             }
             t => {
                 let pattern = Pattern::of(t).unwrap_or(Pattern::Posters);
@@ -551,6 +561,7 @@ pub(crate) fn build_static_scene(
         world,
         world_dir,
         jobs: Vec::new(),
+        files: BTreeMap::new(),
         parts: Vec::new(),
         flat: Mesh::default(),
     };
@@ -631,14 +642,19 @@ mod tests {
     use super::*;
 
     /// The size of the plot's painted texture for `world` (planned only: nothing is painted).
-    fn plot_texture_size(world: &World) -> (usize, usize, f64) {
-        let mut b = Builder {
+    fn builder(world: &World) -> Builder<'_> {
+        Builder {
             world,
             world_dir: Path::new("."),
             jobs: Vec::new(),
+            files: BTreeMap::new(),
             parts: Vec::new(),
             flat: Mesh::default(),
-        };
+        }
+    }
+
+    fn plot_texture_size(world: &World) -> (usize, usize, f64) {
+        let mut b = builder(world);
         b.plot();
         match b.jobs.as_slice() {
             [
@@ -676,6 +692,29 @@ mod tests {
         let (w, h, texel) = plot_texture_size(&world);
         assert!(w <= 4097, "{w} texels long");
         assert_eq!(h, (2.5 / texel).ceil() as usize);
+    }
+
+    #[test]
+    fn a_texture_file_on_several_surfaces_is_loaded_once() {
+        let mut world = tmaze();
+        for wall in &mut world.walls {
+            wall.texture = Texture::File("poster.png".into());
+        }
+        world.walls[0].texture = Texture::File("other.png".into());
+        let mut b = builder(&world);
+        b.walls();
+        let files: Vec<&PathBuf> = b
+            .jobs
+            .iter()
+            .filter_map(|j| match j {
+                TextureJob::File(p) => Some(p),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(files, [Path::new("./other.png"), Path::new("./poster.png")]);
+        // Every wall still gets its own part, drawn with its file's texture.
+        assert_eq!(b.parts.len(), world.walls.len());
+        assert!(b.parts[1..].iter().all(|(t, _)| *t == 2) && b.parts[0].0 == 1);
     }
 
     #[test]
