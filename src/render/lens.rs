@@ -356,13 +356,11 @@ impl LensRemap {
                 },
             })
         };
-        let mut attachments = vec![attachment(&self.gray_view)];
-        if with_depth {
-            attachments.push(attachment(&self.depth_view));
-        }
+        let attachments = [attachment(&self.gray_view), attachment(&self.depth_view)];
+        let used = 1 + usize::from(with_depth);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("lens"),
-            color_attachments: &attachments,
+            color_attachments: &attachments[..used],
             depth_stencil_attachment: None,
             timestamp_writes: None,
             occlusion_query_set: None,

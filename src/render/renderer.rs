@@ -187,6 +187,8 @@ pub struct Renderer {
     robot_batch: Batch,
     /// Each occluder's rectangle about its own origin (zenith view only).
     occluder_batches: Vec<Batch>,
+    /// The occluders present in the current zenith frame (kept to reuse its allocation).
+    present: Vec<usize>,
     /// Model matrices: slot 0 identity, slot 1 the robot, slot 2 + i occluder i.
     models: wgpu::Buffer,
     model_group: wgpu::BindGroup,
@@ -499,6 +501,7 @@ impl Renderer {
             patches,
             robot_batch,
             occluder_batches,
+            present: Vec::with_capacity(world.occluders.len()),
             models,
             model_group,
             model_stride,
@@ -575,7 +578,9 @@ impl Renderer {
             self.model_stride as u64,
             bytemuck::cast_slice(&robot),
         );
-        let mut present = Vec::new();
+        // The occluders present now, in a list kept between frames (no allocation per frame).
+        let mut present = std::mem::take(&mut self.present);
+        present.clear();
         for (i, o) in self.occluders.iter().enumerate() {
             if let Some((x, y)) = occluder_position_at(o, state.time_s) {
                 let at = mat4_f32(&Matrix4::new_translation(&nalgebra::Vector3::new(
@@ -596,6 +601,7 @@ impl Renderer {
         self.queue
             .write_buffer(&self.zenith.uniform, 0, bytemuck::bytes_of(&uniform));
         let mut encoder = self.encode(&self.zenith, None, Some(&present));
+        self.present = present;
         self.zenith.colour_readback.encode_copy(
             &mut encoder,
             &self.zenith.colour,
@@ -608,10 +614,10 @@ impl Renderer {
             &[&self.zenith.colour_readback],
         )?;
         let rgba = rgba.pop().unwrap_or_default();
-        let rgb: Vec<u8> = rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
+        let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+        for p in rgba.chunks_exact(4) {
+            rgb.extend_from_slice(&p[..3]);
+        }
         let p = self.zenith.pinhole;
         image::RgbImage::from_raw(p.width, p.height, rgb).ok_or_else(|| RenderError::Readback {
             message: "zenith readback has the wrong size".into(),
@@ -635,28 +641,29 @@ impl Renderer {
         let metric = t.metric.as_ref().filter(|_| with_depth);
         let mut encoder = self.encode(t, metric, None);
         let all = wgpu::TextureAspect::All;
-        let mut readbacks = Vec::new();
-        if let Some(lens) = &self.lens {
+        // The grey's staging buffer, then the depth's when asked for.
+        let (grey, depth) = if let Some(lens) = &self.lens {
             lens.encode(&mut encoder, with_depth);
             lens.gray_readback
                 .encode_copy(&mut encoder, &lens.gray, all);
-            readbacks.push(&lens.gray_readback);
-            if with_depth {
+            let depth = with_depth.then(|| {
                 lens.depth_readback
                     .encode_copy(&mut encoder, &lens.depth, all);
-                readbacks.push(&lens.depth_readback);
-            }
+                &lens.depth_readback
+            });
+            (&lens.gray_readback, depth)
         } else {
             t.colour_readback.encode_copy(&mut encoder, &t.colour, all);
-            readbacks.push(&t.colour_readback);
-            if let Some(m) = metric {
+            let depth = metric.map(|m| {
                 m.readback.encode_copy(&mut encoder, &m.texture, all);
-                readbacks.push(&m.readback);
-            }
-        }
-        let mut out =
-            submit_and_read_back(&self.device, &self.queue, encoder.finish(), &readbacks)?
-                .into_iter();
+                &m.readback
+            });
+            (&t.colour_readback, depth)
+        };
+        let both = [grey, depth.unwrap_or(grey)];
+        let readbacks = &both[..1 + usize::from(depth.is_some())];
+        let mut out = submit_and_read_back(&self.device, &self.queue, encoder.finish(), readbacks)?
+            .into_iter();
         let grey = out.next().unwrap_or_default();
         Ok((grey, out.next()))
     }
@@ -686,11 +693,14 @@ impl Renderer {
                     },
                 })
             };
-            let mut colour_attachments = vec![attachment(&t.colour_view)];
-            colour_attachments.extend(metric.map(|m| attachment(&m.view)));
+            let colour_attachments = [
+                attachment(&t.colour_view),
+                metric.and_then(|m| attachment(&m.view)),
+            ];
+            let used = 1 + usize::from(metric.is_some());
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
-                color_attachments: &colour_attachments,
+                color_attachments: &colour_attachments[..used],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &t.depth_view,
                     depth_ops: Some(wgpu::Operations {
