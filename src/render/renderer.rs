@@ -199,7 +199,15 @@ pub struct Renderer {
 
 fn uniform_of(clip_from_world: &Matrix4<f64>, lighting: &Lighting, time_s: f64) -> CameraUniform {
     let m = mat4_f32(clip_from_world);
+    // World::load normalises the direction, but a Lighting built in code need not be unit
+    // (Lighting::default()'s is about 1.06 long): the shader takes it as a unit vector.
     let (x, y, z) = lighting.direction;
+    let n = (x * x + y * y + z * z).sqrt();
+    let (x, y, z) = if n > 0.0 {
+        (x / n, y / n, z / n)
+    } else {
+        (x, y, z)
+    };
     let scale = light_scale_at(lighting, time_s);
     CameraUniform {
         clip_from_world: m,
@@ -752,13 +760,8 @@ const MODEL_BYTES: u64 = 64;
 
 /// A matrix as WGSL's column-major `mat4x4<f32>`.
 fn mat4_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
-    let mut out = [[0.0f32; 4]; 4];
-    for (c, column) in out.iter_mut().enumerate() {
-        for (r, v) in column.iter_mut().enumerate() {
-            *v = m[(r, c)] as f32;
-        }
-    }
-    out
+    // nalgebra stores columns: the array is column-major already.
+    m.cast::<f32>().into()
 }
 
 fn gray_frame(p: Pinhole, grey: Vec<u8>) -> Result<GrayFrame, RenderError> {
@@ -965,5 +968,34 @@ impl Target {
             metric,
             materials: Vec::new(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrices_go_to_the_shader_column_by_column() {
+        let m = Matrix4::from_fn(|r, c| (10 * r + c) as f64);
+        let a = mat4_f32(&m);
+        // WGSL's mat4x4 is an array of columns: a[c][r] is row r of column c.
+        assert_eq!(a[1], [1.0, 11.0, 21.0, 31.0]);
+        assert_eq!(a[3][2], 23.0);
+    }
+
+    #[test]
+    fn the_light_direction_reaches_the_shader_as_a_unit_vector() {
+        let lighting = Lighting::default();
+        let (x, y, z) = lighting.direction;
+        assert!(
+            ((x * x + y * y + z * z).sqrt() - 1.0).abs() > 0.01,
+            "default not unit"
+        );
+        let u = uniform_of(&Matrix4::identity(), &lighting, 0.0);
+        let l = u.to_light;
+        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        assert!((n - 1.0).abs() < 1e-6, "length {n}");
+        assert!(l[2] > 0.0, "towards the light: up for a light shining down");
     }
 }
