@@ -7,6 +7,7 @@
 mod common;
 
 use aibo_nav::render::{Patch, SceneState, marker_centres_in_body};
+use aibo_nav::robot::GrayFrame;
 use aibo_nav::world::World;
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -34,6 +35,43 @@ fn back_project(
 ) -> Point3<f64> {
     let c = &world.robot_camera;
     world_from_camera * Point3::new((u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z)
+}
+
+/// A white patch facing the camera, centred on the ray through pixel (u, v) at depth `z` along
+/// the optical axis (or nearer, where that ray would meet the floor first), `width_px` pixels
+/// wide at any depth.
+fn facing_patch(
+    world: &World,
+    camera: &Isometry3<f64>,
+    (u, v, z): (f64, f64, f64),
+    width_px: f64,
+) -> Patch {
+    let mut depth = z;
+    let mut centre = back_project(world, camera, u, v, depth);
+    while centre.z < 0.05 {
+        depth *= 0.8;
+        centre = back_project(world, camera, u, v, depth);
+    }
+    Patch {
+        centre_m: centre,
+        normal: camera.translation.vector - centre.coords,
+        size_m: width_px * depth / world.robot_camera.fx,
+        colour: [1.0; 3],
+    }
+}
+
+/// The centroid of a white patch in a robot-camera frame near where it is expected, and its
+/// distance from there: (u, v, pixel count, error in pixels).
+fn grey_centroid(img: &GrayFrame, expected: (f64, f64)) -> (f64, f64, usize, f64) {
+    let (u, v, n) = centroid(
+        |i, j| img.get(i, j) as f64,
+        (img.width(), img.height()),
+        expected,
+        10.0,
+        70.0,
+    );
+    let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+    (u, v, n, err)
 }
 
 /// Centroid of the pixels brighter than `threshold` within `radius` of (u, v): (u, v, count).
@@ -89,21 +127,7 @@ fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
             common::render::camera_at(&world, x, y, yaw, common::render::head_deg(pan, tilt, nod));
         let patches: Vec<Patch> = targets
             .iter()
-            .map(|&(u, v, z)| {
-                // Closer where the ray would meet the floor first; 12 px wide at any depth.
-                let mut depth = z;
-                let mut centre = back_project(&world, &camera, u, v, depth);
-                while centre.z < 0.05 {
-                    depth *= 0.8;
-                    centre = back_project(&world, &camera, u, v, depth);
-                }
-                Patch {
-                    centre_m: centre,
-                    normal: camera.translation.vector - centre.coords,
-                    size_m: 12.0 * depth / world.robot_camera.fx,
-                    colour: [1.0; 3],
-                }
-            })
+            .map(|&target| facing_patch(&world, &camera, target, 12.0))
             .collect();
         renderer.set_patches(&patches);
         let state = SceneState {
@@ -114,14 +138,7 @@ fn robot_camera_patches_land_where_the_pinhole_and_head_chain_put_them() {
         let img = &view.image;
         for p in &patches {
             let expected = pinhole_from_world(&world, &camera, &p.centre_m);
-            let (u, v, n) = centroid(
-                |i, j| img.get(i, j) as f64,
-                (img.width(), img.height()),
-                expected,
-                10.0,
-                70.0,
-            );
-            let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+            let (u, v, n, err) = grey_centroid(img, expected);
             report += &format!(
                 "pose ({x}, {y}, {yaw}°) head ({pan}, {tilt}, {nod})°: expected ({:.2}, {:.2}), centroid ({u:.2}, {v:.2}) of {n} px, error {err:.2} px\n",
                 expected.0, expected.1
@@ -330,20 +347,7 @@ fn with_a_lens_patches_land_where_the_distorted_pinhole_puts_them() {
             (192.0, 148.0, 0.3),
         ]
         .iter()
-        .map(|&(u, v, z)| {
-            let mut depth = z;
-            let mut centre = back_project(&world, &camera, u, v, depth);
-            while centre.z < 0.05 {
-                depth *= 0.8;
-                centre = back_project(&world, &camera, u, v, depth);
-            }
-            Patch {
-                centre_m: centre,
-                normal: camera.translation.vector - centre.coords,
-                size_m: 10.0 * depth / c.fx,
-                colour: [1.0; 3],
-            }
-        })
+        .map(|&target| facing_patch(&world, &camera, target, 10.0))
         .collect();
         renderer.set_patches(&patches);
         let state = SceneState {
@@ -359,14 +363,7 @@ fn with_a_lens_patches_land_where_the_distorted_pinhole_puts_them() {
             let expected = project(&camera, &p.centre_m);
             let ideal = pinhole_from_world(&world, &camera, &p.centre_m);
             let bend = ((ideal.0 - expected.0).powi(2) + (ideal.1 - expected.1).powi(2)).sqrt();
-            let (u, v, n) = centroid(
-                |i, j| img.get(i, j) as f64,
-                (img.width(), img.height()),
-                expected,
-                10.0,
-                70.0,
-            );
-            let err = ((u - expected.0).powi(2) + (v - expected.1).powi(2)).sqrt();
+            let (u, v, n, err) = grey_centroid(img, expected);
             report += &format!(
                 "head ({pan}, {tilt}, {nod})°: expected ({:.2}, {:.2}) (the lens moved it {bend:.1} px), centroid ({u:.2}, {v:.2}) of {n} px\n",
                 expected.0, expected.1
