@@ -2,8 +2,6 @@
 //! a 2 m "straight" ends less than 1 cm off its line and a 90° turn held for the right time ends
 //! within 0.5°, so that any drift seen with noise on comes from the modelled errors.
 
-use aibo_nav::world::WalkParams;
-
 mod common;
 
 /// Frames of a command held for `seconds` (the script rounds to whole frames).
@@ -14,7 +12,7 @@ fn frames(seconds: f64) -> u32 {
 #[test]
 fn straight_walk_of_two_metres_stays_within_a_centimetre_of_its_line() {
     let world = common::world("empty").without_noise();
-    let walk = WalkParams::default();
+    let walk = &world.walk;
     // With symmetric acceleration ramps the distance is speed × hold time; 12.5 s at 160 mm/s.
     let hold_s = 2.0 / walk.max_forward_m_per_s;
     assert_eq!(frames(hold_s) as f64 / 30.0, hold_s);
@@ -36,7 +34,7 @@ fn straight_walk_of_two_metres_stays_within_a_centimetre_of_its_line() {
 #[test]
 fn ninety_degree_turn_held_for_the_right_time_ends_within_half_a_degree() {
     let world = common::world("empty").without_noise();
-    let walk = WalkParams::default();
+    let walk = &world.walk;
     // Hold for a whole number of frames (0.8 s) at the turn value that makes that 90°.
     let hold_s = 0.8;
     let value = std::f64::consts::FRAC_PI_2 / (walk.max_turn_rad_per_s * hold_s);
@@ -54,7 +52,7 @@ fn ninety_degree_turn_held_for_the_right_time_ends_within_half_a_degree() {
 #[test]
 fn right_turn_at_full_rate_and_strafe_are_calibrated_too() {
     let world = common::world("empty").without_noise();
-    let walk = WalkParams::default();
+    let walk = &world.walk;
     // Full-rate right turn for 1 s: −2.03 rad.
     let (_, outcome, _) = common::drive_script(&world, 0, "walk 0,0,-1 for 1s; walk 0,0,0 for 1s");
     let end = outcome.final_ground_truth.unwrap();
