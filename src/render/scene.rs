@@ -401,7 +401,9 @@ impl Builder<'_> {
         let is_lab = matches!(room.texture, Texture::Lab);
         // Walls, unrolled: south (x from +r to −r), west, north, east.
         let perimeter = 8.0 * r;
-        let texel = (perimeter / MAX_PAINTED_TEXELS).max(0.005);
+        let texel = (perimeter / MAX_PAINTED_TEXELS)
+            .max((top - floor_z) / MAX_PAINTED_TEXELS)
+            .max(0.005);
         let (w, h) = (
             (perimeter / texel).ceil() as usize,
             ((top - floor_z) / texel).ceil().max(1.0) as usize,
@@ -692,6 +694,23 @@ mod tests {
         let (w, h, texel) = plot_texture_size(&world);
         assert!(w <= 4097, "{w} texels long");
         assert_eq!(h, (2.5 / texel).ceil() as usize);
+    }
+
+    #[test]
+    fn a_tall_lab_is_painted_within_the_texel_cap() {
+        // 100 m of room over a 100 m deep plot: 40 000 rows at the lab's 5 mm texels, uncapped.
+        let mut world = tmaze();
+        world.surroundings.room_height_m = 100.0;
+        world.plot.plot_height_m = 100.0;
+        let mut b = builder(&world);
+        b.lab();
+        let TextureJob::Paint { width, height, .. } = &b.jobs[0] else {
+            panic!("the lab walls are painted");
+        };
+        assert!(
+            *width <= 4097 && *height <= 4097,
+            "{width} × {height} texels"
+        );
     }
 
     #[test]
