@@ -182,12 +182,13 @@ pub struct Renderer {
     static_vertices: wgpu::Buffer,
     static_indices: wgpu::Buffer,
     batches: Vec<Batch>,
-    white: usize,
     patches: DynamicMesh,
     /// The robot's box and marker in its body frame (zenith view only).
     robot_batch: Batch,
     /// Each occluder's rectangle about its own origin (zenith view only).
     occluder_batches: Vec<Batch>,
+    /// The occluders present in the current zenith frame (kept to reuse its allocation).
+    present: Vec<usize>,
     /// Model matrices: slot 0 identity, slot 1 the robot, slot 2 + i occluder i.
     models: wgpu::Buffer,
     model_group: wgpu::BindGroup,
@@ -198,7 +199,15 @@ pub struct Renderer {
 
 fn uniform_of(clip_from_world: &Matrix4<f64>, lighting: &Lighting, time_s: f64) -> CameraUniform {
     let m = mat4_f32(clip_from_world);
+    // World::load normalises the direction, but a Lighting built in code need not be unit
+    // (Lighting::default()'s is about 1.06 long): the shader takes it as a unit vector.
     let (x, y, z) = lighting.direction;
+    let n = (x * x + y * y + z * z).sqrt();
+    let (x, y, z) = if n > 0.0 {
+        (x / n, y / n, z / n)
+    } else {
+        (x, y, z)
+    };
     let scale = light_scale_at(lighting, time_s);
     CameraUniform {
         clip_from_world: m,
@@ -385,7 +394,7 @@ impl Renderer {
         let mut append = |mesh: &Mesh| {
             let base = vertices.len() as u32;
             let batch = Batch {
-                material: 0,
+                material: WHITE_MATERIAL,
                 first_index: indices.len() as u32,
                 index_count: mesh.indices.len() as u32,
             };
@@ -394,7 +403,7 @@ impl Renderer {
             batch
         };
         let mut robot_local = Mesh::default();
-        robot_mesh(&world.robot, &Isometry3::identity(), &mut robot_local);
+        robot_mesh(&world.robot, &mut robot_local);
         let robot_batch = append(&robot_local);
         let occluder_batches: Vec<Batch> = world
             .occluders
@@ -497,10 +506,10 @@ impl Renderer {
             static_vertices,
             static_indices,
             batches,
-            white: 0,
             patches,
             robot_batch,
             occluder_batches,
+            present: Vec::with_capacity(world.occluders.len()),
             models,
             model_group,
             model_stride,
@@ -577,7 +586,9 @@ impl Renderer {
             self.model_stride as u64,
             bytemuck::cast_slice(&robot),
         );
-        let mut present = Vec::new();
+        // The occluders present now, in a list kept between frames (no allocation per frame).
+        let mut present = std::mem::take(&mut self.present);
+        present.clear();
         for (i, o) in self.occluders.iter().enumerate() {
             if let Some((x, y)) = occluder_position_at(o, state.time_s) {
                 let at = mat4_f32(&Matrix4::new_translation(&nalgebra::Vector3::new(
@@ -598,6 +609,7 @@ impl Renderer {
         self.queue
             .write_buffer(&self.zenith.uniform, 0, bytemuck::bytes_of(&uniform));
         let mut encoder = self.encode(&self.zenith, None, Some(&present));
+        self.present = present;
         self.zenith.colour_readback.encode_copy(
             &mut encoder,
             &self.zenith.colour,
@@ -610,10 +622,10 @@ impl Renderer {
             &[&self.zenith.colour_readback],
         )?;
         let rgba = rgba.pop().unwrap_or_default();
-        let rgb: Vec<u8> = rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
+        let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+        for p in rgba.chunks_exact(4) {
+            rgb.extend_from_slice(&p[..3]);
+        }
         let p = self.zenith.pinhole;
         image::RgbImage::from_raw(p.width, p.height, rgb).ok_or_else(|| RenderError::Readback {
             message: "zenith readback has the wrong size".into(),
@@ -632,35 +644,34 @@ impl Renderer {
         self.queue
             .write_buffer(&self.robot.uniform, 0, bytemuck::bytes_of(&uniform));
         let t = &self.robot;
-        // The lens remap reads the wide image's depth bits, so it needs them drawn too.
-        let metric = t
-            .metric
-            .as_ref()
-            .filter(|_| with_depth || self.lens.is_some());
+        // Depth is drawn only when asked: the lens's grey-only remap (`fs_gray` in lens.wgsl)
+        // never reads the wide depth bits (its bind group still holds their texture, unread).
+        let metric = t.metric.as_ref().filter(|_| with_depth);
         let mut encoder = self.encode(t, metric, None);
         let all = wgpu::TextureAspect::All;
-        let mut readbacks = Vec::new();
-        if let Some(lens) = &self.lens {
+        // The grey's staging buffer, then the depth's when asked for.
+        let (grey, depth) = if let Some(lens) = &self.lens {
             lens.encode(&mut encoder, with_depth);
             lens.gray_readback
                 .encode_copy(&mut encoder, &lens.gray, all);
-            readbacks.push(&lens.gray_readback);
-            if with_depth {
+            let depth = with_depth.then(|| {
                 lens.depth_readback
                     .encode_copy(&mut encoder, &lens.depth, all);
-                readbacks.push(&lens.depth_readback);
-            }
+                &lens.depth_readback
+            });
+            (&lens.gray_readback, depth)
         } else {
             t.colour_readback.encode_copy(&mut encoder, &t.colour, all);
-            readbacks.push(&t.colour_readback);
-            if let Some(m) = metric {
+            let depth = metric.map(|m| {
                 m.readback.encode_copy(&mut encoder, &m.texture, all);
-                readbacks.push(&m.readback);
-            }
-        }
-        let mut out =
-            submit_and_read_back(&self.device, &self.queue, encoder.finish(), &readbacks)?
-                .into_iter();
+                &m.readback
+            });
+            (&t.colour_readback, depth)
+        };
+        let both = [grey, depth.unwrap_or(grey)];
+        let readbacks = &both[..1 + usize::from(depth.is_some())];
+        let mut out = submit_and_read_back(&self.device, &self.queue, encoder.finish(), readbacks)?
+            .into_iter();
         let grey = out.next().unwrap_or_default();
         Ok((grey, out.next()))
     }
@@ -690,11 +701,14 @@ impl Renderer {
                     },
                 })
             };
-            let mut colour_attachments = vec![attachment(&t.colour_view)];
-            colour_attachments.extend(metric.map(|m| attachment(&m.view)));
+            let colour_attachments = [
+                attachment(&t.colour_view),
+                metric.and_then(|m| attachment(&m.view)),
+            ];
+            let used = 1 + usize::from(metric.is_some());
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
-                color_attachments: &colour_attachments,
+                color_attachments: &colour_attachments[..used],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &t.depth_view,
                     depth_ops: Some(wgpu::Operations {
@@ -716,7 +730,7 @@ impl Renderer {
                 pass.set_bind_group(1, &t.materials[b.material], &[]);
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
             }
-            pass.set_bind_group(1, &t.materials[self.white], &[]);
+            pass.set_bind_group(1, &t.materials[WHITE_MATERIAL], &[]);
             let draw = |pass: &mut wgpu::RenderPass<'_>, b: &Batch, slot: u32| {
                 pass.set_bind_group(2, &self.model_group, &[slot * self.model_stride]);
                 pass.draw_indexed(b.first_index..b.first_index + b.index_count, 0, 0..1);
@@ -738,18 +752,16 @@ impl Renderer {
     }
 }
 
+/// The material of flat colours: the white 1 × 1 texture, first of the static scene's.
+const WHITE_MATERIAL: usize = 0;
+
 /// Bytes of one model matrix.
 const MODEL_BYTES: u64 = 64;
 
 /// A matrix as WGSL's column-major `mat4x4<f32>`.
 fn mat4_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
-    let mut out = [[0.0f32; 4]; 4];
-    for (c, column) in out.iter_mut().enumerate() {
-        for (r, v) in column.iter_mut().enumerate() {
-            *v = m[(r, c)] as f32;
-        }
-    }
-    out
+    // nalgebra stores columns: the array is column-major already.
+    m.cast::<f32>().into()
 }
 
 fn gray_frame(p: Pinhole, grey: Vec<u8>) -> Result<GrayFrame, RenderError> {
@@ -956,5 +968,34 @@ impl Target {
             metric,
             materials: Vec::new(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrices_go_to_the_shader_column_by_column() {
+        let m = Matrix4::from_fn(|r, c| (10 * r + c) as f64);
+        let a = mat4_f32(&m);
+        // WGSL's mat4x4 is an array of columns: a[c][r] is row r of column c.
+        assert_eq!(a[1], [1.0, 11.0, 21.0, 31.0]);
+        assert_eq!(a[3][2], 23.0);
+    }
+
+    #[test]
+    fn the_light_direction_reaches_the_shader_as_a_unit_vector() {
+        let lighting = Lighting::default();
+        let (x, y, z) = lighting.direction;
+        assert!(
+            ((x * x + y * y + z * z).sqrt() - 1.0).abs() > 0.01,
+            "default not unit"
+        );
+        let u = uniform_of(&Matrix4::identity(), &lighting, 0.0);
+        let l = u.to_light;
+        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        assert!((n - 1.0).abs() < 1e-6, "length {n}");
+        assert!(l[2] > 0.0, "towards the light: up for a light shining down");
     }
 }

@@ -1,6 +1,7 @@
 //! The scene as triangles: the static part built once from the world (plot, maze walls, goal
-//! landmark, the lab), and the moving part rebuilt each zenith frame (the robot with its marker,
-//! the occluders), plus calibration [`Patch`]es.
+//! landmark, the lab), the moving parts (the robot with its marker, the occluders) also built
+//! once, each in its own frame, and placed each zenith frame by a model matrix, plus
+//! calibration [`Patch`]es.
 //!
 //! Every vertex carries a texture coordinate and a linear-RGB tint that multiplies the texture;
 //! flat-coloured things (the robot, the marker, the goal, flat-grey textures) use a white 1 × 1
@@ -19,9 +20,10 @@
 //! Each face reads left to right for someone standing in front of it. A texture file is
 //! stretched over each face whole; the caps take its centre.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use super::error::RenderError;
@@ -47,6 +49,8 @@ const PLOT_SIDE_TINT: [f32; 3] = [0.12, 0.1, 0.08];
 const WALL_TEXEL_M: f64 = 0.002;
 /// Texel size of the grass (metres).
 const GRASS_TEXEL_M: f64 = 0.0025;
+/// Most texels along a painted texture's long side (plot, walls, lab walls).
+const MAX_PAINTED_TEXELS: f64 = 4096.0;
 /// Rows between the faces of a wall texture.
 const WALL_GAP_TEXELS: usize = 8;
 /// Period of the lab floor's texture (metres) and its size in texels.
@@ -199,6 +203,9 @@ struct Builder<'a> {
     world: &'a World,
     world_dir: &'a Path,
     jobs: Vec<TextureJob>,
+    /// The look of each texture file already registered: a file used by several surfaces is
+    /// loaded and mipmapped once.
+    files: BTreeMap<PathBuf, Look>,
     parts: Vec<(usize, Mesh)>,
     flat: Mesh,
 }
@@ -209,8 +216,14 @@ impl Builder<'_> {
         match texture {
             Texture::Flat(g) => Look::Flat(*g as f32),
             Texture::File(p) => {
-                self.jobs.push(TextureJob::File(self.world_dir.join(p)));
-                Look::Textured(self.jobs.len())
+                let path = self.world_dir.join(p);
+                if let Some(look) = self.files.get(&path) {
+                    return *look;
+                }
+                self.jobs.push(TextureJob::File(path.clone()));
+                let look = Look::Textured(self.jobs.len());
+                self.files.insert(path, look);
+                look
             }
             t => {
                 let pattern = Pattern::of(t).unwrap_or(Pattern::Posters);
@@ -234,16 +247,21 @@ impl Builder<'_> {
     fn plot(&mut self) {
         let plot = &self.world.plot;
         let (hx, hy) = (plot.length_m / 2.0, plot.width_m / 2.0);
+        // At most MAX_PAINTED_TEXELS a side, as the walls and the lab: a large plot gets coarser
+        // grass rather than a canvas of gigabytes.
+        let texel = GRASS_TEXEL_M
+            .max(plot.length_m / MAX_PAINTED_TEXELS)
+            .max(plot.width_m / MAX_PAINTED_TEXELS);
         let (w, h) = (
-            (plot.length_m / GRASS_TEXEL_M).ceil() as usize,
-            (plot.width_m / GRASS_TEXEL_M).ceil() as usize,
+            (plot.length_m / texel).ceil().max(1.0) as usize,
+            (plot.width_m / texel).ceil().max(1.0) as usize,
         );
         let texture = plot.texture.clone();
         let look = self.look(&texture, |pattern| TextureJob::Paint {
             pattern,
             width: w,
             height: h,
-            texel_m: GRASS_TEXEL_M,
+            texel_m: texel,
             stream: ("plot", 0),
         });
         let (mesh, tint) = self.mesh(look);
@@ -275,7 +293,7 @@ impl Builder<'_> {
         for (i, wall) in self.world.walls.iter().enumerate() {
             let length = wall.length_m();
             let texel = WALL_TEXEL_M
-                .max(length / 4096.0)
+                .max(length / MAX_PAINTED_TEXELS)
                 .max(wall.height_m / 2000.0);
             let width = (length / texel).ceil().max(1.0) as usize;
             let face_height = (wall.height_m / texel).ceil().max(1.0) as usize;
@@ -383,7 +401,9 @@ impl Builder<'_> {
         let is_lab = matches!(room.texture, Texture::Lab);
         // Walls, unrolled: south (x from +r to −r), west, north, east.
         let perimeter = 8.0 * r;
-        let texel = (perimeter / 4096.0).max(0.005);
+        let texel = (perimeter / MAX_PAINTED_TEXELS)
+            .max((top - floor_z) / MAX_PAINTED_TEXELS)
+            .max(0.005);
         let (w, h) = (
             (perimeter / texel).ceil() as usize,
             ((top - floor_z) / texel).ceil().max(1.0) as usize,
@@ -543,6 +563,7 @@ pub(crate) fn build_static_scene(
         world,
         world_dir,
         jobs: Vec::new(),
+        files: BTreeMap::new(),
         parts: Vec::new(),
         flat: Mesh::default(),
     };
@@ -562,10 +583,11 @@ pub(crate) fn build_static_scene(
     Ok(StaticScene { textures, parts })
 }
 
-/// The robot's box and its marker in the world (zenith view only): the footprint of the
-/// simulator's collider (`length_m` × `width_m`, centred `footprint_center_x_m` ahead of the
-/// body origin), `trunk_height_m` tall with its top at [`TRUNK_TOP_IN_BODY_M`].
-pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mesh: &mut Mesh) {
+/// The robot's box and its marker in the body frame (zenith view only; the renderer places it
+/// at the body's pose): the footprint of the simulator's collider (`length_m` × `width_m`,
+/// centred `footprint_center_x_m` ahead of the body origin), `trunk_height_m` tall with its top
+/// at [`TRUNK_TOP_IN_BODY_M`].
+pub(crate) fn robot_mesh(body: &RobotBody, mesh: &mut Mesh) {
     let (hx, hy) = (body.length_m / 2.0, body.width_m / 2.0);
     let cx = body.footprint_center_x_m;
     let (z0, z1) = (
@@ -576,19 +598,18 @@ pub(crate) fn robot_mesh(body: &RobotBody, world_from_body: &Isometry3<f64>, mes
         let x = cx + if i & 1 == 1 { hx } else { -hx };
         let y = if i & 2 == 2 { hy } else { -hy };
         let z = if i & 4 == 4 { z1 } else { z0 };
-        world_from_body * Point3::new(x, y, z)
+        Point3::new(x, y, z)
     });
     mesh.cuboid(&corners, BODY_TINT);
     let (red, blue) = marker_centres_in_body(body);
-    let up = world_from_body * Vector3::z();
     for (centre, size, colour) in [
         (red, body.marker.red_size_m, MARKER_RED),
         (blue, body.marker.blue_size_m, MARKER_BLUE),
     ] {
         let h = size / 2.0;
-        let c = [(-h, -h), (h, -h), (h, h), (-h, h)]
-            .map(|(dx, dy)| world_from_body * (centre + Vector3::new(dx, dy, 0.0)));
-        mesh.flat_quad(c, up, [0.5, 0.5], colour);
+        let c =
+            [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(dx, dy)| centre + Vector3::new(dx, dy, 0.0));
+        mesh.flat_quad(c, Vector3::z(), [0.5, 0.5], colour);
     }
 }
 
@@ -622,11 +643,104 @@ pub(crate) fn patch_mesh(patches: &[Patch], mesh: &mut Mesh) {
 mod tests {
     use super::*;
 
+    /// The size of the plot's painted texture for `world` (planned only: nothing is painted).
+    fn builder(world: &World) -> Builder<'_> {
+        Builder {
+            world,
+            world_dir: Path::new("."),
+            jobs: Vec::new(),
+            files: BTreeMap::new(),
+            parts: Vec::new(),
+            flat: Mesh::default(),
+        }
+    }
+
+    fn plot_texture_size(world: &World) -> (usize, usize, f64) {
+        let mut b = builder(world);
+        b.plot();
+        match b.jobs.as_slice() {
+            [
+                TextureJob::Paint {
+                    width,
+                    height,
+                    texel_m,
+                    ..
+                },
+            ] => (*width, *height, *texel_m),
+            other => panic!("expected one painted plot texture, got {other:?}"),
+        }
+    }
+
+    fn tmaze() -> World {
+        World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap()
+    }
+
+    #[test]
+    fn the_default_plot_keeps_its_two_and_a_half_millimetre_grass() {
+        assert_eq!(plot_texture_size(&tmaze()), (1360, 1000, GRASS_TEXEL_M));
+    }
+
+    #[test]
+    fn a_hundred_metre_plot_is_painted_coarser_within_the_texel_cap() {
+        // Uncapped, 2.5 mm texels would make a 40 000 × 40 000 canvas (about 19 GB).
+        let mut world = tmaze();
+        world.plot.length_m = 100.0;
+        world.plot.width_m = 100.0;
+        let (w, h, texel) = plot_texture_size(&world);
+        assert!(w <= 4097 && h <= 4097, "{w} × {h} texels");
+        assert!((texel - 100.0 / 4096.0).abs() < 1e-12, "{texel} m texels");
+        // A long, narrow plot: capped along its length only.
+        world.plot.width_m = 2.5;
+        let (w, h, texel) = plot_texture_size(&world);
+        assert!(w <= 4097, "{w} texels long");
+        assert_eq!(h, (2.5 / texel).ceil() as usize);
+    }
+
+    #[test]
+    fn a_tall_lab_is_painted_within_the_texel_cap() {
+        // 100 m of room over a 100 m deep plot: 40 000 rows at the lab's 5 mm texels, uncapped.
+        let mut world = tmaze();
+        world.surroundings.room_height_m = 100.0;
+        world.plot.plot_height_m = 100.0;
+        let mut b = builder(&world);
+        b.lab();
+        let TextureJob::Paint { width, height, .. } = &b.jobs[0] else {
+            panic!("the lab walls are painted");
+        };
+        assert!(
+            *width <= 4097 && *height <= 4097,
+            "{width} × {height} texels"
+        );
+    }
+
+    #[test]
+    fn a_texture_file_on_several_surfaces_is_loaded_once() {
+        let mut world = tmaze();
+        for wall in &mut world.walls {
+            wall.texture = Texture::File("poster.png".into());
+        }
+        world.walls[0].texture = Texture::File("other.png".into());
+        let mut b = builder(&world);
+        b.walls();
+        let files: Vec<&PathBuf> = b
+            .jobs
+            .iter()
+            .filter_map(|j| match j {
+                TextureJob::File(p) => Some(p),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(files, [Path::new("./other.png"), Path::new("./poster.png")]);
+        // Every wall still gets its own part, drawn with its file's texture.
+        assert_eq!(b.parts.len(), world.walls.len());
+        assert!(b.parts[1..].iter().all(|(t, _)| *t == 2) && b.parts[0].0 == 1);
+    }
+
     #[test]
     fn a_cuboid_has_outward_normals() {
         let body = RobotBody::default();
         let mut mesh = Mesh::default();
-        robot_mesh(&body, &Isometry3::identity(), &mut mesh);
+        robot_mesh(&body, &mut mesh);
         // Every face's normal points away from the box centre.
         let centre = Vector3::new(
             body.footprint_center_x_m,
