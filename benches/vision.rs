@@ -109,7 +109,7 @@ fn benches(c: &mut Criterion) {
     let vp = VanishingPointParams::default();
     c.bench_function("vanishing_point", |bench| {
         bench.iter(|| {
-            let window = WindowPairs::new(&fa, &fb, vp.max_distance_px);
+            let window = WindowPairs::new(&fa, &fb, vp.max_distance_px, params.same_laplacian_sign);
             black_box(estimate_vanishing_point(
                 &fa,
                 &fb,

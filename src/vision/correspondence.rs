@@ -119,21 +119,20 @@ pub struct WindowPairs {
     start: Vec<u32>,
     b: Vec<u32>,
     dist2: Vec<f32>,
-    /// Whether each pair's keypoints have the same sign of the Laplacian.
-    same_sign: Vec<bool>,
     count_b: usize,
 }
 
 impl WindowPairs {
     /// The candidates of every keypoint of `fa` among `fb` inside a square of side `side_px`
-    /// centred on it.
-    pub fn new(fa: &Features, fb: &Features, side_px: f32) -> Self {
+    /// centred on it; with `same_laplacian_sign` (as `CorrespondenceParams` has it) only those
+    /// whose sign of the Laplacian agrees, the only ones a correspondence may join (no distance
+    /// is computed for the others).
+    pub fn new(fa: &Features, fb: &Features, side_px: f32, same_laplacian_sign: bool) -> Self {
         let half = side_px * 0.5;
         let mut pairs = Self {
             start: Vec::with_capacity(fa.len() + 1),
             b: Vec::new(),
             dist2: Vec::new(),
-            same_sign: Vec::new(),
             count_b: fb.len(),
         };
         pairs.start.push(0);
@@ -173,7 +172,10 @@ impl WindowPairs {
                     for &j in &bucket[bucket_start[cell] as usize..bucket_start[cell + 1] as usize]
                     {
                         let kb = &fb.keypoints[j as usize];
-                        if (kb.x - ka.x).abs() <= half && (kb.y - ka.y).abs() <= half {
+                        if (kb.x - ka.x).abs() <= half
+                            && (kb.y - ka.y).abs() <= half
+                            && (!same_laplacian_sign || kb.laplacian_sign == ka.laplacian_sign)
+                        {
                             candidates.push(j);
                         }
                     }
@@ -181,11 +183,6 @@ impl WindowPairs {
             }
             candidates.sort_unstable();
             pairs.b.extend_from_slice(&candidates);
-            pairs.same_sign.extend(
-                candidates
-                    .iter()
-                    .map(|&j| fb.keypoints[j as usize].laplacian_sign == ka.laplacian_sign),
-            );
             pairs.start.push(pairs.b.len() as u32);
         }
         pairs.dist2 = with_best_kernel(WindowDistances {
@@ -212,9 +209,9 @@ impl WindowPairs {
         self.b.is_empty()
     }
 
-    /// Correspondences among the candidate pairs that `accept(a, b)` admits, whose distance is at
-    /// most `window_max_distance` and (with `same_laplacian_sign`) whose signs agree: the ratio
-    /// test and the mutual check run over the admitted candidates only.
+    /// Correspondences among the candidate pairs that `accept(a, b)` admits and whose distance is
+    /// at most `window_max_distance` (the signs of the Laplacian were sorted out when the window
+    /// was built): the ratio test and the mutual check run over the admitted candidates only.
     pub fn correspond(
         &self,
         params: &CorrespondenceParams,
@@ -224,16 +221,11 @@ impl WindowPairs {
         let mut a_to_b = vec![NearestTwo::NONE; na];
         let mut b_to_a = vec![NearestTwo::NONE; self.count_b];
         let max2 = params.window_max_distance * params.window_max_distance;
-        let any_sign = !params.same_laplacian_sign;
         for (a, n) in a_to_b.iter_mut().enumerate() {
             let range = self.start[a] as usize..self.start[a + 1] as usize;
-            let (bs, ds, ss) = (
-                &self.b[range.clone()],
-                &self.dist2[range.clone()],
-                &self.same_sign[range],
-            );
-            for ((&b, &d2), &same) in bs.iter().zip(ds).zip(ss) {
-                if d2 <= max2 && (any_sign || same) && accept(a as u32, b) {
+            let (bs, ds) = (&self.b[range.clone()], &self.dist2[range]);
+            for (&b, &d2) in bs.iter().zip(ds) {
+                if d2 <= max2 && accept(a as u32, b) {
                     n.offer(b, d2);
                     b_to_a[b as usize].offer(a as u32, d2);
                 }

@@ -439,7 +439,12 @@ impl VisionModule {
         let estimate = match motion {
             Motion::None => Estimate::NotRequested,
             Motion::Turn => {
-                let window = WindowPairs::new(fa, fb, self.params.steering.max_distance_px);
+                let window = WindowPairs::new(
+                    fa,
+                    fb,
+                    self.params.steering.max_distance_px,
+                    self.params.correspondence.same_laplacian_sign,
+                );
                 match steering::estimate(
                     fa,
                     fb,
@@ -487,7 +492,7 @@ impl VisionModule {
             return (Vec::new(), 0, None);
         }
         if let Some(side) = params.window_px {
-            let window = WindowPairs::new(fa, fb, side);
+            let window = WindowPairs::new(fa, fb, side, params.same_laplacian_sign);
             let corrs = window.correspond(params, |_, _| true);
             let raw = (0..fa.len()).filter(|&i| window.has_candidates(i)).count();
             return (corrs, raw, None);
@@ -523,7 +528,12 @@ impl VisionModule {
         pair: &mut PairReport,
     ) -> Estimate {
         let (fa, fb) = (&a.features, &b.features);
-        let window = WindowPairs::new(fa, fb, self.params.vanishing_point.max_distance_px);
+        let window = WindowPairs::new(
+            fa,
+            fb,
+            self.params.vanishing_point.max_distance_px,
+            self.params.correspondence.same_laplacian_sign,
+        );
         match vanishing_point::estimate(
             fa,
             fb,
