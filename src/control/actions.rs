@@ -35,17 +35,14 @@
 //! phase), so a turn's rows read `head_lead`, …, `body_follow`, …, `aligned`; its `outcome` is
 //! `summary.json`'s.
 
-use std::sync::Arc;
-
 use serde::{Deserialize, Serialize};
 
 use crate::recording::{CommandSource, Commands};
 use crate::robot::{CAMERA_FRAME_PERIOD_MS, HeadCommand, Observation, WalkCommand};
-use crate::vision::{Estimate, FrameFeatures, Motion, VisionError, VisionModule, VisionParams};
+use crate::vision::{Estimate, Motion, VisionError, VisionModule, VisionParams};
 
 use super::forward::{ForwardController, ForwardParams, WalkSense};
 use super::geometry::ViewingPose;
-use super::increments::median_increments;
 use super::odometry::{NominalHold, OdometryParams, WalkOdometry, nominal_hold};
 use super::turn::{TurnController, TurnParams, TurnPhase};
 use super::veto::{CollisionVeto, VetoParams};
@@ -297,8 +294,6 @@ pub struct ActionRunner {
     since_estimate_s: f64,
     /// Seconds the vision has run at speed (walking), `None` before it starts.
     seeing_s: Option<f64>,
-    /// The features of the last frame the vision saw (A of the next pair).
-    previous_frame: Option<Arc<FrameFeatures>>,
     sent_walk: Option<WalkCommand>,
     /// Milliseconds of observation timestamps since the walk command was last sent.
     since_walk_sent_ms: u64,
@@ -378,7 +373,6 @@ impl ActionRunner {
             final_s: 0.0,
             since_estimate_s: 0.0,
             seeing_s: None,
-            previous_frame: None,
             sent_walk: None,
             since_walk_sent_ms: 0,
             sent_head: None,
@@ -470,37 +464,16 @@ impl ActionRunner {
     fn see(&mut self, observation: &Observation, motion: Motion) -> Option<Estimate> {
         let vision = self.vision.as_mut()?;
         match vision.step(observation, motion) {
-            Ok(step) => {
-                let previous = self.previous_frame.replace(step.frame.clone());
-                match step.estimate {
-                    Estimate::Steering(mut s) => {
-                        // The median over the inliers, where the pair is the one just seen.
-                        let a = previous
-                            .filter(|a| step.pair.as_ref().is_some_and(|p| p.frame_a == a.frame));
-                        if let Some(a) = a
-                            && let Some((dex, dey)) = median_increments(
-                                &a,
-                                &step.frame,
-                                &s.inliers,
-                                &self.params.vision.camera,
-                            )
-                        {
-                            s.delta_ex_rad = dex;
-                            s.delta_ey_rad = dey;
-                        }
-                        self.report.estimates += 1;
-                        Some(Estimate::Steering(s))
-                    }
-                    e @ Estimate::Heading { .. } => {
-                        self.report.estimates += 1;
-                        Some(e)
-                    }
-                    _ => {
-                        self.report.refusals += 1;
-                        None
-                    }
+            Ok(step) => match step.estimate {
+                e @ (Estimate::Steering(_) | Estimate::Heading { .. }) => {
+                    self.report.estimates += 1;
+                    Some(e)
                 }
-            }
+                _ => {
+                    self.report.refusals += 1;
+                    None
+                }
+            },
             // No camera frame (a backend without one): nothing to see.
             Err(_) => {
                 self.report.refusals += 1;
@@ -561,7 +534,9 @@ impl ActionRunner {
     /// A decision of a closed-loop turn.
     fn turn_closed(&mut self, observation: &Observation, dt_s: f64) -> (WalkCommand, HeadCommand) {
         let increments = match self.see(observation, Motion::Turn) {
-            Some(Estimate::Steering(s)) => Some((s.delta_ex_rad, s.delta_ey_rad)),
+            // The medians over the inliers (see `vision::steering`): robust to the far matches of a
+            // repetitive texture, where Table 3.3's mean is not.
+            Some(Estimate::Steering(s)) => Some((s.median_delta_ex_rad, s.median_delta_ey_rad)),
             _ => None,
         };
         let Some(turn) = self.turn.as_mut() else {

@@ -18,7 +18,6 @@
 //! | `forward.rs` | Table 3.2: the turn and speed from the averaged vanishing-point error |
 //! | `turn.rs` | Table 3.4 and Figure 2.7: head lead, body follow with head compensation, alignment |
 //! | `geometry.rs` | the head chain as the controllers need it: the viewing poses, the parallax of a turn |
-//! | `increments.rs` | the turn's per-pair image motion as the median over the steering's inliers |
 //! | `odometry.rs` | dead reckoning from the commanded velocity; the open-loop holds |
 //! | `veto.rs` | the anti-collision layer on the head IR |
 //! | `actions.rs` | the four actions as a [`crate::recording::CommandSource`], their outcomes and phases |
@@ -30,7 +29,6 @@
 mod actions;
 mod forward;
 mod geometry;
-mod increments;
 mod odometry;
 mod turn;
 mod veto;
@@ -43,7 +41,6 @@ pub use geometry::{
     CAMERA_IN_NOD_M, CameraPlacement, IR_BEHIND_CAMERA_M, NECK_LENGTH_M, TILT_JOINT_IN_BODY_M,
     TurnGeometry, ViewingPose,
 };
-pub use increments::median_increments;
 pub use odometry::{NominalHold, OdometryParams, WalkOdometry, nominal_hold};
 pub use turn::{TurnCommands, TurnController, TurnParams, TurnPhase};
 pub use veto::{CollisionVeto, VetoParams, Vetoed};

@@ -42,7 +42,7 @@
 //!   caller ends the turn as `lost_lock` when none comes for too long (a world without
 //!   texture: the body never starts).
 //! - The image motion of a pair is the median over the steering's inliers, not their mean
-//!   ([`super::median_increments`]).
+//!   (`median_delta_ex_rad` of [`crate::vision::Steering`]).
 
 use crate::robot::{HEAD_NOD_RANGE_RAD, HeadAngles, HeadCommand, IR_FAR_RANGE_MM, Observation};
 use crate::robot::{IR_NEAR_RANGE_MM, WalkCommand};

@@ -29,6 +29,16 @@
 //! angles in CONVENTIONS.md's sense (Δex > 0: the scene moved right). The thesis's
 //! |M|·cos(M_A)·openingAngleH/resolutionH is the small-angle approximation of this. The
 //! controller accumulates them; this module does not.
+//!
+//! The same increments as medians over the re-matched features (`median_delta_ex_rad`,
+//! `median_delta_ey_rad`; for an even count the mean of the two middle values) are what the
+//! turn control accumulates: Table 3.3 re-matches the correspondences whose motion has an angle
+//! *similar* to the dominant one, inside a window of maxDistance, and does not check the
+//! magnitude. On a repetitive texture (the stripes of a poster a few centimetres away) a
+//! keypoint then also matches the next stripe in the direction of motion, 10–20 px away where
+//! the true motion is 1.5 px, and a handful of those raised the mean by 70 % in a pair measured
+//! against the renderer's depth (README, "Closed-loop control"). The median of the same inliers
+//! is the true motion there.
 
 use serde::{Deserialize, Serialize};
 
@@ -104,6 +114,10 @@ pub struct Steering {
     pub delta_ex_rad: f32,
     /// Δey: mean change of the features' vertical angle (radians; > 0 the scene moved down).
     pub delta_ey_rad: f32,
+    /// Δex as the median over the re-matched correspondences (radians; see the module docs).
+    pub median_delta_ex_rad: f32,
+    /// Δey as the median over the re-matched correspondences (radians).
+    pub median_delta_ey_rad: f32,
     /// The re-matched correspondences.
     pub inliers: Vec<Correspondence>,
 }
@@ -168,13 +182,21 @@ pub fn estimate(
     }
     let n = inliers.len() as f64;
     let (mut sdx, mut sdy, mut sex, mut sey) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut dex = Vec::with_capacity(inliers.len());
+    let mut dey = Vec::with_capacity(inliers.len());
     for c in &inliers {
         let ka = &fa.keypoints[c.a as usize];
         let kb = &fb.keypoints[c.b as usize];
         sdx += f64::from(kb.x - ka.x);
         sdy += f64::from(kb.y - ka.y);
-        sex += f64::from(camera.ex_rad(kb.x) - camera.ex_rad(ka.x));
-        sey += f64::from(camera.ey_rad(kb.y) - camera.ey_rad(ka.y));
+        let (ex, ey) = (
+            camera.ex_rad(kb.x) - camera.ex_rad(ka.x),
+            camera.ey_rad(kb.y) - camera.ey_rad(ka.y),
+        );
+        sex += f64::from(ex);
+        sey += f64::from(ey);
+        dex.push(ex);
+        dey.push(ey);
     }
     let (dx, dy) = ((sdx / n) as f32, (sdy / n) as f32);
     Ok(Steering {
@@ -185,6 +207,35 @@ pub fn estimate(
         confidence,
         delta_ex_rad: (sex / n) as f32,
         delta_ey_rad: (sey / n) as f32,
+        median_delta_ex_rad: median(&mut dex).ok_or(SteeringRefusal::EmptyRematch)?,
+        median_delta_ey_rad: median(&mut dey).ok_or(SteeringRefusal::EmptyRematch)?,
         inliers,
     })
+}
+
+/// The median (the mean of the two middle values for an even count); `None` when empty.
+fn median(values: &mut [f32]) -> Option<f32> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f32::total_cmp);
+    let n = values.len();
+    Some(if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_median_ignores_a_minority_of_far_matches() {
+        let mut v = vec![1.4, 1.5, 1.6, 1.5, 20.0, 18.0, 1.4];
+        assert_eq!(median(&mut v), Some(1.5));
+        assert_eq!(median(&mut [2.0, 4.0]), Some(3.0));
+        assert_eq!(median(&mut []), None);
+    }
 }
