@@ -1,13 +1,17 @@
 //! Guards the head chain the turn control repeats from `sim::kinematics` (control may not
 //! import the simulator): the same constants, and the same camera position and axes for any
-//! head pose.
+//! head pose; and the turning pose levelling the camera on the world's body pitch.
 
 use aibo_nav::control::{
     CAMERA_IN_NOD_M, IR_BEHIND_CAMERA_M, NECK_LENGTH_M, TILT_JOINT_IN_BODY_M, TurnGeometry,
+    ViewingPose,
 };
+use aibo_nav::experiments::action_params_for_world;
 use aibo_nav::robot::HeadAngles;
 use aibo_nav::sim::{self, HeadJoints, body_from_camera};
 use nalgebra::{Rotation3, Vector3};
+
+mod common;
 
 #[test]
 fn the_constants_are_the_simulators() {
@@ -50,4 +54,29 @@ fn the_camera_is_where_the_simulator_puts_it() {
         assert!((c.right - axis(Vector3::x())).norm() < 1e-6);
         assert!((c.up + axis(Vector3::y())).norm() < 1e-6);
     }
+}
+
+#[test]
+fn a_world_with_another_body_pitch_gets_a_level_camera_for_turning() {
+    let default = action_params_for_world(&common::world("tmaze"));
+    assert_eq!(default.turn_pose, ViewingPose::turning());
+    let text = common::world_text("tmaze").replace("robot: (),", "robot: (body_pitch_deg: 8.0),");
+    let world = common::parse(&text).expect("world with an 8° body pitch");
+    let params = action_params_for_world(&world);
+    assert!((params.turn.geometry.body_pitch_rad - 8f64.to_radians()).abs() < 1e-12);
+    let pose = params.turn_pose;
+    assert!(
+        (f64::from(pose.nod_rad) - 8f64.to_radians()).abs() < 1e-6,
+        "{pose:?}"
+    );
+    let camera = params.turn.geometry.camera(HeadAngles {
+        tilt_rad: pose.tilt_rad,
+        pan_rad: 0.0,
+        nod_rad: pose.nod_rad,
+    });
+    assert!(
+        camera.forward.z.abs() < 1e-6,
+        "optical axis {:?}",
+        camera.forward
+    );
 }

@@ -206,8 +206,9 @@ pub struct ActionParams {
     /// The head pose the walks look through (default: all joints 0, the camera along the
     /// body's axis; see [`ViewingPose::walking`]).
     pub walk_pose: ViewingPose,
-    /// The head pose the turns start from (default: the camera levelled; see
-    /// [`ViewingPose::turning`]).
+    /// The head pose the turns start from (default: the camera levelled on the default 12°
+    /// body pitch, [`ViewingPose::turning`]; `experiments::action_params_for_world` levels it
+    /// on the world's pitch with [`ViewingPose::level`]).
     pub turn_pose: ViewingPose,
     /// `lost_lock` after this long without a usable estimate (default: 1 s, 30 frames).
     pub lost_lock_s: f64,

@@ -27,7 +27,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::robot::HeadAngles;
+use crate::robot::{HEAD_NOD_RANGE_RAD, HeadAngles};
 
 /// Tilt joint in the body frame (metres; `ERS-7.kin`).
 pub const TILT_JOINT_IN_BODY_M: [f64; 3] = [0.0675, 0.0, 0.0195];
@@ -51,7 +51,8 @@ pub const IR_BEHIND_CAMERA_M: f64 = 0.0042;
 ///   biased ex is a turn. The view 12° down still holds the walls ahead and the grass; the head
 ///   IR's beam meets the floor 0.8 m ahead, beyond the near sensor's range, so the veto only
 ///   sees what stands in the way.
-/// - Turning ([`ViewingPose::turning`]): the camera levelled (nod = the body's pitch). Facing a
+/// - Turning ([`ViewingPose::level`] of the body's pitch; [`ViewingPose::turning`] for the
+///   default 12°): the camera levelled (nod = the body's pitch). Facing a
 ///   wall 13 cm away the level camera sees only the wall (its top is 33° above the camera's
 ///   axis); looking 12° down it sees the lower poster stripes of the start pose's wall, whose
 ///   repetition multiplied the measured image motion by three there.
@@ -72,11 +73,19 @@ impl ViewingPose {
         }
     }
 
-    /// The turning pose: nod 12°, the walk's body pitch, so that the camera is level.
+    /// The turning pose for the default body pitch (12°, [`TurnGeometry::default`]): the camera
+    /// levelled.
     pub fn turning() -> Self {
+        Self::level(TurnGeometry::default().body_pitch_rad)
+    }
+
+    /// The pose that levels the camera on a body pitched `body_pitch_rad` nose down (> 0): nod
+    /// up by the pitch, within the nod joint's range (−15…45°).
+    pub fn level(body_pitch_rad: f64) -> Self {
+        let (lo, hi) = HEAD_NOD_RANGE_RAD;
         Self {
             tilt_rad: 0.0,
-            nod_rad: 12f32.to_radians(),
+            nod_rad: (body_pitch_rad as f32).clamp(lo, hi),
         }
     }
 }

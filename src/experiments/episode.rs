@@ -13,7 +13,7 @@
 use std::time::Instant;
 
 use super::ExperimentError;
-use crate::control::{Action, ActionParams, ActionReport, ActionRunner, LoopMode};
+use crate::control::{Action, ActionParams, ActionReport, ActionRunner, LoopMode, ViewingPose};
 use crate::recording::{DriveError, DriveLimits, TrajectoryWriter, drive};
 use crate::render::Renderer;
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
@@ -23,7 +23,7 @@ use crate::vision::CameraIntrinsics;
 use crate::world::World;
 
 /// The actions' default parameters with what the world file says about the robot: the camera's
-/// intrinsics, the body's pitch, the walk's maxima and acceleration limits (on a real robot:
+/// intrinsics, the body's pitch (for the turn's geometry and its levelled viewing pose), the walk's maxima and acceleration limits (on a real robot:
 /// Tekkotsu's calibration and walk.prm).
 pub fn action_params_for_world(world: &World) -> ActionParams {
     let mut params = ActionParams::default();
@@ -35,6 +35,7 @@ pub fn action_params_for_world(world: &World) -> ActionParams {
         cy: c.cy as f32,
     };
     params.turn.geometry.body_pitch_rad = world.robot.body_pitch_rad;
+    params.turn_pose = ViewingPose::level(world.robot.body_pitch_rad);
     let w = &world.walk;
     params.odometry.max_forward_m_per_s = w.max_forward_m_per_s;
     params.odometry.max_backward_m_per_s = w.max_backward_m_per_s;
