@@ -296,8 +296,6 @@ pub struct ActionRunner {
     /// Seconds the vision has run at speed (walking), `None` before it starts.
     seeing_s: Option<f64>,
     sent_walk: Option<WalkCommand>,
-    /// Milliseconds of observation timestamps since the walk command was last sent.
-    since_walk_sent_ms: u64,
     sent_head: Option<HeadCommand>,
     report: ActionReport,
 }
@@ -375,7 +373,6 @@ impl ActionRunner {
             since_estimate_s: 0.0,
             seeing_s: None,
             sent_walk: None,
-            since_walk_sent_ms: 0,
             sent_head: None,
             report: ActionReport {
                 outcome: None,
@@ -586,15 +583,13 @@ impl ActionRunner {
         (command, head)
     }
 
-    /// The commands to send: a walk command when it changed or [`WALK_RESEND_MS`] have passed
-    /// (the walk stops after 3 s without one), a head command when it changed.
+    /// The commands to send: each when it changed (the drive loop keeps the walk alive,
+    /// [`crate::recording::WALK_RESEND_MS`]).
     fn emit(&mut self, walk: WalkCommand, head: HeadCommand) -> Commands {
-        let walk_due = self.sent_walk != Some(walk) || self.since_walk_sent_ms >= WALK_RESEND_MS;
         let mut out = Commands::default();
-        if walk_due {
+        if self.sent_walk != Some(walk) {
             out.walk = Some(walk);
             self.sent_walk = Some(walk);
-            self.since_walk_sent_ms = 0;
         }
         if self.sent_head != Some(head) {
             out.head = Some(head);
@@ -612,7 +607,6 @@ impl ActionRunner {
         let dt_s = dt_ms as f64 / 1000.0;
         self.last_timestamp_ms = Some(observation.timestamp_ms);
         self.elapsed_s += dt_s;
-        self.since_walk_sent_ms = self.since_walk_sent_ms.saturating_add(dt_ms as u64);
         // What the robot executed since the last observation.
         let in_force = self.sent_walk.unwrap_or(WalkCommand::STOP);
         self.odometry.advance(dt_s, in_force.forward);
@@ -650,14 +644,6 @@ impl ActionRunner {
         Some(self.emit(walk, head))
     }
 }
-
-/// An unchanged walk command is sent again after this long (by the observations' timestamps):
-/// the walk server stops after 3 s without a record. 1000 ms is 30 frames at 30 fps, the period
-/// of the bridge's lockstep heartbeat (`hw_bridge::client::LinkConfig::lockstep_walk_resend_frames`),
-/// so in lockstep the runner's re-send resets that heartbeat before it fires, and the simulator in
-/// process and the one behind `fake-aibo --lockstep` take the same walk commands on the same
-/// frames. (Free running, the bridge's own wall-clock heartbeat also keeps the walk alive.)
-pub const WALK_RESEND_MS: u64 = 1000;
 
 /// The time step, or a camera frame where none has passed yet.
 fn frame_or(dt_s: f64) -> f64 {
@@ -744,8 +730,9 @@ mod tests {
     }
 
     #[test]
-    fn an_unchanged_walk_is_sent_again_every_thirty_frames() {
-        // 2 m open loop: the same command for ≈ 12 s, re-sent by the timestamps' clock.
+    fn an_unchanged_walk_is_sent_once() {
+        // 2 m open loop: the same command for ≈ 12 s; the drive loop re-sends it
+        // (tests/control_walk_keepalive.rs).
         let mut r = ActionRunner::new(
             Action::Forward,
             2.0,
@@ -756,8 +743,7 @@ mod tests {
         let sent: Vec<u32> = (0..200)
             .filter(|&k| r.next_commands(&obs(k, 500.0)).unwrap().walk.is_some())
             .collect();
-        let expected: Vec<u32> = (0..200).step_by(30).collect();
-        assert_eq!(sent, expected);
+        assert_eq!(sent, vec![0]);
     }
 
     #[test]

@@ -33,9 +33,7 @@ mod odometry;
 mod turn;
 mod veto;
 
-pub use actions::{
-    Action, ActionParams, ActionReport, ActionRunner, LoopMode, Outcome, Phase, WALK_RESEND_MS,
-};
+pub use actions::{Action, ActionParams, ActionReport, ActionRunner, LoopMode, Outcome, Phase};
 pub use forward::{ForwardController, ForwardParams, WalkSense};
 pub use geometry::{
     CAMERA_IN_NOD_M, CameraPlacement, IR_BEHIND_CAMERA_M, NECK_LENGTH_M, TILT_JOINT_IN_BODY_M,

@@ -4,9 +4,14 @@
 //!   obs₀ = robot.next_observation()                       frame 0, before any command
 //!   loop: row(obsₖ, ground truth, walk command in force during frame k−1 → k)
 //!         commands = source.next_commands(obsₖ)   (None: the episode ends)
+//!         no walk among them for WALK_RESEND_MS? the last walk again
 //!         robot.send_walk / send_head
 //!         obsₖ₊₁ = robot.next_observation()
 //! ```
+//!
+//! Sources say what changes; the loop keeps the walk alive: when no walk command has gone out
+//! for [`WALK_RESEND_MS`] of the observations' timestamps, it sends the last one again (the
+//! walk server stops after 3 s without a record), whatever the source.
 //!
 //! A row's `cmd_*` columns hold the last walk command sent before the frame interval that ends
 //! at the row's frame, i.e. the command the robot was executing while it moved to the row's pose
@@ -21,10 +26,19 @@ use super::summary::{Summary, SummaryInputs};
 use super::trajectory::{TrajectoryRow, TrajectoryWriter};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 
+/// An unchanged walk command is sent again after this long (by the observations' timestamps):
+/// the walk server stops after 3 s without a record. 1000 ms is 30 frames at 30 fps, the period
+/// of the bridge's lockstep heartbeat (`hw_bridge::client::LinkConfig::lockstep_walk_resend_frames`),
+/// so in lockstep this re-send resets that heartbeat before it fires, and the simulator in
+/// process and the one behind `fake-aibo --lockstep` take the same walk commands on the same
+/// frames. (Free running, the bridge's own wall-clock heartbeat also keeps the walk alive.)
+pub const WALK_RESEND_MS: u64 = 1000;
+
 /// Commands to send after an observation, before the next frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Commands {
-    /// A walk command to send, if any (the walk keeps the last one otherwise).
+    /// A walk command to send, if any (the walk keeps the last one otherwise, and [`drive`]
+    /// re-sends it every [`WALK_RESEND_MS`]).
     pub walk: Option<WalkCommand>,
     /// A head command to send, if any.
     pub head: Option<HeadCommand>,
@@ -32,7 +46,8 @@ pub struct Commands {
 
 /// Decides, frame by frame, what to send: a script, a controller, a policy.
 pub trait CommandSource {
-    /// The commands to send after `observation`; `None` ends the episode.
+    /// The commands to send after `observation` (what changes: [`drive`] keeps the walk
+    /// alive); `None` ends the episode.
     fn next_commands(&mut self, observation: &Observation) -> Option<Commands>;
 
     /// Extra `trajectory.csv` columns this source fills, after the standard ones (default:
@@ -112,6 +127,8 @@ where
     let first_frame = observation.frame;
     let mut in_force = WalkCommand::STOP;
     let mut sent = WalkCommand::STOP;
+    // The timestamp of the observation after which `sent` went out (`None`: nothing sent yet).
+    let mut walk_sent_at_ms: Option<u32> = None;
     let mut outcome = DriveOutcome {
         rows: 0,
         sim_time_s: 0.0,
@@ -147,12 +164,18 @@ where
         if limits.max_frames.is_some_and(|max| outcome.rows > max) {
             break;
         }
-        let Some(commands) = source.next_commands(&observation) else {
+        let Some(mut commands) = source.next_commands(&observation) else {
             break;
         };
+        let resend_due = walk_sent_at_ms
+            .is_some_and(|t| u64::from(observation.timestamp_ms.wrapping_sub(t)) >= WALK_RESEND_MS);
+        if commands.walk.is_none() && resend_due {
+            commands.walk = Some(sent);
+        }
         if let Some(walk) = commands.walk {
             robot.send_walk(walk)?;
             sent = walk;
+            walk_sent_at_ms = Some(observation.timestamp_ms);
         }
         if let Some(head) = commands.head {
             robot.send_head(head)?;

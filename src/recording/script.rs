@@ -11,9 +11,10 @@
 //!
 //! Examples: `walk 1,0,0 for 6s; walk 0,0,0.5 for 1.5s; head pan=30 tilt=-20; wait 500ms`.
 //!
-//! Durations are rounded to whole camera frames (1/30 s): commands go out between frames. A walk
-//! held for D (or kept by `wait`) is re-sent every second, as Tekkotsu's walk GUI does, so the
-//! walk's 3 s dead-man stop does not fire. `head` sets the joints it names and keeps the others'
+//! Durations are rounded to whole camera frames (1/30 s): commands go out between frames. The
+//! player sends each command once; while a walk is held for D (or kept by `wait`), the drive
+//! loop re-sends it every second ([`super::WALK_RESEND_MS`]), as Tekkotsu's walk GUI does, so
+//! the walk's 3 s dead-man stop does not fire. `head` sets the joints it names and keeps the others'
 //! targets. A `walk` without `for` and a `head` take no time: the next command goes out with them.
 //! Head angles must lie within the ERS-7's ranges (pan ±88°, tilt −75…0°, nod −15…45°).
 //! Errors name the column (1-based, in characters) where the problem starts.
@@ -28,8 +29,6 @@ use crate::robot::{
 
 /// Longest duration a single command may hold (24 h).
 const MAX_DURATION_S: f64 = 86_400.0;
-/// The walk command is re-sent this often while held (frames: 1 s).
-const RESEND_FRAMES: u32 = CAMERA_FPS;
 
 /// A script that did not parse, or holds an out-of-range value.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -114,8 +113,6 @@ impl Script {
             script: self,
             next: 0,
             hold_frames: 0,
-            walk: None,
-            frames_since_walk: 0,
             head_deg: (0.0, 0.0, 0.0),
         }
     }
@@ -129,9 +126,6 @@ pub struct ScriptPlayer<'a> {
     next: usize,
     /// Frames left in the current hold.
     hold_frames: u32,
-    /// The walk command being held (re-sent every second).
-    walk: Option<WalkCommand>,
-    frames_since_walk: u32,
     /// Current head targets (pan, tilt, nod) in degrees.
     head_deg: (f64, f64, f64),
 }
@@ -142,13 +136,6 @@ impl CommandSource for ScriptPlayer<'_> {
         loop {
             if self.hold_frames > 0 {
                 self.hold_frames -= 1;
-                if let Some(walk) = self.walk
-                    && self.frames_since_walk >= RESEND_FRAMES
-                {
-                    out.walk = Some(walk);
-                    self.frames_since_walk = 0;
-                }
-                self.frames_since_walk += 1;
                 return Some(out);
             }
             let command = self.script.commands.get(self.next)?;
@@ -156,8 +143,6 @@ impl CommandSource for ScriptPlayer<'_> {
             match *command {
                 ScriptCommand::Walk { command, frames } => {
                     out.walk = Some(command);
-                    self.walk = Some(command);
-                    self.frames_since_walk = 0;
                     self.hold_frames = frames;
                 }
                 ScriptCommand::Head {
@@ -567,7 +552,7 @@ mod tests {
     }
 
     #[test]
-    fn the_player_holds_and_resends_every_second() {
+    fn the_player_holds_and_sends_each_command_once() {
         let s = Script::parse("walk 1,0,0 for 2.5s; head pan=10; wait 100ms").unwrap();
         let mut p = s.player();
         let obs = Observation {
@@ -591,7 +576,8 @@ mod tests {
             frame += 1;
         }
         assert_eq!(frame, 78);
-        assert_eq!(walks, vec![0, 30, 60]);
+        // The drive loop re-sends the held walk (tests/control_walk_keepalive.rs).
+        assert_eq!(walks, vec![0]);
         assert_eq!(heads, vec![75]);
     }
 }
