@@ -196,7 +196,8 @@ pub struct RecordedFiles {
 }
 
 /// Drives `robot` with `source` and writes `out_dir/trajectory.csv` and `out_dir/summary.json`
-/// (the folder is created). Returns the summary and the files' paths. The source's extra
+/// (the folder is created; a `summary.json` already there is removed first, so that a failed
+/// drive leaves no summary beside its partial trajectory). Returns the summary and the files' paths. The source's extra
 /// columns follow the standard ones in the CSV, and its outcome goes into the summary.
 pub fn record_drive<R, S>(
     robot: &mut R,
@@ -218,6 +219,12 @@ where
         move |source| DriveError::Io { path, source }
     };
     std::fs::create_dir_all(out_dir).map_err(at(out_dir))?;
+    // A summary from an earlier drive must not outlive its trajectory: should this drive fail,
+    // the folder holds the partial CSV alone.
+    match std::fs::remove_file(&files.summary) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(at(&files.summary)(e)),
+        _ => {}
+    }
     let file = File::create(&files.trajectory).map_err(at(&files.trajectory))?;
     let mut writer =
         TrajectoryWriter::with_extra_columns(BufWriter::new(file), source.extra_columns())
