@@ -1,6 +1,6 @@
 //! Guards `aibo-nav act`: the files of `drive` with `outcome` in the summary, byte-identical for
 //! the same seed (closed loop included, which renders and runs the vision), different for
-//! another seed; the open loop; clear errors for a bad action or extent, and for `--backend aibo`
+//! another seed; the open loop; the extent written as given; clear errors for a bad action or extent, and for `--backend aibo`
 //! without `--addr` or with `--frames`.
 
 use std::path::Path;
@@ -85,6 +85,22 @@ fn the_open_loop_holds_the_nominal_command() {
         turns.iter().all(|p| *p == "turn" || *p == "stopping"),
         "{turns:?}"
     );
+}
+
+#[test]
+fn the_extent_is_recorded_as_the_user_gave_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = act(&["RIGHT", "--extent", "60", "--open-loop"], dir.path());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("RIGHT 60° (open loop)"), "{text}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&files(dir.path()).1).expect("summary.json");
+    assert_eq!(summary["script"], "act RIGHT --extent 60 --open-loop");
 }
 
 #[test]

@@ -91,6 +91,16 @@ fn extent(action: Action, given: Option<f64>) -> anyhow::Result<f64> {
     Ok(if action.is_turn() { v.to_radians() } else { v })
 }
 
+/// The extent as the user gave it (metres or degrees), or the default in those units: the
+/// radians inside would come back as `59.99999999999999` for 60°.
+fn extent_text(action: Action, given: Option<f64>) -> String {
+    match given {
+        Some(v) => format!("{v}"),
+        None if action.is_turn() => format!("{}", action.default_extent().to_degrees()),
+        None => format!("{}", action.default_extent()),
+    }
+}
+
 /// Runs `act`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let extent = extent(args.action, args.extent)?;
@@ -117,11 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
     )?;
     let mut runner = ActionRunner::new(args.action, extent, mode, action_params_for_world(&world))?;
-    let extent_text = if args.action.is_turn() {
-        format!("{}", extent.to_degrees())
-    } else {
-        format!("{extent}")
-    };
+    let extent_text = extent_text(args.action, args.extent);
     let inputs = SummaryInputs {
         seed: args.seed,
         world: world.name.clone(),
@@ -202,5 +208,14 @@ mod tests {
         assert!(extent(Action::Forward, Some(-1.0)).is_err());
         assert!(extent(Action::Right, Some(f64::NAN)).is_err());
         assert!(extent(Action::Backward, Some(11.0)).is_err());
+    }
+
+    #[test]
+    fn the_extent_is_written_as_given_or_as_the_default_in_the_users_units() {
+        assert_eq!(extent_text(Action::Right, Some(60.0)), "60");
+        assert_eq!(extent_text(Action::Left, Some(22.5)), "22.5");
+        assert_eq!(extent_text(Action::Forward, Some(1.5)), "1.5");
+        assert_eq!(extent_text(Action::Left, None), "90");
+        assert_eq!(extent_text(Action::Backward, None), "0.3");
     }
 }
