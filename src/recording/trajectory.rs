@@ -113,8 +113,11 @@ impl<W: Write> TrajectoryWriter<W> {
                 l.push(',');
                 fixed(l, g.y_m, 5);
                 l.push(',');
-                let yaw = fixed_string(wrap_deg(g.yaw_rad.to_degrees()), 3);
-                l.push_str(if yaw == "-180.000" { "180.000" } else { &yaw });
+                let start = l.len();
+                fixed(l, wrap_deg(g.yaw_rad.to_degrees()), 3);
+                if &l[start..] == "-180.000" {
+                    l.remove(start);
+                }
             }
             None => l.push_str(",,,"),
         }
@@ -196,22 +199,19 @@ fn wrap_deg(d: f64) -> f64 {
     r
 }
 
-/// `v` with `decimals` fixed decimals; negative zero and non-finite values handled so that the
-/// bytes are stable ("nan" for NaN).
-fn fixed_string(v: f64, decimals: usize) -> String {
-    if v.is_nan() {
-        return "nan".to_string();
-    }
-    let s = format!("{v:.decimals$}");
-    if s.starts_with('-') && s[1..].bytes().all(|b| b == b'0' || b == b'.') {
-        s[1..].to_string()
-    } else {
-        s
-    }
-}
-
+/// Appends `v` with `decimals` fixed decimals; negative zero and non-finite values handled so
+/// that the bytes are stable ("nan" for NaN). Written straight into the line (no allocation).
 fn fixed(line: &mut String, v: f64, decimals: usize) {
-    line.push_str(&fixed_string(v, decimals));
+    if v.is_nan() {
+        line.push_str("nan");
+        return;
+    }
+    let start = line.len();
+    let _ = write!(line, "{v:.decimals$}");
+    let cell = &line[start..];
+    if cell.starts_with('-') && cell[1..].bytes().all(|b| b == b'0' || b == b'.') {
+        line.remove(start);
+    }
 }
 
 #[cfg(test)]
@@ -279,6 +279,22 @@ mod tests {
             .map(|b| format!("{b:02x}"))
             .collect();
         assert_eq!(sha, direct);
+    }
+
+    #[test]
+    fn fixed_cells_drop_the_sign_of_a_zero_only() {
+        let mut l = String::from("x,");
+        for (v, d) in [
+            (-0.0004, 3),
+            (-1.5, 3),
+            (-0.0, 1),
+            (f64::NAN, 2),
+            (-2e-7, 6),
+        ] {
+            fixed(&mut l, v, d);
+            l.push(',');
+        }
+        assert_eq!(l, "x,0.000,-1.500,0.0,nan,0.000000,");
     }
 
     #[test]
