@@ -73,7 +73,7 @@ impl Episode {
     pub fn final_in_start_frame(&self) -> (f64, f64, f64) {
         let (x0, y0, yaw0) = self.start;
         let t = self.final_truth();
-        let (c, s) = (yaw0.cos(), yaw0.sin());
+        let (c, s) = (libm::cos(yaw0), libm::sin(yaw0));
         let (dx, dy) = (t.x_m - x0, t.y_m - y0);
         (
             c * dx + s * dy,
