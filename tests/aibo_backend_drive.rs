@@ -2,61 +2,29 @@
 //! `trajectory.csv` byte-identical to `drive --backend sim` with the same world and seed; against
 //! a free-running `fake-aibo` it drives in real time with empty pose columns.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_aibo-nav");
+mod common;
 
-/// A `fake-aibo` process, killed when dropped.
-struct FakeAibo(Child);
+use common::fake_aibo::{BIN, FakeAiboProcess, aibo_nav, assert_success, csv_rows};
 
-impl FakeAibo {
-    /// Starts `fake-aibo` and waits for its "listening" line (it prints it once bound).
-    fn start(args: &[&str]) -> Self {
-        let mut child = Command::new(BIN)
-            .arg("fake-aibo")
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        assert!(line.contains("listening on"), "fake-aibo said {line:?}");
-        FakeAibo(child)
-    }
-}
-
-impl Drop for FakeAibo {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn drive(args: &[&str], out: &Path) {
-    let result = Command::new(BIN)
-        .arg("drive")
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        result.status.success(),
-        "drive {args:?} failed: {}",
-        String::from_utf8_lossy(&result.stderr)
+/// Runs `aibo-nav drive ARGS --out OUT` and checks that it succeeded.
+fn drive(args: &[&str], out: &Path, fake: &FakeAiboProcess) {
+    let mut full = vec!["drive"];
+    full.extend_from_slice(args);
+    assert_success(
+        &aibo_nav(&full, out),
+        &format!("drive {args:?}"),
+        Some(fake),
     );
 }
 
 fn same_trajectory_over_the_bridge(seed: &str, script: &str, offset: &str) {
-    let fake = FakeAibo::start(&["--lockstep", "--seed", seed, "--port-offset", offset]);
+    let fake = FakeAiboProcess::start(&["--lockstep", "--seed", seed, "--port-offset", offset]);
     let dir = tempfile::tempdir().unwrap();
     let (sim, aibo) = (dir.path().join("sim"), dir.path().join("aibo"));
-    drive(&["--seed", seed, "--cmd", script], &sim);
+    drive(&["--seed", seed, "--cmd", script], &sim, &fake);
     drive(
         &[
             "--seed",
@@ -71,6 +39,7 @@ fn same_trajectory_over_the_bridge(seed: &str, script: &str, offset: &str) {
             offset,
         ],
         &aibo,
+        &fake,
     );
     drop(fake);
     let a = std::fs::read(sim.join("trajectory.csv")).unwrap();
@@ -106,7 +75,7 @@ fn a_drive_into_a_wall_over_the_bridge_is_byte_identical_to_the_simulator() {
 
 #[test]
 fn a_free_running_drive_over_the_bridge_runs_with_empty_pose_columns() {
-    let _fake = FakeAibo::start(&["--port-offset", "30300"]);
+    let fake = FakeAiboProcess::start(&["--port-offset", "30300"]);
     let dir = tempfile::tempdir().unwrap();
     drive(
         &[
@@ -120,13 +89,14 @@ fn a_free_running_drive_over_the_bridge_runs_with_empty_pose_columns() {
             "30300",
         ],
         dir.path(),
+        &fake,
     );
     let text = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
-    let rows: Vec<&str> = text.lines().skip(1).collect();
+    let rows = csv_rows(&text);
     assert!(rows.len() >= 31, "{} rows", rows.len());
     let mut last_t = -1.0;
-    for row in &rows {
-        let cols: Vec<&str> = row.split(',').collect();
+    for cols in &rows {
+        let row = cols.join(",");
         assert_eq!((cols[1], cols[2], cols[3]), ("", "", ""), "{row}");
         let t: f64 = cols[0].parse().unwrap();
         assert!(t > last_t, "{row}");
