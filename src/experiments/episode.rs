@@ -2,8 +2,8 @@
 //! experiments.
 //!
 //! ```text
-//!   Simulator(world, seed) ─▶ SimRobot (+ Renderer for closed loop) ─▶ PathRecorder ─▶ drive(ActionRunner)
-//!                                                                        └─▶ ground truth of every frame
+//!   Simulator(world, seed) ─▶ SimRobot (+ Renderer for closed loop) ─▶ drive(ActionRunner)
+//!                                                            rows ─▶ PathSink: ground truth of every frame
 //! ```
 //!
 //! Open-loop actions run on the physics alone (no renderer, no vision), so they cost almost
@@ -14,9 +14,9 @@ use std::time::Instant;
 
 use super::ExperimentError;
 use crate::control::{Action, ActionParams, ActionReport, ActionRunner, LoopMode, ViewingPose};
-use crate::recording::{DriveError, DriveLimits, TrajectoryWriter, drive};
+use crate::recording::{DriveLimits, TrajectoryRow, TrajectorySink, drive};
 use crate::render::Renderer;
-use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
+use crate::robot::GroundTruth;
 use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
 use crate::vision::CameraIntrinsics;
@@ -88,28 +88,15 @@ impl Episode {
     }
 }
 
-/// A robot that keeps the ground truth of every observation it hands out.
-struct PathRecorder<'a, R: Robot> {
-    robot: &'a mut R,
-    path: Vec<GroundTruth>,
-}
+/// Keeps the ground truth of every row, formatting nothing: the episode's path.
+struct PathSink(Vec<GroundTruth>);
 
-impl<R: Robot> Robot for PathRecorder<'_, R> {
-    fn send_walk(&mut self, command: WalkCommand) -> Result<(), RobotError> {
-        self.robot.send_walk(command)
-    }
-    fn send_head(&mut self, command: HeadCommand) -> Result<(), RobotError> {
-        self.robot.send_head(command)
-    }
-    fn next_observation(&mut self) -> Result<Observation, RobotError> {
-        let o = self.robot.next_observation()?;
-        if let Some(t) = self.robot.ground_truth() {
-            self.path.push(t);
+impl TrajectorySink for PathSink {
+    fn write_row_with(&mut self, row: &TrajectoryRow<'_>, _extra: &[&str]) -> std::io::Result<()> {
+        if let Some(t) = row.ground_truth {
+            self.0.push(t);
         }
-        Ok(o)
-    }
-    fn ground_truth(&self) -> Option<GroundTruth> {
-        self.robot.ground_truth()
+        Ok(())
     }
 }
 
@@ -155,17 +142,12 @@ fn record(
     seed: u64,
     started: Instant,
 ) -> Result<Episode, ExperimentError> {
-    let mut recorder = PathRecorder {
-        robot,
-        path: Vec::new(),
-    };
-    let mut sink = TrajectoryWriter::with_extra_columns(std::io::sink(), &["phase"])
-        .map_err(DriveError::Write)?;
-    let outcome = drive(&mut recorder, runner, &mut sink, DriveLimits::default())?;
+    let mut path = PathSink(Vec::new());
+    let outcome = drive(robot, runner, &mut path, DriveLimits::default())?;
     Ok(Episode {
         seed,
         start,
-        path: recorder.path,
+        path: path.0,
         report: runner.report(),
         contact_frames: outcome.contact_frames,
         wall_s: started.elapsed().as_secs_f64(),

@@ -70,6 +70,20 @@ pub trait CommandSource {
     }
 }
 
+/// Where [`drive`] puts its rows: a [`TrajectoryWriter`] (the CSV bytes), or a consumer that
+/// wants the rows' contents only (an experiment keeping the ground-truth path, without
+/// formatting and hashing every frame).
+pub trait TrajectorySink {
+    /// Takes one row with the values of the source's extra columns.
+    fn write_row_with(&mut self, row: &TrajectoryRow<'_>, extra: &[&str]) -> std::io::Result<()>;
+}
+
+impl<W: Write> TrajectorySink for TrajectoryWriter<W> {
+    fn write_row_with(&mut self, row: &TrajectoryRow<'_>, extra: &[&str]) -> std::io::Result<()> {
+        TrajectoryWriter::write_row_with(self, row, extra)
+    }
+}
+
 /// Limits on an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DriveLimits {
@@ -112,16 +126,16 @@ pub enum DriveError {
 }
 
 /// Drives `robot` with `source`, writing one row per frame to `writer`.
-pub fn drive<R, S, W>(
+pub fn drive<R, S, T>(
     robot: &mut R,
     source: &mut S,
-    writer: &mut TrajectoryWriter<W>,
+    writer: &mut T,
     limits: DriveLimits,
 ) -> Result<DriveOutcome, DriveError>
 where
     R: Robot + ?Sized,
     S: CommandSource + ?Sized,
-    W: Write,
+    T: TrajectorySink + ?Sized,
 {
     let mut observation = robot.next_observation()?;
     let first_frame = observation.frame;
