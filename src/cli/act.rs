@@ -148,7 +148,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         let pose = summary
             .final_pose
-            .map(|p| format!("({:.3} m, {:.3} m, {:.1}°)", p.x_m, p.y_m, p.yaw_deg))
+            .map(|p| p.to_string())
             .unwrap_or_else(|| "unknown".to_string());
         let report = runner.report();
         format!(

@@ -78,7 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         let pose = summary
             .final_pose
-            .map(|p| format!("({:.3} m, {:.3} m, {:.1}°)", p.x_m, p.y_m, p.yaw_deg))
+            .map(|p| p.to_string())
             .unwrap_or_else(|| "unknown".to_string());
         format!(
             "drove {} frames ({:.2} s simulated, {:.2} s wall clock) in \"{}\" with seed {}{}: \

@@ -34,7 +34,7 @@ pub use episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
 pub use paths::{CLOSED_LOOP_COLOUR, OPEN_LOOP_COLOUR, draw_paths_over_zenith};
 pub use stats::{median, quantile, round_to};
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde_json::Value;
 
@@ -174,12 +174,7 @@ pub fn find(name: &str) -> Option<&'static Experiment> {
 /// The world of the options and the folder its texture files are relative to.
 pub fn load_world(options: &ExperimentOptions) -> Result<(World, PathBuf), ExperimentError> {
     let world = World::load(&options.world)?;
-    let dir = options
-        .world
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."));
-    Ok((world, dir))
+    Ok((world, crate::world::asset_dir(&options.world).to_path_buf()))
 }
 
 /// A share as a percentage, rounded to 0.01.

@@ -56,6 +56,17 @@ pub struct FinalPose {
     pub yaw_deg: f64,
 }
 
+impl std::fmt::Display for FinalPose {
+    /// `(x m, y m, yaw°)`, as the commands' human summaries print it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "({:.3} m, {:.3} m, {:.1}°)",
+            self.x_m, self.y_m, self.yaw_deg
+        )
+    }
+}
+
 /// The contents of `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
