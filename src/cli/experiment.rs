@@ -65,6 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let report =
         (experiment.run)(&options).with_context(|| format!("experiment {}", experiment.name))?;
     let mut json = report.to_json();
+    // The whole run, for every experiment (the experiments measure their parts).
     json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
     std::fs::create_dir_all(&args.out).with_context(|| format!("{}", args.out.display()))?;
     let path = args.out.join(format!("{}.json", experiment.name));

@@ -20,8 +20,6 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use std::time::Instant;
-
 use serde::Serialize;
 
 use super::episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
@@ -173,8 +171,8 @@ pub const THESIS: ThesisForward = ThesisForward {
 /// Wall-clock figures (not results).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ForwardTiming {
-    /// The whole experiment (seconds).
-    pub total_s: f64,
+    // `total_s`, the whole experiment, is added by `aibo-nav experiment` (as for every
+    // experiment's JSON).
     /// Mean wall-clock time of a closed-loop run (seconds; rendering and vision included).
     pub closed_loop_run_mean_s: f64,
     /// Mean wall-clock time of an open-loop run (seconds; physics only).
@@ -211,7 +209,6 @@ pub fn run(
     gpu: &Gpu,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<ForwardResult, ExperimentError> {
-    let started = Instant::now();
     let world = World::load(&config.world_file)?;
     let world_dir = crate::world::asset_dir(&config.world_file);
     let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
@@ -261,7 +258,6 @@ pub fn run(
         open_loop: of(LoopMode::Open),
         thesis: THESIS,
         timing: ForwardTiming {
-            total_s: round_to(started.elapsed().as_secs_f64(), 3),
             closed_loop_run_mean_s: round_to(closed_s / n, 4),
             open_loop_run_mean_s: round_to(open_s / n, 4),
         },
