@@ -35,17 +35,14 @@
 //! phase), so a turn's rows read `head_lead`, …, `body_follow`, …, `aligned`; its `outcome` is
 //! `summary.json`'s.
 
-use std::sync::Arc;
-
 use serde::{Deserialize, Serialize};
 
 use crate::recording::{CommandSource, Commands};
 use crate::robot::{CAMERA_FRAME_PERIOD_MS, HeadCommand, Observation, WalkCommand};
-use crate::vision::{Estimate, FrameFeatures, Motion, VisionError, VisionModule, VisionParams};
+use crate::vision::{Estimate, Motion, VisionError, VisionModule, VisionParams};
 
 use super::forward::{ForwardController, ForwardParams, WalkSense};
 use super::geometry::ViewingPose;
-use super::increments::median_increments;
 use super::odometry::{NominalHold, OdometryParams, WalkOdometry, nominal_hold};
 use super::turn::{TurnController, TurnParams, TurnPhase};
 use super::veto::{CollisionVeto, VetoParams};
@@ -209,8 +206,9 @@ pub struct ActionParams {
     /// The head pose the walks look through (default: all joints 0, the camera along the
     /// body's axis; see [`ViewingPose::walking`]).
     pub walk_pose: ViewingPose,
-    /// The head pose the turns start from (default: the camera levelled; see
-    /// [`ViewingPose::turning`]).
+    /// The head pose the turns start from (default: the camera levelled on the default 12°
+    /// body pitch, [`ViewingPose::turning`]; `experiments::action_params_for_world` levels it
+    /// on the world's pitch with [`ViewingPose::level`]).
     pub turn_pose: ViewingPose,
     /// `lost_lock` after this long without a usable estimate (default: 1 s, 30 frames).
     pub lost_lock_s: f64,
@@ -297,11 +295,7 @@ pub struct ActionRunner {
     since_estimate_s: f64,
     /// Seconds the vision has run at speed (walking), `None` before it starts.
     seeing_s: Option<f64>,
-    /// The features of the last frame the vision saw (A of the next pair).
-    previous_frame: Option<Arc<FrameFeatures>>,
     sent_walk: Option<WalkCommand>,
-    /// Milliseconds of observation timestamps since the walk command was last sent.
-    since_walk_sent_ms: u64,
     sent_head: Option<HeadCommand>,
     report: ActionReport,
 }
@@ -378,9 +372,7 @@ impl ActionRunner {
             final_s: 0.0,
             since_estimate_s: 0.0,
             seeing_s: None,
-            previous_frame: None,
             sent_walk: None,
-            since_walk_sent_ms: 0,
             sent_head: None,
             report: ActionReport {
                 outcome: None,
@@ -470,37 +462,16 @@ impl ActionRunner {
     fn see(&mut self, observation: &Observation, motion: Motion) -> Option<Estimate> {
         let vision = self.vision.as_mut()?;
         match vision.step(observation, motion) {
-            Ok(step) => {
-                let previous = self.previous_frame.replace(step.frame.clone());
-                match step.estimate {
-                    Estimate::Steering(mut s) => {
-                        // The median over the inliers, where the pair is the one just seen.
-                        let a = previous
-                            .filter(|a| step.pair.as_ref().is_some_and(|p| p.frame_a == a.frame));
-                        if let Some(a) = a
-                            && let Some((dex, dey)) = median_increments(
-                                &a,
-                                &step.frame,
-                                &s.inliers,
-                                &self.params.vision.camera,
-                            )
-                        {
-                            s.delta_ex_rad = dex;
-                            s.delta_ey_rad = dey;
-                        }
-                        self.report.estimates += 1;
-                        Some(Estimate::Steering(s))
-                    }
-                    e @ Estimate::Heading { .. } => {
-                        self.report.estimates += 1;
-                        Some(e)
-                    }
-                    _ => {
-                        self.report.refusals += 1;
-                        None
-                    }
+            Ok(step) => match step.estimate {
+                e @ (Estimate::Steering(_) | Estimate::Heading { .. }) => {
+                    self.report.estimates += 1;
+                    Some(e)
                 }
-            }
+                _ => {
+                    self.report.refusals += 1;
+                    None
+                }
+            },
             // No camera frame (a backend without one): nothing to see.
             Err(_) => {
                 self.report.refusals += 1;
@@ -561,7 +532,9 @@ impl ActionRunner {
     /// A decision of a closed-loop turn.
     fn turn_closed(&mut self, observation: &Observation, dt_s: f64) -> (WalkCommand, HeadCommand) {
         let increments = match self.see(observation, Motion::Turn) {
-            Some(Estimate::Steering(s)) => Some((s.delta_ex_rad, s.delta_ey_rad)),
+            // The medians over the inliers (see `vision::steering`): robust to the far matches of a
+            // repetitive texture, where Table 3.3's mean is not.
+            Some(Estimate::Steering(s)) => Some((s.median_delta_ex_rad, s.median_delta_ey_rad)),
             _ => None,
         };
         let Some(turn) = self.turn.as_mut() else {
@@ -610,15 +583,13 @@ impl ActionRunner {
         (command, head)
     }
 
-    /// The commands to send: a walk command when it changed or [`WALK_RESEND_MS`] have passed
-    /// (the walk stops after 3 s without one), a head command when it changed.
+    /// The commands to send: each when it changed (the drive loop keeps the walk alive,
+    /// [`crate::recording::WALK_RESEND_MS`]).
     fn emit(&mut self, walk: WalkCommand, head: HeadCommand) -> Commands {
-        let walk_due = self.sent_walk != Some(walk) || self.since_walk_sent_ms >= WALK_RESEND_MS;
         let mut out = Commands::default();
-        if walk_due {
+        if self.sent_walk != Some(walk) {
             out.walk = Some(walk);
             self.sent_walk = Some(walk);
-            self.since_walk_sent_ms = 0;
         }
         if self.sent_head != Some(head) {
             out.head = Some(head);
@@ -636,7 +607,6 @@ impl ActionRunner {
         let dt_s = dt_ms as f64 / 1000.0;
         self.last_timestamp_ms = Some(observation.timestamp_ms);
         self.elapsed_s += dt_s;
-        self.since_walk_sent_ms = self.since_walk_sent_ms.saturating_add(dt_ms as u64);
         // What the robot executed since the last observation.
         let in_force = self.sent_walk.unwrap_or(WalkCommand::STOP);
         self.odometry.advance(dt_s, in_force.forward);
@@ -674,14 +644,6 @@ impl ActionRunner {
         Some(self.emit(walk, head))
     }
 }
-
-/// An unchanged walk command is sent again after this long (by the observations' timestamps):
-/// the walk server stops after 3 s without a record. 1000 ms is 30 frames at 30 fps, the period
-/// of the bridge's lockstep heartbeat (`hw_bridge::client::LinkConfig::lockstep_walk_resend_frames`),
-/// so in lockstep the runner's re-send resets that heartbeat before it fires, and the simulator in
-/// process and the one behind `fake-aibo --lockstep` take the same walk commands on the same
-/// frames. (Free running, the bridge's own wall-clock heartbeat also keeps the walk alive.)
-pub const WALK_RESEND_MS: u64 = 1000;
 
 /// The time step, or a camera frame where none has passed yet.
 fn frame_or(dt_s: f64) -> f64 {
@@ -768,8 +730,9 @@ mod tests {
     }
 
     #[test]
-    fn an_unchanged_walk_is_sent_again_every_thirty_frames() {
-        // 2 m open loop: the same command for ≈ 12 s, re-sent by the timestamps' clock.
+    fn an_unchanged_walk_is_sent_once() {
+        // 2 m open loop: the same command for ≈ 12 s; the drive loop re-sends it
+        // (tests/control_walk_keepalive.rs).
         let mut r = ActionRunner::new(
             Action::Forward,
             2.0,
@@ -780,8 +743,7 @@ mod tests {
         let sent: Vec<u32> = (0..200)
             .filter(|&k| r.next_commands(&obs(k, 500.0)).unwrap().walk.is_some())
             .collect();
-        let expected: Vec<u32> = (0..200).step_by(30).collect();
-        assert_eq!(sent, expected);
+        assert_eq!(sent, vec![0]);
     }
 
     #[test]
