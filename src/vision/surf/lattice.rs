@@ -137,9 +137,17 @@ impl BoxImages {
             ];
             // Table coordinates of a pixel position: u − half + border.
             let shift = im.border as f32 - half;
+            // The rows below sum their positions in another order than these corners, so a
+            // corner on the table's edge may come out a rounding error outside it there (a
+            // negative index): the fast path keeps a margin of 1/64 texel, far above the
+            // rounding and far below a texel.
+            const MARGIN: f32 = 1.0 / 64.0;
             let inside = corners.iter().all(|c| {
                 let (t, s) = (c[0] + shift, c[1] + shift);
-                t >= 0.0 && s >= 0.0 && t < (im.cols - 1) as f32 && s < (im.rows - 1) as f32
+                t >= MARGIN
+                    && s >= MARGIN
+                    && t < (im.cols - 1) as f32 - MARGIN
+                    && s < (im.rows - 1) as f32 - MARGIN
             });
             if inside {
                 // The lattice is a parallelogram: inside at its corners, inside everywhere. Per
@@ -219,6 +227,68 @@ mod tests {
     fn fast_floor_is_floor() {
         for x in [-3.5f32, -3.0, -0.25, 0.0, 0.75, 2.0, 123.999] {
             assert_eq!(fast_floor(x), x.floor() as i32, "{x}");
+        }
+    }
+
+    #[test]
+    fn lattices_touching_the_table_edge_stay_inside_it() {
+        // Rotated lattices whose first corner sits on the table's first texel (t = 0, s = 0 up
+        // to rounding): the per-row positions are summed in another order than the corner
+        // check's, and must not round to just outside the table. Their samples equal the
+        // clamped, bounds-checked ones to within rounding.
+        let (w, h) = (40usize, 30usize);
+        let pixels: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+        let mut ii = IntegralImage::default();
+        ii.rebuild(w, h, &pixels, 8);
+        let mut boxes = BoxImages::default();
+        let side = 20;
+        let mut out = vec![0.0f32; side * side];
+        for spacing in [1.0f32, 1.3, 2.0, 2.6] {
+            let width = spacing.round().max(1.0);
+            let (border, cols, rows) = {
+                let im = boxes.get(&ii, width as usize);
+                (im.border as f32, im.cols, im.rows)
+            };
+            for k in 0..400 {
+                let angle = k as f32 * 0.0157;
+                let (c, s) = (angle.cos() * spacing * 0.3, angle.sin() * spacing * 0.3);
+                let (step_i, step_j) = ([c, s], [-s, c]);
+                // Table coordinate t = u − width/2 + border: put the lattice's lowest corner at 0.
+                let far = (side - 1) as f32;
+                let xs = [
+                    0.0,
+                    far * step_i[0],
+                    far * step_j[0],
+                    far * (step_i[0] + step_j[0]),
+                ];
+                let ys = [
+                    0.0,
+                    far * step_i[1],
+                    far * step_j[1],
+                    far * (step_i[1] + step_j[1]),
+                ];
+                let min = |v: [f32; 4]| v.iter().copied().fold(f32::INFINITY, f32::min);
+                // On the edge (the bounds-checked path), or 1/50 texel inside (the fast one).
+                let inset = if k % 2 == 0 { 0.0 } else { 0.02 };
+                let origin = [
+                    width * 0.5 - border - min(xs) + inset + 1e-7 * (k % 7) as f32,
+                    width * 0.5 - border - min(ys) + inset,
+                ];
+                boxes.sample_lattice(&ii, origin, step_i, step_j, side, spacing, &mut out);
+                let im = boxes.get(&ii, width as usize);
+                for j in 0..side {
+                    for i in 0..side {
+                        let u = origin[0] + i as f32 * step_i[0] + j as f32 * step_j[0];
+                        let v = origin[1] + i as f32 * step_i[1] + j as f32 * step_j[1];
+                        let want = im.sample(u, v, width * 0.5);
+                        let got = out[j * side + i];
+                        assert!(
+                            (got - want).abs() <= 1e-2 * want.abs().max(1.0),
+                            "{got} against {want} at ({i}, {j}), {cols}×{rows}"
+                        );
+                    }
+                }
+            }
         }
     }
 
