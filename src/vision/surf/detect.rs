@@ -32,6 +32,14 @@ pub struct Detection {
     pub octave: u8,
 }
 
+/// The memory [`detect`] reuses between frames.
+#[derive(Debug, Clone, Default)]
+pub struct DetectScratch {
+    hessian: HessianScratch,
+    candidates: Vec<Candidate>,
+    flags: Vec<u8>,
+}
+
 /// A discrete maximum before refinement.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
@@ -52,26 +60,30 @@ pub fn detect(
     threshold: f32,
     max_keypoints: usize,
     octaves: &mut Vec<Vec<ResponseLayer>>,
-    scratch: &mut HessianScratch,
+    scratch: &mut DetectScratch,
 ) -> Vec<Detection> {
     let layers_per_octave = n_octave_layers + 2;
     octaves.resize_with(n_octaves, Vec::new);
-    let mut candidates = Vec::new();
+    let DetectScratch {
+        hessian,
+        candidates,
+        flags,
+    } = scratch;
+    candidates.clear();
     for (o, layers) in octaves.iter_mut().enumerate().take(n_octaves) {
         let step = 1usize << o;
         layers.resize_with(layers_per_octave, ResponseLayer::default);
         for (k, layer) in layers.iter_mut().enumerate() {
-            layer.compute(ii, filter_size(o, k), step, scratch);
+            layer.compute(ii, filter_size(o, k), step, hessian);
         }
         for k in 1..=n_octave_layers {
             find_maxima(
-                &layers[k - 1],
-                &layers[k],
-                &layers[k + 1],
+                [&layers[k - 1], &layers[k], &layers[k + 1]],
                 threshold,
                 o,
                 k,
-                &mut candidates,
+                candidates,
+                flags,
             );
         }
     }
@@ -101,15 +113,15 @@ pub fn detect(
     detections
 }
 
-/// Pushes every sample of `mid` above `threshold` and above its 26 neighbours.
+/// Pushes every sample of `mid` (of the layers below, mid and above) that is above `threshold`
+/// and above its 26 neighbours; `flags` is reused memory.
 fn find_maxima(
-    below: &ResponseLayer,
-    mid: &ResponseLayer,
-    above: &ResponseLayer,
+    [below, mid, above]: [&ResponseLayer; 3],
     threshold: f32,
     octave: usize,
     layer: usize,
     out: &mut Vec<Candidate>,
+    flags: &mut Vec<u8>,
 ) {
     if above.is_empty() {
         return;
@@ -127,7 +139,8 @@ fn find_maxima(
     let gw = mid.grid_width;
     let m = &mid.data;
     let n = i1 - i0 + 1;
-    let mut flags = vec![0u8; n];
+    flags.clear();
+    flags.resize(n, 0);
     for j in j0..=j1 {
         let row = j * gw;
         // A branch-free first pass over the row (it vectorises): above the threshold and above

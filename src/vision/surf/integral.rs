@@ -48,27 +48,22 @@ impl IntegralImage {
             return;
         }
         let stride = self.stride;
-        let padded_width = width + 2 * pad;
-        let mut row_pixels = vec![0i32; padded_width];
         for r in 0..height + 2 * pad {
-            // Source row, replicated beyond the edges.
+            // Source row, replicated beyond the edges: `pad` copies of its first pixel, the row,
+            // `pad` copies of its last.
             let src_row = r.saturating_sub(pad).min(height - 1);
             let src = &pixels[src_row * width..(src_row + 1) * width];
-            let first = i32::from(src[0]);
-            let last = i32::from(src[width - 1]);
-            row_pixels[..pad].fill(first);
-            for (dst, &p) in row_pixels[pad..pad + width].iter_mut().zip(src) {
-                *dst = i32::from(p);
-            }
-            row_pixels[pad + width..].fill(last);
+            let row = std::iter::repeat_n(src[0], pad)
+                .chain(src.iter().copied())
+                .chain(std::iter::repeat_n(src[width - 1], pad));
             let (above, below) = self.data.split_at_mut((r + 1) * stride);
-            let above = &above[r * stride..];
+            let above = &above[r * stride + 1..];
             let below = &mut below[..stride];
             let mut running = 0i32;
             below[0] = 0;
-            for c in 0..padded_width {
-                running = running.wrapping_add(row_pixels[c]);
-                below[c + 1] = above[c + 1].wrapping_add(running);
+            for ((out, &up), p) in below[1..].iter_mut().zip(above).zip(row) {
+                running = running.wrapping_add(i32::from(p));
+                *out = up.wrapping_add(running);
             }
         }
     }

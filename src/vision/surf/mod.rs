@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use crate::robot::GrayFrame;
 
 use descriptor::DescriptorPattern;
-use hessian::{HessianScratch, ResponseLayer};
+use hessian::ResponseLayer;
 use lattice::BoxImages;
 use orientation::OrientationPattern;
 
@@ -168,7 +168,7 @@ pub struct Surf {
     params: SurfParams,
     integral: IntegralImage,
     octaves: Vec<Vec<ResponseLayer>>,
-    scratch: HessianScratch,
+    scratch: detect::DetectScratch,
     orientation: OrientationPattern,
     descriptor: DescriptorPattern,
     boxes: BoxImages,
@@ -182,7 +182,7 @@ impl Surf {
             params,
             integral: IntegralImage::default(),
             octaves: Vec::new(),
-            scratch: HessianScratch::default(),
+            scratch: detect::DetectScratch::default(),
             orientation: OrientationPattern::default(),
             descriptor: DescriptorPattern::default(),
             boxes: BoxImages::default(),
