@@ -168,7 +168,7 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
                 return Ok((block.width, block.height, pixels.clone()));
             }
             ChannelPayload::JpegGrayscale(bytes) | ChannelPayload::JpegColor(bytes) => {
-                return decode_jpeg(bytes);
+                return decode_jpeg(bytes, block.width, block.height);
             }
             ChannelPayload::Blank => {}
         }
@@ -176,7 +176,7 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
     // A colour JPEG can also come as the only block whatever its channel field says.
     for block in &image.blocks {
         if let ChannelPayload::JpegColor(bytes) = &block.payload {
-            return decode_jpeg(bytes);
+            return decode_jpeg(bytes, block.width, block.height);
         }
     }
     Err(format!(
@@ -185,10 +185,30 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
     ))
 }
 
-fn decode_jpeg(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
-    let decoded = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg)
-        .map_err(|e| format!("JPEG frame: {e}"))?;
+/// The ERS-7's largest camera layer; no JPEG from it can be bigger.
+const MAX_JPEG_WIDTH: u32 = 416;
+const MAX_JPEG_HEIGHT: u32 = 320;
+
+/// Decodes one JPEG block of `width × height` pixels. The JFIF header's own size is checked
+/// against the block's before anything is allocated (a 1 MiB JPEG may announce 65535×65535), and
+/// a JPEG of any other size than its block says is an error.
+fn decode_jpeg(bytes: &[u8], width: u32, height: u32) -> Result<(u32, u32, Vec<u8>), String> {
+    let mut reader =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Jpeg);
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(width.min(MAX_JPEG_WIDTH));
+    limits.max_image_height = Some(height.min(MAX_JPEG_HEIGHT));
+    limits.max_alloc = Some(u64::from(width) * u64::from(height) * 3);
+    reader.limits(limits);
+    let decoded = reader.decode().map_err(|e| {
+        format!("JPEG frame (block of {width}×{height}, at most {MAX_JPEG_WIDTH}×{MAX_JPEG_HEIGHT}): {e}")
+    })?;
     let (w, h) = (decoded.width(), decoded.height());
+    if (w, h) != (width, height) {
+        return Err(format!(
+            "JPEG frame is {w}×{h} but its block says {width}×{height}"
+        ));
+    }
     let pixels = match decoded {
         image::DynamicImage::ImageLuma8(grey) => grey.into_raw(),
         other => other
@@ -322,5 +342,49 @@ mod tests {
     fn a_corrupt_jpeg_is_an_error_not_a_panic() {
         let image = jpeg_image(ChannelPayload::JpegColor(vec![0xFF, 0xD8, 1, 2, 3]), 4, 4);
         assert!(luminance(&image).unwrap_err().contains("JPEG"));
+    }
+
+    /// A JFIF header that announces `width × height` (SOF0 patched), with the tiny image's scan.
+    fn jpeg_announcing(width: u16, height: u16) -> Vec<u8> {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([90]));
+        let mut bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let sof = bytes
+            .windows(2)
+            .position(|w| w == [0xFF, 0xC0])
+            .expect("a baseline JPEG has an SOF0 marker");
+        // FF C0, length (2), precision (1), height (2), width (2).
+        bytes[sof + 5..sof + 7].copy_from_slice(&height.to_be_bytes());
+        bytes[sof + 7..sof + 9].copy_from_slice(&width.to_be_bytes());
+        bytes
+    }
+
+    #[test]
+    fn a_jpeg_announcing_more_pixels_than_its_block_is_refused_before_decoding() {
+        let bytes = jpeg_announcing(16000, 10000);
+        assert!(bytes.len() < 1 << 20);
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 16, 8);
+        let err = luminance(&image).unwrap_err();
+        // Refused by the dimension limit on the header, not after a 160 MB decode.
+        assert!(err.contains("16×8") && err.contains("limit"), "{err}");
+    }
+
+    #[test]
+    fn a_jpeg_smaller_than_its_block_is_an_error() {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([90]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 32, 16);
+        let err = luminance(&image).unwrap_err();
+        assert!(err.contains("16×8") && err.contains("32×16"), "{err}");
+    }
+
+    #[test]
+    fn a_block_larger_than_the_largest_camera_layer_is_refused() {
+        let bytes = jpeg_announcing(1000, 8);
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 1000, 8);
+        let err = luminance(&image).unwrap_err();
+        assert!(
+            err.contains("416×320") && err.contains("exceeds limit"),
+            "{err}"
+        );
     }
 }
