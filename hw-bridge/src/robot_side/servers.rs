@@ -18,6 +18,10 @@ use crate::stream::{StreamDecoder, StreamError};
 pub(crate) const TICK: Duration = Duration::from_millis(5);
 /// Read timeout of served connections.
 const READ_TIMEOUT: Duration = Duration::from_millis(20);
+/// Write timeout of served connections: a client that stops reading is dropped after this long
+/// without progress, so that a full socket buffer cannot block a server thread (and the fake
+/// robot's shutdown) for ever.
+const WRITE_TIMEOUT: Duration = Duration::from_secs(1);
 
 /// Binds `addr` without blocking accepts.
 pub(crate) fn bind(addr: SocketAddr) -> io::Result<TcpListener> {
@@ -70,6 +74,7 @@ pub(crate) fn listen_loop(
                 listener = None; // stop listening while this client is served
                 if stream.set_nonblocking(false).is_err()
                     || stream.set_read_timeout(Some(READ_TIMEOUT)).is_err()
+                    || stream.set_write_timeout(Some(WRITE_TIMEOUT)).is_err()
                 {
                     continue;
                 }
@@ -363,5 +368,57 @@ fn play_fault(shared: &Shared, stream: &mut TcpStream, fault: CameraFault, frame
             }
             false
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::client::FaultLog;
+    use crate::robot_side::FakeAiboConfig;
+    use std::sync::Arc;
+    use std::sync::atomic::Ordering;
+
+    #[test]
+    fn a_stream_client_that_stops_reading_does_not_block_shutdown() {
+        let shared = Arc::new(Shared::new(FakeAiboConfig::default(), FaultLog::new()));
+        shared
+            .lock()
+            .behaviours
+            .get_mut(&ServerKind::WorldState)
+            .unwrap()
+            .running = true;
+        let listener = bind(SocketAddr::from(([127, 0, 0, 1], 0))).unwrap();
+        let addr = listener.local_addr().unwrap();
+        let server = {
+            let shared = shared.clone();
+            std::thread::spawn(move || {
+                listen_loop(
+                    &shared,
+                    "world state",
+                    addr,
+                    Some(listener),
+                    || shared.listening(ServerKind::WorldState),
+                    |c| serve_stream(&shared, ServerKind::WorldState, c),
+                )
+            })
+        };
+        // Connected, and never read: 64 MiB of messages cannot all fit in the socket buffers.
+        let _client = TcpStream::connect(addr).unwrap();
+        for _ in 0..64 {
+            shared.world_state.publish(vec![0u8; 1 << 20]);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        shared.shutdown.store(true, Ordering::Relaxed);
+        let (done_tx, done_rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = server.join();
+            let _ = done_tx.send(());
+        });
+        // Generous: the write timeout is 1 s; without one the server blocks for ever.
+        assert!(
+            done_rx.recv_timeout(Duration::from_secs(30)).is_ok(),
+            "the server thread is still blocked in a write"
+        );
     }
 }
