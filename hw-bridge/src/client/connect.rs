@@ -96,8 +96,9 @@ pub(crate) fn sleep_unless_stopped(total: Duration, stop: &AtomicBool) {
     }
 }
 
-/// Whether the peer has closed `stream` (the walk and head servers never send anything, so any
-/// end of stream seen by a non-blocking read means the connection is gone).
+/// Whether the peer has closed `stream`, reading and discarding whatever it sent (the walk and
+/// head servers never send anything, so any end of stream seen by a non-blocking read means the
+/// connection is gone; the fake robot's stream servers discard the camera's `startSensors`).
 pub(crate) fn peer_closed(stream: &TcpStream) -> bool {
     use io::Read;
     if stream.set_nonblocking(true).is_err() {

@@ -32,10 +32,15 @@ impl ControllerClient {
 
     /// Sends one command line (after discarding whatever the robot has sent so far).
     pub fn send(&mut self, command: &ControllerCommand) -> Result<(), LinkError> {
+        let line = command.to_bytes()?;
+        self.send_line(&line)
+    }
+
+    /// Sends one encoded command line (after discarding whatever the robot has sent so far).
+    fn send_line(&mut self, line: &[u8]) -> Result<(), LinkError> {
         self.drain()?;
-        let bytes = command.to_bytes()?;
         self.stream
-            .write_all(&bytes)
+            .write_all(line)
             .map_err(|e| LinkError::io("controller", "writing a command", &e))
     }
 
@@ -148,6 +153,13 @@ impl ServerStarter {
             .timeouts
             .backoff_initial
             .max(std::time::Duration::from_millis(1));
+        let line = match command.to_bytes() {
+            Ok(line) => line,
+            Err(err) => {
+                self.faults.push("controller", err.to_string());
+                return false;
+            }
+        };
         let mut last_error = None;
         loop {
             if state.client.is_none() {
@@ -157,13 +169,11 @@ impl ServerStarter {
                 }
             }
             if let Some(client) = &mut state.client {
-                match client.send(command) {
+                match client.send_line(&line) {
                     Ok(()) => {
-                        if let Ok(bytes) = command.to_bytes() {
-                            state
-                                .sent
-                                .push(String::from_utf8_lossy(&bytes).trim_end().to_owned());
-                        }
+                        state
+                            .sent
+                            .push(String::from_utf8_lossy(&line).trim_end().to_owned());
                         return true;
                     }
                     Err(err) => {

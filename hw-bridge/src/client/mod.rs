@@ -31,6 +31,7 @@ mod reader;
 mod sender;
 mod timeouts;
 
+pub(crate) use connect::peer_closed;
 pub use connect::{Endpoint, connect_with_backoff};
 pub use controller::{CameraSetup, ControllerClient, ServerStarter};
 pub use error::LinkError;

@@ -2,12 +2,13 @@
 //! connected), and serving the Controller, the e-stop, the walk and head records and the two
 //! outgoing streams.
 
-use std::io::{self, Read, Write};
+use std::io::{self, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::time::{Duration, Instant};
 
 use super::fake_aibo::CameraFault;
 use super::state::Shared;
+use crate::client::peer_closed;
 use crate::codec::{
     CameraMessage, ControllerCommand, Decode, EStopCommand, EStopState, Encode, HeadRecord,
     ServerKind, TextLine, WalkRecord,
@@ -270,25 +271,6 @@ pub(crate) fn serve_head(shared: &Shared, mut stream: TcpStream) {
     );
 }
 
-/// Whether the client has closed `stream` (reads and discards anything it sent, e.g. the
-/// camera's `startSensors`).
-fn client_left(stream: &mut TcpStream) -> bool {
-    if stream.set_nonblocking(true).is_err() {
-        return true;
-    }
-    let mut scratch = [0u8; 512];
-    let left = loop {
-        match stream.read(&mut scratch) {
-            Ok(0) => break true,
-            Ok(_) => continue,
-            Err(e) if e.kind() == io::ErrorKind::WouldBlock => break false,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-            Err(_) => break true,
-        }
-    };
-    left || stream.set_nonblocking(false).is_err()
-}
-
 /// An outgoing stream (world state, camera): writes each newer slot value; on the camera, a
 /// server stopped through the Controller sends `CloseConnection` first, as RawCam does.
 pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStream) {
@@ -335,7 +317,7 @@ pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStr
                 }
             }
             Ok(None) => {
-                if client_left(&mut stream) {
+                if peer_closed(&stream) {
                     return;
                 }
             }
