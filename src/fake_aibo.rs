@@ -156,15 +156,12 @@ pub fn start_fake_aibo(
     seed: u64,
     options: &FakeAiboOptions,
 ) -> anyhow::Result<FakeAibo> {
-    let sim = Simulator::new(world, seed)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", world_file.display()))?;
+    let in_file = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", world_file.display());
     let robot = if options.render {
-        let gpu = crate::render::request_device()?;
-        let world_dir = crate::world::asset_dir(world_file);
-        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
-        SimRobot::with_renderer(sim, renderer)
+        SimRobot::rendering(world, crate::world::asset_dir(world_file), seed)
+            .map_err(|e| in_file(&e))?
     } else {
-        SimRobot::new(sim)
+        SimRobot::new(Simulator::new(world, seed).map_err(|e| in_file(&e))?)
     };
     let body = SimBody::new(robot, options.lockstep);
     let ports = Ports::default().with_offset(options.port_offset)?;

@@ -103,19 +103,12 @@ impl DrivenRobot {
             }
             Backend::Aibo => Ok(DrivenRobot::Aibo(Box::new(open_aibo(args)?))),
             Backend::Sim => {
-                let sim = Simulator::new(world, seed)
-                    .with_context(|| format!("{}", world_file.display()))?;
+                let in_file = || world_file.display().to_string();
                 let robot = if cameras == Cameras::Off {
-                    SimRobot::new(sim)
+                    SimRobot::new(Simulator::new(world, seed).with_context(in_file)?)
                 } else {
-                    let gpu = crate::render::request_device()?;
-                    let renderer = crate::render::Renderer::new(
-                        &gpu.device,
-                        &gpu.queue,
-                        world,
-                        crate::world::asset_dir(world_file),
-                    )?;
-                    SimRobot::with_renderer(sim, renderer)
+                    SimRobot::rendering(world, crate::world::asset_dir(world_file), seed)
+                        .with_context(in_file)?
                 };
                 Ok(DrivenRobot::Sim {
                     robot: Box::new(robot),

@@ -6,10 +6,8 @@ use std::path::Path;
 
 use nalgebra::Isometry3;
 
-use crate::render::{Renderer, request_device};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, WalkCommand};
-use crate::sim::Simulator;
-use crate::sim_robot::SimRobot;
+use crate::sim_robot::{SimRobot, SimRobotError};
 use crate::vision::CameraIntrinsics;
 use crate::world::World;
 
@@ -29,16 +27,16 @@ pub struct SimFrame {
     pub depth_m: Option<Vec<f32>>,
 }
 
-/// A simulated robot with a renderer attached.
+/// A simulated robot with a renderer attached ([`SimRobot::rendering`]).
 pub fn rendering_robot(
     world: &World,
     world_dir: &Path,
     seed: u64,
 ) -> Result<SimRobot, ExperimentError> {
-    let gpu = request_device()?;
-    let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
-    let sim = Simulator::new(world, seed)?;
-    Ok(SimRobot::with_renderer(sim, renderer))
+    SimRobot::rendering(world, world_dir, seed).map_err(|e| match e {
+        SimRobotError::Sim(e) => ExperimentError::Sim(e),
+        SimRobotError::Render(e) => ExperimentError::Render(e),
+    })
 }
 
 /// The vision module's intrinsics from the world's robot camera.

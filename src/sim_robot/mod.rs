@@ -17,13 +17,18 @@
 //! [`FrameRecorder`] wraps a rendering `SimRobot` and writes every frame's robot and zenith
 //! images (`aibo-nav drive --frames`).
 
+mod error;
 mod frames;
 
+pub use error::SimRobotError;
 pub use frames::{FrameRecorder, FramesError, FramesWritten, draw_path};
 
-use crate::render::{RenderError, Renderer, RobotView, SceneState};
+use std::path::Path;
+
+use crate::render::{RenderError, Renderer, RobotView, SceneState, request_device};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 use crate::sim::Simulator;
+use crate::world::World;
 
 /// The simulated ERS-7 as a [`Robot`].
 #[derive(Debug)]
@@ -54,6 +59,16 @@ impl SimRobot {
             started: false,
             renderer: Some(renderer),
         }
+    }
+
+    /// The simulator of `world` (seeded with `seed`) with a renderer of the same world on a
+    /// device of its own (texture files relative to `world_dir`): every observation carries the
+    /// robot camera's image.
+    pub fn rendering(world: &World, world_dir: &Path, seed: u64) -> Result<Self, SimRobotError> {
+        let sim = Simulator::new(world, seed)?;
+        let gpu = request_device()?;
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+        Ok(Self::with_renderer(sim, renderer))
     }
 
     /// The renderer, if one is attached.

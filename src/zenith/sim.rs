@@ -5,8 +5,6 @@
 use std::path::Path;
 
 use super::{ZenithError, ZenithFrame, ZenithSource};
-use crate::render::{Renderer, request_device};
-use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
 use crate::world::World;
 
@@ -30,12 +28,8 @@ impl SimZenith {
     /// Builds the simulator and the renderer for `world` (texture files relative to
     /// `world_dir`).
     pub fn open(world: &World, world_dir: &Path, seed: u64) -> Result<Self, ZenithError> {
-        let sim = Simulator::new(world, seed).map_err(unavailable)?;
-        let gpu = request_device().map_err(unavailable)?;
-        let renderer =
-            Renderer::new(&gpu.device, &gpu.queue, world, world_dir).map_err(unavailable)?;
         Ok(Self {
-            robot: SimRobot::with_renderer(sim, renderer),
+            robot: SimRobot::rendering(world, world_dir, seed).map_err(unavailable)?,
             index: 0,
         })
     }
