@@ -149,11 +149,28 @@ impl AiboRobot {
 
     /// The Y channel as an 8-bit grey frame, converted to linear luminance unless it is already.
     fn gray_frame(&self, image: &Arc<CameraImage>, linear: bool) -> Result<GrayFrame, String> {
-        let frame = luminance(image)?;
-        let (w, h, mut pixels) = frame;
-        if !linear {
-            apply_luminance_table(&self.to_linear, &mut pixels);
-        }
+        let raw_coded = image
+            .luminance_block()
+            .filter(|_| !linear)
+            .and_then(|block| match &block.payload {
+                ChannelPayload::Raw(coded) => Some((block.width, block.height, coded)),
+                _ => None,
+            });
+        let (w, h, pixels) = match raw_coded {
+            // A raw gamma-coded block: linearised in the one pass that copies it.
+            Some((w, h, coded)) => (
+                w,
+                h,
+                coded.iter().map(|&p| self.to_linear[p as usize]).collect(),
+            ),
+            None => {
+                let (w, h, mut pixels) = luminance(image)?;
+                if !linear {
+                    apply_luminance_table(&self.to_linear, &mut pixels);
+                }
+                (w, h, pixels)
+            }
+        };
         GrayFrame::new(w, h, pixels).map_err(|e| e.to_string())
     }
 }

@@ -89,7 +89,7 @@ impl RobotBody for SimBody {
     }
 
     fn step(&mut self) -> Result<BodyFrame, BodyError> {
-        let obs = self.robot.next_observation().map_err(body_error)?;
+        let mut obs = self.robot.next_observation().map_err(body_error)?;
         let truth = self.robot.ground_truth().map(|t| BodyTruth {
             x_m: t.x_m,
             y_m: t.y_m,
@@ -97,18 +97,16 @@ impl RobotBody for SimBody {
             in_contact: t.in_contact,
             contact_onsets: t.contact_onsets,
         });
-        let image = match (&obs.image, self.lockstep) {
-            (Some(frame), true) => Some(GrayImage {
-                width: frame.width(),
-                height: frame.height(),
-                pixels: frame.pixels().to_vec(),
-            }),
-            (Some(frame), false) => {
-                let mut pixels = frame.pixels().to_vec();
-                apply_luminance_table(&self.to_coded, &mut pixels);
+        let image = match (obs.image.take(), self.lockstep) {
+            (Some(frame), lockstep) => {
+                let (width, height) = (frame.width(), frame.height());
+                let mut pixels = frame.into_pixels();
+                if !lockstep {
+                    apply_luminance_table(&self.to_coded, &mut pixels);
+                }
                 Some(GrayImage {
-                    width: frame.width(),
-                    height: frame.height(),
+                    width,
+                    height,
                     pixels,
                 })
             }

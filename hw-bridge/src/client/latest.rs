@@ -44,8 +44,13 @@ impl<T> Latest<T> {
 
     /// Replaces the value (the previous one is dropped if nobody holds it).
     pub fn publish(&self, value: T) {
+        self.publish_shared(Arc::new(value));
+    }
+
+    /// Replaces the value with one the producer keeps a handle on (no copy).
+    pub fn publish_shared(&self, value: Arc<T>) {
         let mut s = self.lock();
-        s.value = Some(Arc::new(value));
+        s.value = Some(value);
         s.seq += 1;
         self.changed.notify_all();
     }

@@ -327,9 +327,10 @@ fn apply_commands(
 
 /// Encodes a body frame as the camera server sends it, following the camera settings: one raw
 /// Y block for `grayscale`, Y plus neutral U and V blocks for `color`. JPEG compression is not
-/// offered (frames go out raw; an event says so once).
-fn camera_bytes(shared: &Shared, frame: &BodyFrame, jpeg_noted: &mut bool) -> Option<Vec<u8>> {
-    let image = frame.image.as_ref()?;
+/// offered (frames go out raw; an event says so once). The frame's image is moved into the
+/// message.
+fn camera_bytes(shared: &Shared, frame: &mut BodyFrame, jpeg_noted: &mut bool) -> Option<Vec<u8>> {
+    let image = frame.image.take()?;
     let (single, jpeg) = {
         let robot = shared.lock();
         (
@@ -352,7 +353,7 @@ fn camera_bytes(shared: &Shared, frame: &BodyFrame, jpeg_noted: &mut bool) -> Op
             layer,
             frame.timestamp_ms,
             frame.camera_frame,
-            image.pixels.clone(),
+            image.pixels,
         )
     } else {
         let block = |channel, pixels| ChannelBlock {
@@ -371,7 +372,7 @@ fn camera_bytes(shared: &Shared, frame: &BodyFrame, jpeg_noted: &mut bool) -> Op
             timestamp_ms: frame.timestamp_ms,
             frame: frame.camera_frame,
             blocks: vec![
-                block(0, image.pixels.clone()),
+                block(0, image.pixels),
                 block(1, neutral.clone()),
                 block(2, neutral),
             ],
@@ -429,8 +430,8 @@ fn run_free(shared: &Shared, mut body: Box<dyn RobotBody>) -> Result<(), BodyErr
                     .is_some_and(|at| at.elapsed() >= limit)
             });
             apply_commands(shared, body.as_mut(), &mut held, timed_out)?;
-            let frame = body.step()?;
-            if let Some(bytes) = camera_bytes(shared, &frame, &mut jpeg_noted) {
+            let mut frame = body.step()?;
+            if let Some(bytes) = camera_bytes(shared, &mut frame, &mut jpeg_noted) {
                 shared.camera.publish(bytes);
             }
             newest = Some(frame);
@@ -502,12 +503,19 @@ fn run_lockstep(
 
 struct LockstepSession {
     steps_done: u64,
-    /// The last step's report, camera bytes and world-state bytes (for resends).
-    last: Option<(StepReport, Option<Vec<u8>>, Vec<u8>)>,
+    /// The last step, for resends.
+    last: Option<LastStep>,
     held: bool,
     jpeg_noted: bool,
     frames_since_walk_record: u64,
     walk_records_at_last_step: u64,
+}
+
+/// A step's report and the messages it published, shared with the stream servers' slots.
+struct LastStep {
+    report: StepReport,
+    camera: Option<Arc<Vec<u8>>>,
+    world_state: Arc<Vec<u8>>,
 }
 
 fn serve_lockstep(
@@ -533,7 +541,7 @@ fn serve_lockstep(
                 linear_luminance: session
                     .last
                     .as_ref()
-                    .is_none_or(|(r, _, _)| r.linear_luminance),
+                    .is_none_or(|last| last.report.linear_luminance),
             }),
             LockstepRequest::Step {
                 steps,
@@ -591,7 +599,7 @@ fn step(
                 shared.config.record_wait
             ),
         );
-        let last = session.last.as_ref().map(|(r, _, _)| *r);
+        let last = session.last.as_ref().map(|last| last.report);
         return Ok(report(
             StepStatus::RecordsMissing,
             last.as_ref(),
@@ -612,11 +620,11 @@ fn step(
             session.frames_since_walk_record >= (frames as u64).max(1)
         });
         apply_commands(shared, body, &mut session.held, timed_out)?;
-        let frame = body.step()?;
+        let mut frame = body.step()?;
         session.steps_done += 1;
         let sensor_frame = (session.steps_done as u32).wrapping_mul(SENSOR_FRAMES_PER_RECORD);
-        let camera = camera_bytes(shared, &frame, &mut session.jpeg_noted);
-        let ws = world_state_bytes(&frame, frame.timestamp_ms, sensor_frame);
+        let camera = camera_bytes(shared, &mut frame, &mut session.jpeg_noted).map(Arc::new);
+        let ws = Arc::new(world_state_bytes(&frame, frame.timestamp_ms, sensor_frame));
         let mut r = report(StepStatus::Stepped, None, session.steps_done, counts);
         r.camera_frame = frame.camera_frame;
         r.world_state_frame = sensor_frame;
@@ -632,13 +640,17 @@ fn step(
             r.has_truth = true;
         }
         publish(shared, camera.as_ref(), &ws);
-        session.last = Some((r, camera, ws));
+        session.last = Some(LastStep {
+            report: r,
+            camera,
+            world_state: ws,
+        });
         Ok(r)
     } else if steps == session.steps_done
-        && let Some((last, camera, ws)) = &session.last
+        && let Some(last) = &session.last
     {
-        publish(shared, camera.as_ref(), ws);
-        let last = *last;
+        publish(shared, last.camera.as_ref(), &last.world_state);
+        let last = last.report;
         Ok(report(
             StepStatus::Resent,
             Some(&last),
@@ -646,7 +658,7 @@ fn step(
             counts,
         ))
     } else {
-        let last = session.last.as_ref().map(|(r, _, _)| *r);
+        let last = session.last.as_ref().map(|last| last.report);
         Ok(report(
             StepStatus::OutOfOrder,
             last.as_ref(),
@@ -687,9 +699,9 @@ fn report(
     r
 }
 
-fn publish(shared: &Shared, camera: Option<&Vec<u8>>, world_state: &[u8]) {
+fn publish(shared: &Shared, camera: Option<&Arc<Vec<u8>>>, world_state: &Arc<Vec<u8>>) {
     if let Some(bytes) = camera {
-        shared.camera.publish(bytes.clone());
+        shared.camera.publish_shared(bytes.clone());
     }
-    shared.world_state.publish(world_state.to_vec());
+    shared.world_state.publish_shared(world_state.clone());
 }
