@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 use hw_bridge::Ports;
 use hw_bridge::client::{AiboLink, LinkConfig, LinkMode, LinkObservation, LinkTimeouts};
-use hw_bridge::codec::{CameraImage, ChannelPayload};
+use hw_bridge::codec::{CameraImage, ChannelPayload, Truth};
 
 use crate::robot::{
     GrayFrame, GroundTruth, HeadAngles, HeadCommand, IrReadings, Observation, Robot, RobotError,
@@ -241,6 +241,31 @@ fn decode_jpeg(bytes: &[u8], width: u32, height: u32) -> Result<(u32, u32, Vec<u
     Ok((w, h, pixels))
 }
 
+/// The lockstep reply's ground truth is the simulator's, field for field.
+impl From<Truth> for GroundTruth {
+    fn from(t: Truth) -> Self {
+        GroundTruth {
+            x_m: t.x_m,
+            y_m: t.y_m,
+            yaw_rad: t.yaw_rad,
+            in_contact: t.in_contact,
+            contact_onsets: t.contact_onsets,
+        }
+    }
+}
+
+impl From<GroundTruth> for Truth {
+    fn from(t: GroundTruth) -> Self {
+        Truth {
+            x_m: t.x_m,
+            y_m: t.y_m,
+            yaw_rad: t.yaw_rad,
+            in_contact: t.in_contact,
+            contact_onsets: t.contact_onsets,
+        }
+    }
+}
+
 impl Robot for AiboRobot {
     fn send_walk(&mut self, command: WalkCommand) -> Result<(), RobotError> {
         let values = [command.forward, command.strafe, command.turn];
@@ -259,13 +284,7 @@ impl Robot for AiboRobot {
             self.report_faults();
             match self.observation(&obs) {
                 Ok(observation) => {
-                    self.truth = obs.truth.map(|t| GroundTruth {
-                        x_m: t.x_m,
-                        y_m: t.y_m,
-                        yaw_rad: t.yaw_rad,
-                        in_contact: t.in_contact,
-                        contact_onsets: t.contact_onsets,
-                    });
+                    self.truth = obs.truth.map(GroundTruth::from);
                     return Ok(observation);
                 }
                 Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),

@@ -21,10 +21,9 @@ use std::net::IpAddr;
 use std::path::Path;
 
 use hw_bridge::Ports;
-use hw_bridge::codec::{WorldState, world_state_offsets as ws};
+use hw_bridge::codec::{Truth, WorldState, world_state_offsets as ws};
 use hw_bridge::robot_side::{
-    BodyError, BodyFrame, BodyTruth, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody,
-    TekkotsuVersion,
+    BodyError, BodyFrame, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody, TekkotsuVersion,
 };
 
 use crate::aibo_robot::{apply_luminance_table, linear_to_coded_table};
@@ -90,13 +89,7 @@ impl RobotBody for SimBody {
 
     fn step(&mut self) -> Result<BodyFrame, BodyError> {
         let mut obs = self.robot.next_observation().map_err(body_error)?;
-        let truth = self.robot.ground_truth().map(|t| BodyTruth {
-            x_m: t.x_m,
-            y_m: t.y_m,
-            yaw_rad: t.yaw_rad,
-            in_contact: t.in_contact,
-            contact_onsets: t.contact_onsets,
-        });
+        let truth = self.robot.ground_truth().map(Truth::from);
         let image = match (obs.image.take(), self.lockstep) {
             (Some(frame), lockstep) => {
                 let (width, height) = (frame.width(), frame.height());

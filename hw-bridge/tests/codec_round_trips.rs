@@ -5,7 +5,7 @@ use hw_bridge::StreamDecoder;
 use hw_bridge::codec::{
     CameraImage, CameraMessage, ChannelBlock, ChannelPayload, Compression, ControllerCommand,
     Decode, Decoded, EStopCommand, EStopState, Encode, Encoding, HeadRecord, LoadSaveString,
-    LockstepReply, LockstepRequest, StepReport, StepStatus, WalkRecord, WorldState,
+    LockstepReply, LockstepRequest, StepReport, StepStatus, Truth, WalkRecord, WorldState,
 };
 use proptest::prelude::*;
 
@@ -200,12 +200,13 @@ fn step_report() -> impl Strategy<Value = StepReport> {
                     camera_frame,
                     world_state_frame,
                     timestamp_ms,
-                    x_m: f64::from_bits(x),
-                    y_m: f64::from_bits(y),
-                    yaw_rad: f64::from_bits(yaw),
-                    in_contact: c,
-                    contact_onsets: n,
-                    has_truth: t,
+                    truth: t.then_some(Truth {
+                        x_m: f64::from_bits(x),
+                        y_m: f64::from_bits(y),
+                        yaw_rad: f64::from_bits(yaw),
+                        in_contact: c,
+                        contact_onsets: n,
+                    }),
                     linear_luminance: l,
                     has_image: i,
                     walk_records_applied: w,

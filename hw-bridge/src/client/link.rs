@@ -21,7 +21,7 @@ use super::reader::{CameraReader, WorldStateReader};
 use super::sender::{CommandKind, CommandSender, SyncCommandSender};
 use super::timeouts::LinkTimeouts;
 use crate::Ports;
-use crate::codec::{CameraImage, MenuFlavour, ServerKind, StepStatus, WorldState};
+use crate::codec::{CameraImage, MenuFlavour, ServerKind, StepStatus, Truth, WorldState};
 
 /// How the link runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,21 +75,6 @@ impl LinkConfig {
     }
 }
 
-/// Ground truth the fake robot returns in lockstep.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LockstepTruth {
-    /// Body x in the world frame (m).
-    pub x_m: f64,
-    /// Body y (m).
-    pub y_m: f64,
-    /// Yaw, counter-clockwise from +x (rad).
-    pub yaw_rad: f64,
-    /// Whether the body touches an obstacle.
-    pub in_contact: bool,
-    /// Contact onsets since the episode began.
-    pub contact_onsets: u32,
-}
-
 /// One observation as the link carries it: a complete camera frame and the newest world state.
 #[derive(Debug, Clone)]
 pub struct LinkObservation {
@@ -100,7 +85,7 @@ pub struct LinkObservation {
     /// The world-state record paired with it.
     pub world_state: Arc<WorldState>,
     /// Ground truth (lockstep with the fake robot only).
-    pub truth: Option<LockstepTruth>,
+    pub truth: Option<Truth>,
     /// Whether the image is linear luminance (lockstep) rather than the camera's gamma-coded Y.
     pub linear_luminance: bool,
 }
@@ -386,13 +371,7 @@ impl AiboLink {
                             camera_frame: report.camera_frame,
                             image: image.as_ref().map(|(_, i)| i.clone()),
                             world_state: world_state.clone(),
-                            truth: report.has_truth.then_some(LockstepTruth {
-                                x_m: report.x_m,
-                                y_m: report.y_m,
-                                yaw_rad: report.yaw_rad,
-                                in_contact: report.in_contact,
-                                contact_onsets: report.contact_onsets,
-                            }),
+                            truth: report.truth,
                             linear_luminance: report.linear_luminance,
                         });
                     }

@@ -38,7 +38,7 @@ pub use error::LinkError;
 pub use estop::EStopClient;
 pub use faults::{FaultLog, LinkFault};
 pub use latest::Latest;
-pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation, LockstepTruth};
+pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation};
 pub use lockstep::LockstepClient;
 pub use reader::{CameraReader, WorldStateReader};
 pub use sender::{CommandKind, CommandSender, SyncCommandSender};

@@ -85,6 +85,22 @@ impl StepStatus {
     }
 }
 
+/// Ground truth of one step: the body's pose on the plot and its contacts. The fake robot's
+/// body produces it, the step reply carries it, the link hands it out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Body x in the world frame (m).
+    pub x_m: f64,
+    /// Body y (m).
+    pub y_m: f64,
+    /// Yaw, counter-clockwise from +x (rad).
+    pub yaw_rad: f64,
+    /// Whether the body touches an obstacle.
+    pub in_contact: bool,
+    /// Contact onsets since the episode began.
+    pub contact_onsets: u32,
+}
+
 /// The fake robot's answer to a step request.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport {
@@ -98,18 +114,9 @@ pub struct StepReport {
     pub world_state_frame: u32,
     /// The robot clock at that frame (ms).
     pub timestamp_ms: u32,
-    /// Ground-truth body x in the world frame (m).
-    pub x_m: f64,
-    /// Ground-truth body y (m).
-    pub y_m: f64,
-    /// Ground-truth yaw, counter-clockwise from +x (rad).
-    pub yaw_rad: f64,
-    /// Whether the body touches an obstacle.
-    pub in_contact: bool,
-    /// Contact onsets since the episode began.
-    pub contact_onsets: u32,
-    /// Whether the pose and contact fields hold ground truth.
-    pub has_truth: bool,
+    /// Ground truth, where the body knows it (flag bit 1; without it the pose and contact
+    /// fields go out as zeros and are ignored when read).
+    pub truth: Option<Truth>,
     /// Whether the camera frames are linear luminance (no gamma conversion wanted).
     pub linear_luminance: bool,
     /// Whether a camera frame was sent for this step.
@@ -249,12 +256,13 @@ impl Decode for LockstepReply {
                         camera_frame,
                         world_state_frame,
                         timestamp_ms,
-                        x_m,
-                        y_m,
-                        yaw_rad,
-                        in_contact,
-                        contact_onsets,
-                        has_truth: flag(flags, FLAG_TRUTH),
+                        truth: flag(flags, FLAG_TRUTH).then_some(Truth {
+                            x_m,
+                            y_m,
+                            yaw_rad,
+                            in_contact,
+                            contact_onsets,
+                        }),
                         linear_luminance: flag(flags, FLAG_LINEAR),
                         has_image: flag(flags, FLAG_IMAGE),
                         walk_records_applied,
@@ -297,18 +305,25 @@ impl Encode for LockstepReply {
                 for v in [r.camera_frame, r.world_state_frame, r.timestamp_ms] {
                     out.extend_from_slice(&v.to_le_bytes());
                 }
-                for v in [r.x_m, r.y_m, r.yaw_rad] {
+                let t = r.truth.unwrap_or(Truth {
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    yaw_rad: 0.0,
+                    in_contact: false,
+                    contact_onsets: 0,
+                });
+                for v in [t.x_m, t.y_m, t.yaw_rad] {
                     out.extend_from_slice(&v.to_le_bytes());
                 }
-                out.extend_from_slice(&u32::from(r.in_contact).to_le_bytes());
-                out.extend_from_slice(&r.contact_onsets.to_le_bytes());
+                out.extend_from_slice(&u32::from(t.in_contact).to_le_bytes());
+                out.extend_from_slice(&t.contact_onsets.to_le_bytes());
                 out.extend_from_slice(&r.walk_records_applied.to_le_bytes());
                 out.extend_from_slice(&r.head_records_applied.to_le_bytes());
                 let mut flags = 0;
                 if r.linear_luminance {
                     flags |= FLAG_LINEAR;
                 }
-                if r.has_truth {
+                if r.truth.is_some() {
                     flags |= FLAG_TRUTH;
                 }
                 if r.has_image {
@@ -344,12 +359,13 @@ mod tests {
             camera_frame: 1,
             world_state_frame: 1,
             timestamp_ms: 33,
-            x_m: -1.2,
-            y_m: 0.0,
-            yaw_rad: 0.0,
-            in_contact: false,
-            contact_onsets: 0,
-            has_truth: true,
+            truth: Some(Truth {
+                x_m: -1.2,
+                y_m: 0.0,
+                yaw_rad: 0.0,
+                in_contact: false,
+                contact_onsets: 0,
+            }),
             linear_luminance: true,
             has_image: true,
             walk_records_applied: 3,
@@ -357,6 +373,34 @@ mod tests {
         };
         let bytes = LockstepReply::Step(report).to_bytes().unwrap();
         assert_eq!(bytes.len(), 80);
+        assert_eq!(
+            LockstepReply::decode_complete(&bytes).unwrap().0,
+            LockstepReply::Step(report)
+        );
+    }
+
+    #[test]
+    fn a_report_without_truth_sends_zeros_and_reads_none_whatever_the_fields_hold() {
+        let report = StepReport {
+            status: StepStatus::Stepped,
+            steps_done: 2,
+            camera_frame: 1,
+            world_state_frame: 4,
+            timestamp_ms: 33,
+            truth: None,
+            linear_luminance: true,
+            has_image: false,
+            walk_records_applied: 0,
+            head_records_applied: 0,
+        };
+        let mut bytes = LockstepReply::Step(report).to_bytes().unwrap();
+        // status, steps, three frame fields: the pose starts at byte 4 + 4 + 8 + 12 = 28.
+        assert!(bytes[28..28 + 32].iter().all(|&b| b == 0));
+        assert_eq!(
+            u32::from_le_bytes(bytes[76..80].try_into().unwrap()),
+            FLAG_LINEAR
+        );
+        bytes[28..36].copy_from_slice(&1.5f64.to_le_bytes());
         assert_eq!(
             LockstepReply::decode_complete(&bytes).unwrap().0,
             LockstepReply::Step(report)

@@ -33,7 +33,7 @@ pub use controller::{ControllerCommand, MenuFlavour, ServerKind};
 pub use estop::{EStopCommand, EStopState};
 pub use loadsave::LoadSaveString;
 pub use lockstep::{
-    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, StepReport, StepStatus,
+    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, StepReport, StepStatus, Truth,
 };
 pub use mecha::{HeadRecord, MECHA_RECORD_BYTES, WalkRecord};
 pub use text::TextLine;

@@ -1,6 +1,6 @@
 //! What the fake robot needs from a simulator: apply commands, step one camera frame.
 
-use crate::codec::WorldState;
+use crate::codec::{Truth, WorldState};
 
 /// A simulator failure, in words.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -18,21 +18,6 @@ pub struct GrayImage {
     pub pixels: Vec<u8>,
 }
 
-/// Ground truth of one step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyTruth {
-    /// Body x in the world frame (m).
-    pub x_m: f64,
-    /// Body y (m).
-    pub y_m: f64,
-    /// Yaw, counter-clockwise from +x (rad).
-    pub yaw_rad: f64,
-    /// Whether the body touches an obstacle.
-    pub in_contact: bool,
-    /// Contact onsets since the episode began.
-    pub contact_onsets: u32,
-}
-
 /// What one step of the body produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyFrame {
@@ -47,7 +32,7 @@ pub struct BodyFrame {
     /// Joints and sensors; the server sets `timestamp_ms` and `frame` when it sends the record.
     pub world_state: WorldState,
     /// Ground truth, where the body knows it.
-    pub truth: Option<BodyTruth>,
+    pub truth: Option<Truth>,
 }
 
 /// A simulated robot body behind the fake robot's servers.

@@ -631,14 +631,7 @@ fn step(
         r.timestamp_ms = frame.timestamp_ms;
         r.linear_luminance = frame.linear_luminance;
         r.has_image = camera.is_some();
-        if let Some(t) = frame.truth {
-            r.x_m = t.x_m;
-            r.y_m = t.y_m;
-            r.yaw_rad = t.yaw_rad;
-            r.in_contact = t.in_contact;
-            r.contact_onsets = t.contact_onsets;
-            r.has_truth = true;
-        }
+        r.truth = frame.truth;
         publish(shared, camera.as_ref(), &ws);
         session.last = Some(LastStep {
             report: r,
@@ -681,12 +674,7 @@ fn report(
         camera_frame: 0,
         world_state_frame: 0,
         timestamp_ms: 0,
-        x_m: 0.0,
-        y_m: 0.0,
-        yaw_rad: 0.0,
-        in_contact: false,
-        contact_onsets: 0,
-        has_truth: false,
+        truth: None,
         linear_luminance: true,
         has_image: false,
         walk_records_applied: 0,

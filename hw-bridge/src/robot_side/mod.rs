@@ -23,5 +23,5 @@ mod fake_aibo;
 mod servers;
 mod state;
 
-pub use body::{BodyError, BodyFrame, BodyTruth, GrayImage, RobotBody};
+pub use body::{BodyError, BodyFrame, GrayImage, RobotBody};
 pub use fake_aibo::{CameraFault, FakeAibo, FakeAiboConfig, FakeMode, TekkotsuVersion};

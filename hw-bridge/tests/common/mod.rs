@@ -10,8 +10,8 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use hw_bridge::client::LinkTimeouts;
-use hw_bridge::codec::{CameraImage, CameraMessage, Encode, WorldState};
-use hw_bridge::robot_side::{BodyError, BodyFrame, BodyTruth, GrayImage, RobotBody};
+use hw_bridge::codec::{CameraImage, CameraMessage, Encode, Truth, WorldState};
+use hw_bridge::robot_side::{BodyError, BodyFrame, GrayImage, RobotBody};
 
 /// Timeouts short enough for tests on a loaded 2-core machine, long enough not to fire spuriously.
 pub fn test_timeouts() -> LinkTimeouts {
@@ -112,7 +112,7 @@ impl RobotBody for KinematicBody {
             }),
             linear_luminance: true,
             world_state: ws,
-            truth: Some(BodyTruth {
+            truth: Some(Truth {
                 x_m: self.x_m,
                 y_m: self.y_m,
                 yaw_rad: self.yaw_rad,
