@@ -40,6 +40,6 @@ pub use faults::{FaultLog, LinkFault};
 pub use latest::Latest;
 pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation};
 pub use lockstep::LockstepClient;
-pub use reader::{CameraReader, WorldStateReader};
+pub use reader::{CameraReader, Reader, WorldStateReader};
 pub use sender::{CommandKind, CommandSender, SyncCommandSender};
 pub use timeouts::LinkTimeouts;

@@ -139,97 +139,87 @@ fn run<D: Decode, T>(
     }
 }
 
-macro_rules! reader_type {
-    ($name:ident, $value:ty, $thread:literal, $doc:literal) => {
-        #[doc = $doc]
-        pub struct $name {
-            shared: Arc<Shared<$value>>,
-            thread: Option<JoinHandle<()>>,
-        }
-
-        impl $name {
-            /// The slot holding the newest complete value.
-            pub fn latest(&self) -> &Latest<$value> {
-                &self.shared.slot
-            }
-
-            /// Asks the thread to drop its connection (and any partial record) and reconnect.
-            pub fn request_reset(&self) {
-                self.shared.reset.store(true, Ordering::Relaxed);
-            }
-
-            /// Connections made so far (1 after the first connect; more after faults).
-            pub fn connections(&self) -> u64 {
-                self.shared.connections.load(Ordering::Relaxed)
-            }
-
-            fn spawn_with<D: Decode + 'static>(
-                endpoint: Endpoint,
-                timeouts: LinkTimeouts,
-                starter: Option<Arc<ServerStarter>>,
-                faults: FaultLog,
-                stall: Option<Duration>,
-                handle: impl FnMut(D) -> Handled<$value> + Send + 'static,
-            ) -> Result<Self, LinkError> {
-                let shared = Arc::new(Shared {
-                    slot: Arc::new(Latest::new()),
-                    stop: AtomicBool::new(false),
-                    reset: AtomicBool::new(false),
-                    connections: std::sync::atomic::AtomicU64::new(0),
-                });
-                // The first connection is made here, so an unreachable robot fails the caller.
-                let first = connect_with_backoff(
-                    &endpoint,
-                    &timeouts,
-                    starter.as_deref(),
-                    Instant::now() + timeouts.reconnect_deadline,
-                    &shared.stop,
-                )?;
-                let server = endpoint.server;
-                let setup = ReaderSetup {
-                    endpoint,
-                    timeouts,
-                    starter,
-                    faults,
-                    stall,
-                };
-                let thread_shared = shared.clone();
-                let thread = std::thread::Builder::new()
-                    .name($thread.into())
-                    .spawn(move || run(setup, &thread_shared, Some(first), handle))
-                    .map_err(|e| LinkError::io(server, "starting the reader thread", &e))?;
-                Ok(Self {
-                    shared,
-                    thread: Some(thread),
-                })
-            }
-        }
-
-        impl Drop for $name {
-            fn drop(&mut self) {
-                self.shared.stop.store(true, Ordering::Relaxed);
-                if let Some(t) = self.thread.take() {
-                    let _ = t.join();
-                }
-            }
-        }
-    };
+/// A reader thread that keeps the newest complete `T` of one stream in a [`Latest`] slot.
+pub struct Reader<T> {
+    shared: Arc<Shared<T>>,
+    thread: Option<JoinHandle<()>>,
 }
 
-reader_type!(
-    CameraReader,
-    CameraImage,
-    "hw-bridge-camera-reader",
-    "The camera reader thread (`hw-bridge-camera-reader`): keeps the newest complete image."
-);
-reader_type!(
-    WorldStateReader,
-    WorldState,
-    "hw-bridge-world-state-reader",
-    "The world-state reader thread (`hw-bridge-world-state-reader`): keeps the newest record."
-);
+/// The camera reader thread (`hw-bridge-camera-reader`): keeps the newest complete image.
+pub type CameraReader = Reader<CameraImage>;
 
-impl CameraReader {
+/// The world-state reader thread (`hw-bridge-world-state-reader`): keeps the newest record.
+pub type WorldStateReader = Reader<WorldState>;
+
+impl<T: Send + Sync + 'static> Reader<T> {
+    /// The slot holding the newest complete value.
+    pub fn latest(&self) -> &Latest<T> {
+        &self.shared.slot
+    }
+
+    /// Asks the thread to drop its connection (and any partial record) and reconnect.
+    pub fn request_reset(&self) {
+        self.shared.reset.store(true, Ordering::Relaxed);
+    }
+
+    /// Connections made so far (1 after the first connect; more after faults).
+    pub fn connections(&self) -> u64 {
+        self.shared.connections.load(Ordering::Relaxed)
+    }
+
+    fn spawn_with<D: Decode + 'static>(
+        thread_name: &'static str,
+        endpoint: Endpoint,
+        timeouts: LinkTimeouts,
+        starter: Option<Arc<ServerStarter>>,
+        faults: FaultLog,
+        stall: Option<Duration>,
+        handle: impl FnMut(D) -> Handled<T> + Send + 'static,
+    ) -> Result<Self, LinkError> {
+        let shared = Arc::new(Shared {
+            slot: Arc::new(Latest::new()),
+            stop: AtomicBool::new(false),
+            reset: AtomicBool::new(false),
+            connections: std::sync::atomic::AtomicU64::new(0),
+        });
+        // The first connection is made here, so an unreachable robot fails the caller.
+        let first = connect_with_backoff(
+            &endpoint,
+            &timeouts,
+            starter.as_deref(),
+            Instant::now() + timeouts.reconnect_deadline,
+            &shared.stop,
+        )?;
+        let server = endpoint.server;
+        let setup = ReaderSetup {
+            endpoint,
+            timeouts,
+            starter,
+            faults,
+            stall,
+        };
+        let thread_shared = shared.clone();
+        let thread = std::thread::Builder::new()
+            .name(thread_name.into())
+            .spawn(move || run(setup, &thread_shared, Some(first), handle))
+            .map_err(|e| LinkError::io(server, "starting the reader thread", &e))?;
+        Ok(Self {
+            shared,
+            thread: Some(thread),
+        })
+    }
+}
+
+impl<T> Drop for Reader<T> {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Reader<CameraImage> {
     /// Connects to the camera server and starts the reader thread. With `stall` set (free
     /// running), a connection that delivers no complete frame for that long is reopened.
     pub fn spawn(
@@ -240,6 +230,7 @@ impl CameraReader {
         stall: Option<Duration>,
     ) -> Result<Self, LinkError> {
         Self::spawn_with(
+            "hw-bridge-camera-reader",
             endpoint,
             timeouts,
             starter,
@@ -257,7 +248,7 @@ impl CameraReader {
     }
 }
 
-impl WorldStateReader {
+impl Reader<WorldState> {
     /// Connects to the World State Serializer and starts the reader thread.
     pub fn spawn(
         endpoint: Endpoint,
@@ -267,6 +258,7 @@ impl WorldStateReader {
         stall: Option<Duration>,
     ) -> Result<Self, LinkError> {
         Self::spawn_with(
+            "hw-bridge-world-state-reader",
             endpoint,
             timeouts,
             starter,
