@@ -114,6 +114,7 @@ pub struct AiboLink {
     world_state: WorldStateReader,
     camera: CameraReader,
     commands: Commands,
+    /// The camera slot sequence number of the last frame handed out (free running only).
     last_camera_seq: u64,
 }
 
@@ -364,9 +365,6 @@ impl AiboLink {
                     if let (Some(image), Some((_, world_state))) = (&image, &world_state) {
                         *steps = target;
                         *frames_since_walk += 1;
-                        if let Some((seq, _)) = image {
-                            self.last_camera_seq = *seq;
-                        }
                         return Ok(LinkObservation {
                             camera_frame: report.camera_frame,
                             image: image.as_ref().map(|(_, i)| i.clone()),

@@ -22,7 +22,6 @@ pub struct LockstepClient {
     faults: FaultLog,
     conn: Option<TcpStream>,
     decoder: StreamDecoder<LockstepReply>,
-    linear_luminance: bool,
     stop: AtomicBool,
 }
 
@@ -40,7 +39,6 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
-            linear_luminance: false,
             stop: AtomicBool::new(false),
         };
         client.reconnect(Instant::now()).map_err(|err| match err {
@@ -71,16 +69,10 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
-            linear_luminance: false,
             stop: AtomicBool::new(false),
         };
         client.hello(stream)?;
         Ok(Some(client))
-    }
-
-    /// Whether the fake robot's frames are linear luminance.
-    pub fn linear_luminance(&self) -> bool {
-        self.linear_luminance
     }
 
     fn reconnect(&mut self, lost_at: Instant) -> Result<(), LinkError> {
@@ -108,13 +100,8 @@ impl LockstepClient {
             .map_err(|e| LinkError::io("lockstep", "writing HELO", &e))?;
         self.conn = Some(stream);
         match self.read_reply()? {
-            LockstepReply::Hello {
-                version,
-                linear_luminance,
-            } if version == LOCKSTEP_PROTOCOL_VERSION => {
-                self.linear_luminance = linear_luminance;
-                Ok(())
-            }
+            // The HELO flags' linear-luminance bit is not needed: every step reply carries it.
+            LockstepReply::Hello { version, .. } if version == LOCKSTEP_PROTOCOL_VERSION => Ok(()),
             LockstepReply::Hello { version, .. } => Err(LinkError::Lockstep(format!(
                 "the fake robot speaks lockstep version {version}, this client {LOCKSTEP_PROTOCOL_VERSION}"
             ))),

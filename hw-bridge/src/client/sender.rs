@@ -265,7 +265,6 @@ pub struct SyncCommandSender {
     conn: Option<TcpStream>,
     records_written: u64,
     last: Option<[f32; 3]>,
-    stop: AtomicBool,
 }
 
 impl SyncCommandSender {
@@ -277,13 +276,13 @@ impl SyncCommandSender {
         starter: Option<Arc<ServerStarter>>,
         faults: FaultLog,
     ) -> Result<Self, LinkError> {
-        let stop = AtomicBool::new(false);
+        // Nothing stops a caller-thread sender but its deadline.
         let conn = connect_with_backoff(
             &endpoint,
             &timeouts,
             starter.as_deref(),
             Instant::now() + timeouts.reconnect_deadline,
-            &stop,
+            &AtomicBool::new(false),
         )?;
         Ok(Self {
             kind,
@@ -294,7 +293,6 @@ impl SyncCommandSender {
             conn: Some(conn),
             records_written: 0,
             last: None,
-            stop,
         })
     }
 
@@ -330,7 +328,7 @@ impl SyncCommandSender {
                     &self.timeouts,
                     self.starter.as_deref(),
                     lost_at + self.timeouts.reconnect_deadline,
-                    &self.stop,
+                    &AtomicBool::new(false),
                 )?);
             }
             if let Some(stream) = self.conn.as_mut() {
