@@ -69,8 +69,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         format!(
             "wrote {} frame{} ({}×{}) from {} to {}\n",
-            report.frames,
-            if report.frames == 1 { "" } else { "s" },
+            report.frames(),
+            if report.frames() == 1 { "" } else { "s" },
             report.width,
             report.height,
             report.source,

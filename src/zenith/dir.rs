@@ -47,16 +47,6 @@ impl DirSource {
             size: None,
         })
     }
-
-    /// Frames in the recording.
-    pub fn len(&self) -> usize {
-        self.files.len()
-    }
-
-    /// Whether the recording is empty (never: `open` refuses an empty folder).
-    pub fn is_empty(&self) -> bool {
-        self.files.is_empty()
-    }
 }
 
 impl ZenithSource for DirSource {
@@ -87,9 +77,8 @@ impl ZenithSource for DirSource {
             }
             Some(_) => {}
         }
-        let index = self.next as u32;
         self.next += 1;
-        Ok(ZenithFrame { index, image })
+        Ok(ZenithFrame { image })
     }
 
     fn describe(&self) -> String {

@@ -4,13 +4,11 @@ use std::path::{Path, PathBuf};
 
 use super::{ZenithError, ZenithSource};
 
-/// What a grab wrote.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+/// What a grab wrote. Its JSON (`zenith-grab --json`) also has `frames`, the number of files.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GrabReport {
     /// The source, in the `--zenith` syntax.
     pub source: String,
-    /// Frames written.
-    pub frames: u32,
     /// Frame width (pixels).
     pub width: u32,
     /// Frame height (pixels).
@@ -19,6 +17,27 @@ pub struct GrabReport {
     pub out_dir: String,
     /// The files, in order (`zenith_000000.png`, …).
     pub files: Vec<String>,
+}
+
+impl GrabReport {
+    /// Frames written.
+    pub fn frames(&self) -> usize {
+        self.files.len()
+    }
+}
+
+impl serde::Serialize for GrabReport {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("GrabReport", 6)?;
+        s.serialize_field("source", &self.source)?;
+        s.serialize_field("frames", &self.frames())?;
+        s.serialize_field("width", &self.width)?;
+        s.serialize_field("height", &self.height)?;
+        s.serialize_field("out_dir", &self.out_dir)?;
+        s.serialize_field("files", &self.files)?;
+        s.end()
+    }
 }
 
 /// The file name of frame `index`.
@@ -38,7 +57,6 @@ pub fn grab_frames(
     })?;
     let mut report = GrabReport {
         source: source.describe(),
-        frames: 0,
         width: 0,
         height: 0,
         out_dir: out_dir.display().to_string(),
@@ -52,7 +70,6 @@ pub fn grab_frames(
             reason: e.to_string(),
         })?;
         (report.width, report.height) = frame.image.dimensions();
-        report.frames += 1;
         report.files.push(frame_file_name(i));
     }
     Ok(report)

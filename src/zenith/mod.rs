@@ -7,8 +7,8 @@
 //!   --zenith v4l2:/dev/vN   a V4L2 webcam (cargo feature `v4l2`; its bindings need libclang)
 //! ```
 //!
-//! Every source yields [`ZenithFrame`]s: an index counting from 0 and an RGB image (sRGB, like a
-//! webcam; CONVENTIONS.md "Zenith camera").
+//! Every source yields [`ZenithFrame`]s: an RGB image (sRGB, like a webcam; CONVENTIONS.md
+//! "Zenith camera").
 
 mod dir;
 mod grab;
@@ -29,8 +29,6 @@ use std::path::PathBuf;
 /// One zenith frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZenithFrame {
-    /// Frames delivered before this one by the same source.
-    pub index: u32,
     /// The image, 8-bit sRGB.
     pub image: image::RgbImage,
 }

@@ -11,12 +11,13 @@ use crate::world::World;
 /// The renderer's zenith view of a standing robot.
 pub struct SimZenith {
     robot: SimRobot,
-    index: u32,
+    /// Whether the first frame (the start pose, before any step) was delivered.
+    started: bool,
 }
 
 impl std::fmt::Debug for SimZenith {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "SimZenith(next frame {})", self.index)
+        write!(f, "SimZenith(started: {})", self.started)
     }
 }
 
@@ -30,14 +31,14 @@ impl SimZenith {
     pub fn open(world: &World, world_dir: &Path, seed: u64) -> Result<Self, ZenithError> {
         Ok(Self {
             robot: SimRobot::rendering(world, world_dir, seed).map_err(unavailable)?,
-            index: 0,
+            started: false,
         })
     }
 }
 
 impl ZenithSource for SimZenith {
     fn next_frame(&mut self) -> Result<ZenithFrame, ZenithError> {
-        if self.index > 0 {
+        if self.started {
             self.robot.simulator_mut().step_frame();
         }
         let image = self
@@ -45,9 +46,8 @@ impl ZenithSource for SimZenith {
             .render_zenith()
             .map_err(unavailable)?
             .ok_or_else(|| unavailable("no renderer attached"))?;
-        let index = self.index;
-        self.index += 1;
-        Ok(ZenithFrame { index, image })
+        self.started = true;
+        Ok(ZenithFrame { image })
     }
 
     fn describe(&self) -> String {

@@ -24,7 +24,6 @@ pub struct V4l2Source {
     width: u32,
     height: u32,
     fourcc: [u8; 4],
-    index: u32,
 }
 
 impl std::fmt::Debug for V4l2Source {
@@ -75,7 +74,6 @@ impl V4l2Source {
             width: format.width,
             height: format.height,
             fourcc,
-            index: 0,
         })
     }
 }
@@ -136,9 +134,7 @@ impl ZenithSource for V4l2Source {
                 reason,
             }
         })?;
-        let index = self.index;
-        self.index += 1;
-        Ok(ZenithFrame { index, image })
+        Ok(ZenithFrame { image })
     }
 
     fn describe(&self) -> String {
