@@ -18,11 +18,13 @@
 mod gamma;
 
 pub use gamma::{apply as apply_luminance_table, coded_to_linear_table, linear_to_coded_table};
+/// How the link runs ([`AiboConfig::mode`]).
+pub use hw_bridge::client::LinkMode;
 
 use std::sync::Arc;
 
 use hw_bridge::Ports;
-use hw_bridge::client::{AiboLink, LinkConfig, LinkMode, LinkObservation, LinkTimeouts};
+use hw_bridge::client::{AiboLink, LinkConfig, LinkObservation, LinkTimeouts};
 use hw_bridge::codec::{CameraImage, ChannelPayload, Truth};
 
 use crate::robot::{
@@ -37,9 +39,9 @@ pub struct AiboConfig {
     pub host: String,
     /// Added to every Tekkotsu port (several fake robots on one host).
     pub port_offset: u16,
-    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free. `None`:
-    /// lockstep if the robot offers it (only the fake robot does).
-    pub lockstep: Option<bool>,
+    /// Lockstep with the fake robot (`fake-aibo --lockstep`), free running (a real Aibo), or
+    /// `Auto`: lockstep if the robot offers it (only the fake robot does).
+    pub mode: LinkMode,
     /// Timeouts and the reconnection deadline.
     pub timeouts: LinkTimeouts,
 }
@@ -50,7 +52,7 @@ impl AiboConfig {
         Self {
             host: host.into(),
             port_offset: 0,
-            lockstep: Some(false),
+            mode: LinkMode::FreeRunning,
             timeouts: LinkTimeouts::default(),
         }
     }
@@ -78,12 +80,7 @@ impl AiboRobot {
                 component: "aibo",
                 reason: e.to_string(),
             })?;
-        let mode = match config.lockstep {
-            Some(true) => LinkMode::Lockstep,
-            Some(false) => LinkMode::FreeRunning,
-            None => LinkMode::Auto,
-        };
-        let mut link_config = LinkConfig::new(config.host.clone(), mode);
+        let mut link_config = LinkConfig::new(config.host.clone(), config.mode);
         link_config.ports = ports;
         link_config.timeouts = config.timeouts;
         let link = AiboLink::connect(link_config).map_err(link_lost)?;

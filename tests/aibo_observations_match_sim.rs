@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use aibo_nav::aibo_robot::{AiboConfig, AiboRobot};
+use aibo_nav::aibo_robot::{AiboConfig, AiboRobot, LinkMode};
 use aibo_nav::fake_aibo::{FakeAiboOptions, start_fake_aibo};
 use aibo_nav::render::{Renderer, request_device};
 use aibo_nav::robot::{HeadCommand, Robot, WalkCommand};
@@ -33,7 +33,7 @@ fn rendered_observations_over_the_bridge_equal_the_simulators() {
     .unwrap();
     let mut config = AiboConfig::new("127.0.0.1");
     config.port_offset = 30400;
-    config.lockstep = Some(true);
+    config.mode = LinkMode::Lockstep;
     let mut aibo = AiboRobot::connect(&config).unwrap();
 
     let gpu = request_device().unwrap();

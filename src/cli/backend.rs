@@ -58,7 +58,7 @@ pub fn open_aibo(args: &BackendArgs) -> anyhow::Result<AiboRobot> {
         .ok_or_else(|| anyhow::anyhow!("--backend aibo needs --addr HOST"))?;
     let mut config = AiboConfig::new(host.clone());
     config.port_offset = args.port_offset;
-    config.lockstep = None;
+    config.mode = crate::aibo_robot::LinkMode::Auto;
     AiboRobot::connect(&config).map_err(|e| anyhow::anyhow!("aibo at {host}: {e}"))
 }
 
