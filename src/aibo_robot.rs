@@ -18,12 +18,14 @@
 mod gamma;
 
 pub use gamma::{apply as apply_luminance_table, coded_to_linear_table, linear_to_coded_table};
+/// How the link runs ([`AiboConfig::mode`]).
+pub use hw_bridge::client::LinkMode;
 
 use std::sync::Arc;
 
 use hw_bridge::Ports;
-use hw_bridge::client::{AiboLink, LinkConfig, LinkMode, LinkObservation, LinkTimeouts};
-use hw_bridge::codec::{CameraImage, ChannelPayload};
+use hw_bridge::client::{AiboLink, LinkConfig, LinkObservation, LinkTimeouts};
+use hw_bridge::codec::{CameraImage, ChannelPayload, Truth};
 
 use crate::robot::{
     GrayFrame, GroundTruth, HeadAngles, HeadCommand, IrReadings, Observation, Robot, RobotError,
@@ -37,9 +39,9 @@ pub struct AiboConfig {
     pub host: String,
     /// Added to every Tekkotsu port (several fake robots on one host).
     pub port_offset: u16,
-    /// Lockstep with the fake robot (`fake-aibo --lockstep`); a real Aibo runs free. `None`:
-    /// lockstep if the robot offers it (only the fake robot does).
-    pub lockstep: Option<bool>,
+    /// Lockstep with the fake robot (`fake-aibo --lockstep`), free running (a real Aibo), or
+    /// `Auto`: lockstep if the robot offers it (only the fake robot does).
+    pub mode: LinkMode,
     /// Timeouts and the reconnection deadline.
     pub timeouts: LinkTimeouts,
 }
@@ -50,7 +52,7 @@ impl AiboConfig {
         Self {
             host: host.into(),
             port_offset: 0,
-            lockstep: Some(false),
+            mode: LinkMode::FreeRunning,
             timeouts: LinkTimeouts::default(),
         }
     }
@@ -78,12 +80,7 @@ impl AiboRobot {
                 component: "aibo",
                 reason: e.to_string(),
             })?;
-        let mode = match config.lockstep {
-            Some(true) => LinkMode::Lockstep,
-            Some(false) => LinkMode::FreeRunning,
-            None => LinkMode::Auto,
-        };
-        let mut link_config = LinkConfig::new(config.host.clone(), mode);
+        let mut link_config = LinkConfig::new(config.host.clone(), config.mode);
         link_config.ports = ports;
         link_config.timeouts = config.timeouts;
         let link = AiboLink::connect(link_config).map_err(link_lost)?;
@@ -149,11 +146,28 @@ impl AiboRobot {
 
     /// The Y channel as an 8-bit grey frame, converted to linear luminance unless it is already.
     fn gray_frame(&self, image: &Arc<CameraImage>, linear: bool) -> Result<GrayFrame, String> {
-        let frame = luminance(image)?;
-        let (w, h, mut pixels) = frame;
-        if !linear {
-            apply_luminance_table(&self.to_linear, &mut pixels);
-        }
+        let raw_coded = image
+            .luminance_block()
+            .filter(|_| !linear)
+            .and_then(|block| match &block.payload {
+                ChannelPayload::Raw(coded) => Some((block.width, block.height, coded)),
+                _ => None,
+            });
+        let (w, h, pixels) = match raw_coded {
+            // A raw gamma-coded block: linearised in the one pass that copies it.
+            Some((w, h, coded)) => (
+                w,
+                h,
+                coded.iter().map(|&p| self.to_linear[p as usize]).collect(),
+            ),
+            None => {
+                let (w, h, mut pixels) = luminance(image)?;
+                if !linear {
+                    apply_luminance_table(&self.to_linear, &mut pixels);
+                }
+                (w, h, pixels)
+            }
+        };
         GrayFrame::new(w, h, pixels).map_err(|e| e.to_string())
     }
 }
@@ -168,7 +182,7 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
                 return Ok((block.width, block.height, pixels.clone()));
             }
             ChannelPayload::JpegGrayscale(bytes) | ChannelPayload::JpegColor(bytes) => {
-                return decode_jpeg(bytes);
+                return decode_jpeg(bytes, block.width, block.height);
             }
             ChannelPayload::Blank => {}
         }
@@ -176,7 +190,7 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
     // A colour JPEG can also come as the only block whatever its channel field says.
     for block in &image.blocks {
         if let ChannelPayload::JpegColor(bytes) = &block.payload {
-            return decode_jpeg(bytes);
+            return decode_jpeg(bytes, block.width, block.height);
         }
     }
     Err(format!(
@@ -185,10 +199,30 @@ fn luminance(image: &CameraImage) -> Result<(u32, u32, Vec<u8>), String> {
     ))
 }
 
-fn decode_jpeg(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
-    let decoded = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg)
-        .map_err(|e| format!("JPEG frame: {e}"))?;
+/// The ERS-7's largest camera layer; no JPEG from it can be bigger.
+const MAX_JPEG_WIDTH: u32 = 416;
+const MAX_JPEG_HEIGHT: u32 = 320;
+
+/// Decodes one JPEG block of `width × height` pixels. The JFIF header's own size is checked
+/// against the block's before anything is allocated (a 1 MiB JPEG may announce 65535×65535), and
+/// a JPEG of any other size than its block says is an error.
+fn decode_jpeg(bytes: &[u8], width: u32, height: u32) -> Result<(u32, u32, Vec<u8>), String> {
+    let mut reader =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Jpeg);
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(width.min(MAX_JPEG_WIDTH));
+    limits.max_image_height = Some(height.min(MAX_JPEG_HEIGHT));
+    limits.max_alloc = Some(u64::from(width) * u64::from(height) * 3);
+    reader.limits(limits);
+    let decoded = reader.decode().map_err(|e| {
+        format!("JPEG frame (block of {width}×{height}, at most {MAX_JPEG_WIDTH}×{MAX_JPEG_HEIGHT}): {e}")
+    })?;
     let (w, h) = (decoded.width(), decoded.height());
+    if (w, h) != (width, height) {
+        return Err(format!(
+            "JPEG frame is {w}×{h} but its block says {width}×{height}"
+        ));
+    }
     let pixels = match decoded {
         image::DynamicImage::ImageLuma8(grey) => grey.into_raw(),
         other => other
@@ -202,6 +236,31 @@ fn decode_jpeg(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
             .collect(),
     };
     Ok((w, h, pixels))
+}
+
+/// The lockstep reply's ground truth is the simulator's, field for field.
+impl From<Truth> for GroundTruth {
+    fn from(t: Truth) -> Self {
+        GroundTruth {
+            x_m: t.x_m,
+            y_m: t.y_m,
+            yaw_rad: t.yaw_rad,
+            in_contact: t.in_contact,
+            contact_onsets: t.contact_onsets,
+        }
+    }
+}
+
+impl From<GroundTruth> for Truth {
+    fn from(t: GroundTruth) -> Self {
+        Truth {
+            x_m: t.x_m,
+            y_m: t.y_m,
+            yaw_rad: t.yaw_rad,
+            in_contact: t.in_contact,
+            contact_onsets: t.contact_onsets,
+        }
+    }
 }
 
 impl Robot for AiboRobot {
@@ -222,13 +281,7 @@ impl Robot for AiboRobot {
             self.report_faults();
             match self.observation(&obs) {
                 Ok(observation) => {
-                    self.truth = obs.truth.map(|t| GroundTruth {
-                        x_m: t.x_m,
-                        y_m: t.y_m,
-                        yaw_rad: t.yaw_rad,
-                        in_contact: t.in_contact,
-                        contact_onsets: t.contact_onsets,
-                    });
+                    self.truth = obs.truth.map(GroundTruth::from);
                     return Ok(observation);
                 }
                 Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),
@@ -322,5 +375,49 @@ mod tests {
     fn a_corrupt_jpeg_is_an_error_not_a_panic() {
         let image = jpeg_image(ChannelPayload::JpegColor(vec![0xFF, 0xD8, 1, 2, 3]), 4, 4);
         assert!(luminance(&image).unwrap_err().contains("JPEG"));
+    }
+
+    /// A JFIF header that announces `width × height` (SOF0 patched), with the tiny image's scan.
+    fn jpeg_announcing(width: u16, height: u16) -> Vec<u8> {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([90]));
+        let mut bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let sof = bytes
+            .windows(2)
+            .position(|w| w == [0xFF, 0xC0])
+            .expect("a baseline JPEG has an SOF0 marker");
+        // FF C0, length (2), precision (1), height (2), width (2).
+        bytes[sof + 5..sof + 7].copy_from_slice(&height.to_be_bytes());
+        bytes[sof + 7..sof + 9].copy_from_slice(&width.to_be_bytes());
+        bytes
+    }
+
+    #[test]
+    fn a_jpeg_announcing_more_pixels_than_its_block_is_refused_before_decoding() {
+        let bytes = jpeg_announcing(16000, 10000);
+        assert!(bytes.len() < 1 << 20);
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 16, 8);
+        let err = luminance(&image).unwrap_err();
+        // Refused by the dimension limit on the header, not after a 160 MB decode.
+        assert!(err.contains("16×8") && err.contains("limit"), "{err}");
+    }
+
+    #[test]
+    fn a_jpeg_smaller_than_its_block_is_an_error() {
+        let grey = image::GrayImage::from_pixel(16, 8, image::Luma([90]));
+        let bytes = encode_jpeg(image::DynamicImage::ImageLuma8(grey));
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 32, 16);
+        let err = luminance(&image).unwrap_err();
+        assert!(err.contains("16×8") && err.contains("32×16"), "{err}");
+    }
+
+    #[test]
+    fn a_block_larger_than_the_largest_camera_layer_is_refused() {
+        let bytes = jpeg_announcing(1000, 8);
+        let image = jpeg_image(ChannelPayload::JpegGrayscale(bytes), 1000, 8);
+        let err = luminance(&image).unwrap_err();
+        assert!(
+            err.contains("416×320") && err.contains("exceeds limit"),
+            "{err}"
+        );
     }
 }

@@ -21,10 +21,9 @@ use std::net::IpAddr;
 use std::path::Path;
 
 use hw_bridge::Ports;
-use hw_bridge::codec::{WorldState, world_state_offsets as ws};
+use hw_bridge::codec::{Truth, WorldState, world_state_offsets as ws};
 use hw_bridge::robot_side::{
-    BodyError, BodyFrame, BodyTruth, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody,
-    TekkotsuVersion,
+    BodyError, BodyFrame, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody, TekkotsuVersion,
 };
 
 use crate::aibo_robot::{apply_luminance_table, linear_to_coded_table};
@@ -89,26 +88,18 @@ impl RobotBody for SimBody {
     }
 
     fn step(&mut self) -> Result<BodyFrame, BodyError> {
-        let obs = self.robot.next_observation().map_err(body_error)?;
-        let truth = self.robot.ground_truth().map(|t| BodyTruth {
-            x_m: t.x_m,
-            y_m: t.y_m,
-            yaw_rad: t.yaw_rad,
-            in_contact: t.in_contact,
-            contact_onsets: t.contact_onsets,
-        });
-        let image = match (&obs.image, self.lockstep) {
-            (Some(frame), true) => Some(GrayImage {
-                width: frame.width(),
-                height: frame.height(),
-                pixels: frame.pixels().to_vec(),
-            }),
-            (Some(frame), false) => {
-                let mut pixels = frame.pixels().to_vec();
-                apply_luminance_table(&self.to_coded, &mut pixels);
+        let mut obs = self.robot.next_observation().map_err(body_error)?;
+        let truth = self.robot.ground_truth().map(Truth::from);
+        let image = match (obs.image.take(), self.lockstep) {
+            (Some(frame), lockstep) => {
+                let (width, height) = (frame.width(), frame.height());
+                let mut pixels = frame.into_pixels();
+                if !lockstep {
+                    apply_luminance_table(&self.to_coded, &mut pixels);
+                }
                 Some(GrayImage {
-                    width: frame.width(),
-                    height: frame.height(),
+                    width,
+                    height,
                     pixels,
                 })
             }
@@ -156,15 +147,12 @@ pub fn start_fake_aibo(
     seed: u64,
     options: &FakeAiboOptions,
 ) -> anyhow::Result<FakeAibo> {
-    let sim = Simulator::new(world, seed)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", world_file.display()))?;
+    let in_file = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", world_file.display());
     let robot = if options.render {
-        let gpu = crate::render::request_device()?;
-        let world_dir = crate::world::asset_dir(world_file);
-        let renderer = crate::render::Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
-        SimRobot::with_renderer(sim, renderer)
+        SimRobot::rendering(world, crate::world::asset_dir(world_file), seed)
+            .map_err(|e| in_file(&e))?
     } else {
-        SimRobot::new(sim)
+        SimRobot::new(Simulator::new(world, seed).map_err(|e| in_file(&e))?)
     };
     let body = SimBody::new(robot, options.lockstep);
     let ports = Ports::default().with_offset(options.port_offset)?;

@@ -5,20 +5,19 @@
 use std::path::Path;
 
 use super::{ZenithError, ZenithFrame, ZenithSource};
-use crate::render::{Renderer, request_device};
-use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
 use crate::world::World;
 
 /// The renderer's zenith view of a standing robot.
 pub struct SimZenith {
     robot: SimRobot,
-    index: u32,
+    /// Whether the first frame (the start pose, before any step) was delivered.
+    started: bool,
 }
 
 impl std::fmt::Debug for SimZenith {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "SimZenith(next frame {})", self.index)
+        write!(f, "SimZenith(started: {})", self.started)
     }
 }
 
@@ -30,20 +29,16 @@ impl SimZenith {
     /// Builds the simulator and the renderer for `world` (texture files relative to
     /// `world_dir`).
     pub fn open(world: &World, world_dir: &Path, seed: u64) -> Result<Self, ZenithError> {
-        let sim = Simulator::new(world, seed).map_err(unavailable)?;
-        let gpu = request_device().map_err(unavailable)?;
-        let renderer =
-            Renderer::new(&gpu.device, &gpu.queue, world, world_dir).map_err(unavailable)?;
         Ok(Self {
-            robot: SimRobot::with_renderer(sim, renderer),
-            index: 0,
+            robot: SimRobot::rendering(world, world_dir, seed).map_err(unavailable)?,
+            started: false,
         })
     }
 }
 
 impl ZenithSource for SimZenith {
     fn next_frame(&mut self) -> Result<ZenithFrame, ZenithError> {
-        if self.index > 0 {
+        if self.started {
             self.robot.simulator_mut().step_frame();
         }
         let image = self
@@ -51,9 +46,8 @@ impl ZenithSource for SimZenith {
             .render_zenith()
             .map_err(unavailable)?
             .ok_or_else(|| unavailable("no renderer attached"))?;
-        let index = self.index;
-        self.index += 1;
-        Ok(ZenithFrame { index, image })
+        self.started = true;
+        Ok(ZenithFrame { image })
     }
 
     fn describe(&self) -> String {

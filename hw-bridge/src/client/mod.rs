@@ -31,14 +31,15 @@ mod reader;
 mod sender;
 mod timeouts;
 
+pub(crate) use connect::peer_closed;
 pub use connect::{Endpoint, connect_with_backoff};
 pub use controller::{CameraSetup, ControllerClient, ServerStarter};
 pub use error::LinkError;
 pub use estop::EStopClient;
 pub use faults::{FaultLog, LinkFault};
 pub use latest::Latest;
-pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation, LockstepTruth};
+pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation};
 pub use lockstep::LockstepClient;
-pub use reader::{CameraReader, WorldStateReader};
+pub use reader::{CameraReader, Reader, WorldStateReader};
 pub use sender::{CommandKind, CommandSender, SyncCommandSender};
 pub use timeouts::LinkTimeouts;

@@ -2,12 +2,13 @@
 //! connected), and serving the Controller, the e-stop, the walk and head records and the two
 //! outgoing streams.
 
-use std::io::{self, Read, Write};
+use std::io::{self, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::time::{Duration, Instant};
 
 use super::fake_aibo::CameraFault;
 use super::state::Shared;
+use crate::client::peer_closed;
 use crate::codec::{
     CameraMessage, ControllerCommand, Decode, EStopCommand, EStopState, Encode, HeadRecord,
     ServerKind, TextLine, WalkRecord,
@@ -18,6 +19,10 @@ use crate::stream::{StreamDecoder, StreamError};
 pub(crate) const TICK: Duration = Duration::from_millis(5);
 /// Read timeout of served connections.
 const READ_TIMEOUT: Duration = Duration::from_millis(20);
+/// Write timeout of served connections: a client that stops reading is dropped after this long
+/// without progress, so that a full socket buffer cannot block a server thread (and the fake
+/// robot's shutdown) for ever.
+const WRITE_TIMEOUT: Duration = Duration::from_secs(1);
 
 /// Binds `addr` without blocking accepts.
 pub(crate) fn bind(addr: SocketAddr) -> io::Result<TcpListener> {
@@ -70,6 +75,7 @@ pub(crate) fn listen_loop(
                 listener = None; // stop listening while this client is served
                 if stream.set_nonblocking(false).is_err()
                     || stream.set_read_timeout(Some(READ_TIMEOUT)).is_err()
+                    || stream.set_write_timeout(Some(WRITE_TIMEOUT)).is_err()
                 {
                     continue;
                 }
@@ -265,25 +271,6 @@ pub(crate) fn serve_head(shared: &Shared, mut stream: TcpStream) {
     );
 }
 
-/// Whether the client has closed `stream` (reads and discards anything it sent, e.g. the
-/// camera's `startSensors`).
-fn client_left(stream: &mut TcpStream) -> bool {
-    if stream.set_nonblocking(true).is_err() {
-        return true;
-    }
-    let mut scratch = [0u8; 512];
-    let left = loop {
-        match stream.read(&mut scratch) {
-            Ok(0) => break true,
-            Ok(_) => continue,
-            Err(e) if e.kind() == io::ErrorKind::WouldBlock => break false,
-            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-            Err(_) => break true,
-        }
-    };
-    left || stream.set_nonblocking(false).is_err()
-}
-
 /// An outgoing stream (world state, camera): writes each newer slot value; on the camera, a
 /// server stopped through the Controller sends `CloseConnection` first, as RawCam does.
 pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStream) {
@@ -330,7 +317,7 @@ pub(crate) fn serve_stream(shared: &Shared, kind: ServerKind, mut stream: TcpStr
                 }
             }
             Ok(None) => {
-                if client_left(&mut stream) {
+                if peer_closed(&stream) {
                     return;
                 }
             }
@@ -363,5 +350,57 @@ fn play_fault(shared: &Shared, stream: &mut TcpStream, fault: CameraFault, frame
             }
             false
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::client::FaultLog;
+    use crate::robot_side::FakeAiboConfig;
+    use std::sync::Arc;
+    use std::sync::atomic::Ordering;
+
+    #[test]
+    fn a_stream_client_that_stops_reading_does_not_block_shutdown() {
+        let shared = Arc::new(Shared::new(FakeAiboConfig::default(), FaultLog::new()));
+        shared
+            .lock()
+            .behaviours
+            .get_mut(&ServerKind::WorldState)
+            .unwrap()
+            .running = true;
+        let listener = bind(SocketAddr::from(([127, 0, 0, 1], 0))).unwrap();
+        let addr = listener.local_addr().unwrap();
+        let server = {
+            let shared = shared.clone();
+            std::thread::spawn(move || {
+                listen_loop(
+                    &shared,
+                    "world state",
+                    addr,
+                    Some(listener),
+                    || shared.listening(ServerKind::WorldState),
+                    |c| serve_stream(&shared, ServerKind::WorldState, c),
+                )
+            })
+        };
+        // Connected, and never read: 64 MiB of messages cannot all fit in the socket buffers.
+        let _client = TcpStream::connect(addr).unwrap();
+        for _ in 0..64 {
+            shared.world_state.publish(vec![0u8; 1 << 20]);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        shared.shutdown.store(true, Ordering::Relaxed);
+        let (done_tx, done_rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = server.join();
+            let _ = done_tx.send(());
+        });
+        // Generous: the write timeout is 1 s; without one the server blocks for ever.
+        assert!(
+            done_rx.recv_timeout(Duration::from_secs(30)).is_ok(),
+            "the server thread is still blocked in a write"
+        );
     }
 }
