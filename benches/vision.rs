@@ -21,7 +21,7 @@ mod common;
 use aibo_nav::robot::GrayFrame;
 use aibo_nav::vision::{
     CorrespondenceParams, DescriptorGroups, KdTreeParams, Motion, PhaseTimings, SearchScratch,
-    Surf, SurfParams, VanishingPointParams, VisionModule, VisionParams, WalkDirection, WindowPairs,
+    Surf, SurfParams, VanishingPointParams, VisionModule, VisionParams, WalkDirection,
     build_group_trees, correspondences, estimate_vanishing_point, nearest_two_both_ways_grouped,
     nearest_two_both_ways_trees,
 };
@@ -109,13 +109,11 @@ fn benches(c: &mut Criterion) {
     let vp = VanishingPointParams::default();
     c.bench_function("vanishing_point", |bench| {
         bench.iter(|| {
-            let window = WindowPairs::new(&fa, &fb, vp.max_distance_px, params.same_laplacian_sign);
             black_box(estimate_vanishing_point(
                 &fa,
                 &fb,
                 &corrs,
                 WalkDirection::Forward,
-                &window,
                 &params,
                 &vp,
             ))

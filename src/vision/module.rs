@@ -439,17 +439,10 @@ impl VisionModule {
         let estimate = match motion {
             Motion::None => Estimate::NotRequested,
             Motion::Turn => {
-                let window = WindowPairs::new(
-                    fa,
-                    fb,
-                    self.params.steering.max_distance_px,
-                    self.params.correspondence.same_laplacian_sign,
-                );
                 match steering::estimate(
                     fa,
                     fb,
                     &pair.correspondences,
-                    &window,
                     &self.params.correspondence,
                     &camera,
                     &self.params.steering,
@@ -528,18 +521,11 @@ impl VisionModule {
         pair: &mut PairReport,
     ) -> Estimate {
         let (fa, fb) = (&a.features, &b.features);
-        let window = WindowPairs::new(
-            fa,
-            fb,
-            self.params.vanishing_point.max_distance_px,
-            self.params.correspondence.same_laplacian_sign,
-        );
         match vanishing_point::estimate(
             fa,
             fb,
             &pair.correspondences,
             direction,
-            &window,
             &self.params.correspondence,
             &self.params.vanishing_point,
         ) {

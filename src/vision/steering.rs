@@ -127,7 +127,6 @@ pub fn estimate(
     fa: &Features,
     fb: &Features,
     correspondences: &[Correspondence],
-    window: &WindowPairs,
     matching: &CorrespondenceParams,
     camera: &CameraIntrinsics,
     params: &SteeringParams,
@@ -176,6 +175,8 @@ pub fn estimate(
         }
         diff <= q
     };
+    // The re-match window (maxDistance), built only once a dominant angle is found.
+    let window = WindowPairs::new(fa, fb, params.max_distance_px, matching.same_laplacian_sign);
     let inliers = window.correspond(matching, similar);
     if inliers.is_empty() {
         return Err(SteeringRefusal::EmptyRematch);

@@ -170,7 +170,6 @@ pub fn estimate(
     fb: &Features,
     correspondences: &[Correspondence],
     direction: WalkDirection,
-    window: &WindowPairs,
     matching: &CorrespondenceParams,
     params: &VanishingPointParams,
 ) -> Result<VanishingPoint, VanishingPointRefusal> {
@@ -194,6 +193,8 @@ pub fn estimate(
     }
     let tan_tol = libm::tanf(params.direction_tolerance_rad);
     let slack = params.direction_slack_px;
+    // The re-match window (maxDistance), built only once the cheap refusals are past.
+    let window = WindowPairs::new(fa, fb, params.max_distance_px, matching.same_laplacian_sign);
     let mut best: Option<VanishingPoint> = None;
     for h in &first {
         let directed = |a: u32, b: u32| {
