@@ -22,7 +22,6 @@ pub struct LockstepClient {
     faults: FaultLog,
     conn: Option<TcpStream>,
     decoder: StreamDecoder<LockstepReply>,
-    stop: AtomicBool,
 }
 
 impl LockstepClient {
@@ -39,7 +38,6 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
-            stop: AtomicBool::new(false),
         };
         client.reconnect(Instant::now()).map_err(|err| match err {
             LinkError::Unreachable { addr, .. } => LinkError::Lockstep(format!(
@@ -69,7 +67,6 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
-            stop: AtomicBool::new(false),
         };
         client.hello(stream)?;
         Ok(Some(client))
@@ -78,12 +75,15 @@ impl LockstepClient {
     fn reconnect(&mut self, lost_at: Instant) -> Result<(), LinkError> {
         self.conn = None;
         self.decoder.reset();
+        // The session is driven from one thread, which waits here itself: nothing else can ask
+        // the backoff to stop early.
+        let never = AtomicBool::new(false);
         let stream = connect_with_backoff(
             &self.endpoint,
             &self.timeouts,
             None,
             lost_at + self.timeouts.reconnect_deadline,
-            &self.stop,
+            &never,
         )?;
         self.hello(stream)
     }
