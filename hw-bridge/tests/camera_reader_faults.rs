@@ -21,6 +21,20 @@ fn endpoint(server: &ScriptedServer) -> Endpoint {
 
 /// Collects frames until `last` is seen (or 10 s pass), checking every frame is whole: its
 /// pixels are exactly its frame number's pattern.
+/// A camera reader of `server` with the test timeouts and no stall watchdog, and its fault log.
+fn spawn_reader(server: &ScriptedServer) -> (CameraReader, FaultLog) {
+    let faults = FaultLog::new();
+    let reader = CameraReader::spawn(
+        endpoint(server),
+        test_timeouts(),
+        None,
+        faults.clone(),
+        None,
+    )
+    .unwrap();
+    (reader, faults)
+}
+
 fn frames_until(reader: &CameraReader, last: u32) -> Vec<u32> {
     let mut seen = Vec::new();
     let mut seq = 0;
@@ -75,15 +89,7 @@ fn a_connection_dropped_mid_frame_is_reported_and_the_reader_reconnects() {
             Act::Hold,
         ],
     ]);
-    let faults = FaultLog::new();
-    let reader = CameraReader::spawn(
-        endpoint(&server),
-        test_timeouts(),
-        None,
-        faults.clone(),
-        None,
-    )
-    .unwrap();
+    let (reader, faults) = spawn_reader(&server);
     let seen = frames_until(&reader, 4);
     assert!(
         !seen.contains(&2),
@@ -108,15 +114,7 @@ fn a_frame_cut_short_is_dropped_and_the_stream_resynchronises_without_reconnecti
         Act::Send(camera_frame_bytes(4)),
         Act::Hold,
     ]]);
-    let faults = FaultLog::new();
-    let reader = CameraReader::spawn(
-        endpoint(&server),
-        test_timeouts(),
-        None,
-        faults.clone(),
-        None,
-    )
-    .unwrap();
+    let (reader, faults) = spawn_reader(&server);
     let seen = frames_until(&reader, 4);
     assert!(!seen.contains(&2), "{seen:?}");
     assert!(seen.contains(&3), "{seen:?}");
@@ -133,15 +131,7 @@ fn garbage_is_a_reported_protocol_error_and_the_reader_starts_over() {
         vec![Act::Send(camera_frame_bytes(1)), gap(), Act::Send(garbage)],
         vec![Act::Send(camera_frame_bytes(5)), Act::Hold],
     ]);
-    let faults = FaultLog::new();
-    let reader = CameraReader::spawn(
-        endpoint(&server),
-        test_timeouts(),
-        None,
-        faults.clone(),
-        None,
-    )
-    .unwrap();
+    let (reader, faults) = spawn_reader(&server);
     let seen = frames_until(&reader, 5);
     assert_eq!(seen.last(), Some(&5), "{seen:?}");
     let text = faults_text(&faults);
@@ -194,15 +184,7 @@ fn close_connection_from_the_robot_makes_the_reader_reconnect() {
         ],
         vec![Act::Send(camera_frame_bytes(2)), Act::Hold],
     ]);
-    let faults = FaultLog::new();
-    let reader = CameraReader::spawn(
-        endpoint(&server),
-        test_timeouts(),
-        None,
-        faults.clone(),
-        None,
-    )
-    .unwrap();
+    let (reader, faults) = spawn_reader(&server);
     assert_eq!(frames_until(&reader, 2).last(), Some(&2));
     assert!(faults_text(&faults).contains("CloseConnection"));
 }
