@@ -64,7 +64,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let report =
         (experiment.run)(&options).with_context(|| format!("experiment {}", experiment.name))?;
-    let mut json = report.to_json();
+    let mut json = report.json;
     // The whole run, for every experiment (the experiments measure their parts).
     json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
     std::fs::create_dir_all(&args.out).with_context(|| format!("{}", args.out.display()))?;

@@ -23,7 +23,9 @@ use crate::vision::{
 
 use super::ground_truth::{match_errors_px, precision_counts};
 use super::sim_run::{SimFrame, intrinsics, record, rendering_robot};
-use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
+use super::{
+    ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
+};
 
 /// Frames between the two of a walking pair (10 Hz) and of a turning pair.
 const WALK_STRIDE: usize = 3;
@@ -158,20 +160,16 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         pct(agreement),
         pct(agreement1)
     );
+    let thesis = json!({
+        "exhaustive": { "ms_per_pair": 120.006, "correspondence_pct": 62.1 },
+        "kdtree": { "ms_per_pair": 36.535, "correspondence_pct": 59.4 },
+    });
+    let criterion = "at least the thesis's share of correspondences with each method, at a tenth \
+                     of its time (≤ 12.0 ms exhaustive, ≤ 3.65 ms KD-tree per pair); precision of \
+                     the correspondences against the depth readback, within 2 px";
     Ok(ExperimentReport {
         markdown,
-        ours,
-        thesis: json!({
-            "exhaustive": { "ms_per_pair": 120.006, "correspondence_pct": 62.1 },
-            "kdtree": { "ms_per_pair": 36.535, "correspondence_pct": 59.4 },
-        }),
-        criterion:
-            "at least the thesis's share of correspondences with each method, at a tenth of \
-                    its time (≤ 12.0 ms exhaustive, ≤ 3.65 ms KD-tree per pair); precision of the \
-                    correspondences against the depth readback, within 2 px"
-                .to_string(),
-        timing,
-        layout: None,
+        json: standard_json(ours, thesis, criterion, timing),
         files: Vec::new(),
     })
 }

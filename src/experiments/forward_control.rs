@@ -356,25 +356,13 @@ impl ForwardResult {
         let mut png = Vec::new();
         self.image
             .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
-        let layout = serde_json::to_value(&self.report)?;
         Ok(ExperimentReport {
             markdown: self.markdown(),
-            ours: serde_json::json!({
-                "closed_loop": layout["closed_loop"],
-                "open_loop": layout["open_loop"],
-            }),
-            thesis: layout["thesis"].clone(),
-            criterion: format!(
-                "closed loop correct (|lateral| < {:.0} cm, |heading| < {HEADING_LIMIT_DEG:.0}°, \
-                 no wall contact) in at least 95 % of the runs, and more often than open loop",
-                LATERAL_LIMIT_M * 100.0
-            ),
-            timing: layout["timing"].clone(),
+            json: serde_json::to_value(&self.report)?,
             files: vec![
                 (format!("{NAME}.csv"), self.csv().into_bytes()),
                 (format!("{NAME}.png"), png),
             ],
-            layout: Some(layout),
         })
     }
 }

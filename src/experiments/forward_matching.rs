@@ -19,7 +19,9 @@ use crate::vision::{Estimate, EstimatorKind, FrameFeatures, Motion, VisionModule
 
 use super::ground_truth::{match_errors_px, precision_counts, true_heading_rad};
 use super::sim_run::{intrinsics, record, rendering_robot};
-use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
+use super::{
+    ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
+};
 
 /// Frames between the two of a pair (10 Hz, about the thesis's processing rate).
 const STRIDE: usize = 3;
@@ -182,21 +184,19 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             &rows
         )
     );
+    let thesis = json!({
+        "pairs": 80,
+        "correspondence_pct": 59.8,
+        "sift_flow_concordances": 73,
+        "sift_flow_concordance_pct": 91.2,
+    });
+    let criterion = "at least the thesis's share of correspondences (59.8 %), and vanishing \
+                     points right (within 3° of the true heading over the estimator's window) at \
+                     least as often as the thesis's were concordant with SIFT flow (91.2 %)";
+    let timing = json!({ "thesis_module_ms_per_pair": ms / pairs as f64 });
     Ok(ExperimentReport {
         markdown,
-        ours,
-        thesis: json!({
-            "pairs": 80,
-            "correspondence_pct": 59.8,
-            "sift_flow_concordances": 73,
-            "sift_flow_concordance_pct": 91.2,
-        }),
-        criterion: "at least the thesis's share of correspondences (59.8 %), and vanishing points \
-                    right (within 3° of the true heading over the estimator's window) at least as \
-                    often as the thesis's were concordant with SIFT flow (91.2 %)"
-            .to_string(),
-        timing: json!({ "thesis_module_ms_per_pair": ms / pairs as f64 }),
-        layout: None,
+        json: standard_json(ours, thesis, criterion, timing),
         files: Vec::new(),
     })
 }

@@ -4,8 +4,8 @@
 //! of help, and a function from [`ExperimentOptions`] to an [`ExperimentReport`] (a markdown
 //! table beside the thesis's figures, and the JSON `{"ours", "thesis", "criterion", "timing"}`
 //! that `aibo-nav experiment` writes to `DIR/NAME.json`). Adding an experiment is one file and
-//! one entry. The control experiments keep the JSON layout their issue fixes
-//! ([`ExperimentReport::layout`]: `closed_loop`, `open_loop`, `thesis`, `timing`, or `rows`)
+//! one entry. The control experiments keep the JSON layout their issue fixes (`closed_loop`,
+//! `open_loop`, `thesis`, `timing`, or `rows`, `thesis`, `timing`) in [`ExperimentReport::json`]
 //! and write more files beside it (`NAME.csv`, one row per run; `forward-control.png`).
 //!
 //! ```text
@@ -64,34 +64,24 @@ pub struct ExperimentOptions {
 pub struct ExperimentReport {
     /// A markdown table of ours beside the thesis's figures.
     pub markdown: String,
-    /// Our figures (deterministic).
-    pub ours: Value,
-    /// The thesis's figures.
-    pub thesis: Value,
-    /// How ours are judged against the thesis's, in words.
-    pub criterion: String,
-    /// Wall-clock measurements (not deterministic).
-    pub timing: Value,
-    /// The whole JSON, where an experiment's issue fixes another layout than the one above
-    /// (the control experiments); `None` for the standard layout.
-    pub layout: Option<Value>,
+    /// The JSON written to `DIR/NAME.json`: [`standard_json`]'s layout, or the one an
+    /// experiment's issue fixes (the control experiments). Everything but its `timing` key is
+    /// deterministic.
+    pub json: Value,
     /// More files to write beside `NAME.json`: (file name, bytes).
     pub files: Vec<(String, Vec<u8>)>,
 }
 
-impl ExperimentReport {
-    /// The JSON written to `DIR/NAME.json`.
-    pub fn to_json(&self) -> Value {
-        match &self.layout {
-            Some(layout) => layout.clone(),
-            None => serde_json::json!({
-                "ours": self.ours,
-                "thesis": self.thesis,
-                "criterion": self.criterion,
-                "timing": self.timing,
-            }),
-        }
-    }
+/// The standard JSON of an experiment: `{"ours", "thesis", "criterion", "timing"}`, with our
+/// figures (deterministic), the thesis's, how ours are judged against the thesis's (in words)
+/// and wall-clock measurements (not deterministic).
+pub fn standard_json(ours: Value, thesis: Value, criterion: &str, timing: Value) -> Value {
+    serde_json::json!({
+        "ours": ours,
+        "thesis": thesis,
+        "criterion": criterion,
+        "timing": timing,
+    })
 }
 
 /// Why an experiment could not run.

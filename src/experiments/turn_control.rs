@@ -383,18 +383,10 @@ impl TurnResult {
 
     /// The report of the experiment registry: the JSON layout of the issue and the CSV.
     pub fn into_report(self) -> Result<ExperimentReport, ExperimentError> {
-        let layout = serde_json::to_value(&self.report)?;
         Ok(ExperimentReport {
             markdown: self.markdown(),
-            ours: serde_json::json!({ "rows": layout["rows"] }),
-            thesis: layout["thesis"].clone(),
-            criterion: format!(
-                "closed loop within ±{ERROR_LIMIT_DEG:.0}° of the target in at least 95 % of the \
-                 runs of every angle, and more often than open loop"
-            ),
-            timing: layout["timing"].clone(),
+            json: serde_json::to_value(&self.report)?,
             files: vec![(format!("{NAME}.csv"), self.csv().into_bytes())],
-            layout: Some(layout),
         })
     }
 }

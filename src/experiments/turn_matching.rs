@@ -26,7 +26,9 @@ use crate::vision::{
 
 use super::ground_truth::{match_errors_px, precision_counts, yaw_change_rad};
 use super::sim_run::{SimFrame, intrinsics, record_with_head, rendering_robot};
-use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, table};
+use super::{
+    ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
+};
 
 /// Frames for the head to reach its starting pan (holding condition).
 const HEAD_SETTLE: usize = 30;
@@ -138,16 +140,14 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             &rows
         )
     );
+    let thesis = json!({ "pairs": 125, "correspondence_pct": 85.7 });
+    let criterion = "at least the thesis's share of correspondences (85.7 %) under its condition \
+                     (the head holding the view); the steering sign always right; inlier \
+                     precision within 2 px";
+    let timing = json!({ "module_ms_per_pair": ms / (2 * pairs) as f64 });
     Ok(ExperimentReport {
         markdown,
-        ours,
-        thesis: json!({ "pairs": 125, "correspondence_pct": 85.7 }),
-        criterion: "at least the thesis's share of correspondences (85.7 %) under its condition (the \
-                    head holding the view); the steering sign always right; inlier precision within \
-                    2 px"
-            .to_string(),
-        timing: json!({ "module_ms_per_pair": ms / (2 * pairs) as f64 }),
-        layout: None,
+        json: standard_json(ours, thesis, criterion, timing),
         files: Vec::new(),
     })
 }
