@@ -10,12 +10,13 @@
 //! nothing; closed-loop ones render every frame. The renderer is passed in and handed back, so
 //! an experiment builds it once per world.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use super::ExperimentError;
 use crate::control::{Action, ActionParams, ActionReport, ActionRunner, LoopMode, ViewingPose};
 use crate::recording::{DriveLimits, TrajectoryRow, TrajectorySink, drive};
-use crate::render::Renderer;
+use crate::render::{Gpu, Renderer};
 use crate::robot::GroundTruth;
 use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
@@ -43,6 +44,49 @@ pub fn action_params_for_world(world: &World) -> ActionParams {
     params.odometry.accel_m_per_s2 = w.accel_m_per_s2;
     params.odometry.turn_accel_rad_per_s2 = w.turn_accel_rad_per_s2;
     params
+}
+
+/// What a control experiment (`forward-control`, `turn-control`) runs.
+#[derive(Debug, Clone)]
+pub struct ControlConfig {
+    /// The world file (default: `worlds/tmaze.ron`).
+    pub world_file: PathBuf,
+    /// Runs per mode (forward-control; the thesis: 50), or per angle and mode (turn-control;
+    /// the thesis: 20).
+    pub runs: usize,
+    /// The first run's seed: run i of forward-control uses `seed + i`, run j of turn-control's
+    /// angle i uses `seed + i·runs + j`.
+    pub seed: u64,
+    /// The actions' parameters (`None`: the defaults, with the world's camera and walk).
+    pub params: Option<ActionParams>,
+}
+
+/// What a control experiment's episodes share: the world, its renderer, the actions'
+/// parameters.
+#[derive(Debug)]
+pub struct Prepared {
+    /// The world of the config's file.
+    pub world: World,
+    /// The renderer of that world (`Some`; [`run_episode`] takes it and hands it back).
+    pub renderer: Option<Renderer>,
+    /// The config's parameters, or [`action_params_for_world`].
+    pub params: ActionParams,
+}
+
+/// Loads the config's world, builds its renderer on `gpu`, and settles the parameters.
+pub fn prepare(config: &ControlConfig, gpu: &Gpu) -> Result<Prepared, ExperimentError> {
+    let world = World::load(&config.world_file)?;
+    let world_dir = crate::world::asset_dir(&config.world_file);
+    let renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
+    let params = config
+        .params
+        .clone()
+        .unwrap_or_else(|| action_params_for_world(&world));
+    Ok(Prepared {
+        world,
+        renderer,
+        params,
+    })
 }
 
 /// What one action did, with ground truth.

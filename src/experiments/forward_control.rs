@@ -18,17 +18,15 @@
 //! markdown table.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
+use super::episode::{ControlConfig, Episode, EpisodeSpec, Prepared, prepare, run_episode};
 use super::paths::draw_paths_over_zenith;
 use super::stats::{count_with_share, quantile, round_to};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
-use crate::control::{Action, ActionParams, LoopMode};
-use crate::render::{Gpu, Renderer, request_device};
-use crate::world::World;
+use crate::control::{Action, LoopMode};
+use crate::render::{Gpu, request_device};
 
 /// The experiment's name (file stem of its outputs).
 pub const NAME: &str = "forward-control";
@@ -40,18 +38,8 @@ pub const HEADING_LIMIT_DEG: f64 = 5.0;
 /// The walk's extent (metres).
 pub const EXTENT_M: f64 = 1.5;
 
-/// What to run.
-#[derive(Debug, Clone)]
-pub struct Config {
-    /// The world file (default: `worlds/tmaze.ron`).
-    pub world_file: PathBuf,
-    /// Runs per mode (the thesis: 50).
-    pub runs: usize,
-    /// Run i uses seed `seed + i`.
-    pub seed: u64,
-    /// The actions' parameters (`None`: the defaults, with the world's camera and walk).
-    pub params: Option<ActionParams>,
-}
+/// What to run (see [`ControlConfig`]).
+pub type Config = ControlConfig;
 
 /// How a run ended, by the criteria of the module docs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -209,13 +197,11 @@ pub fn run(
     gpu: &Gpu,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<ForwardResult, ExperimentError> {
-    let world = World::load(&config.world_file)?;
-    let world_dir = crate::world::asset_dir(&config.world_file);
-    let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
-    let params = config
-        .params
-        .clone()
-        .unwrap_or_else(|| action_params_for_world(&world));
+    let Prepared {
+        world,
+        mut renderer,
+        params,
+    } = prepare(config, gpu)?;
     let mut runs = Vec::with_capacity(2 * config.runs);
     let (mut closed_s, mut open_s) = (0.0, 0.0);
     for i in 0..config.runs {

@@ -30,7 +30,9 @@ mod stats;
 pub mod turn_control;
 mod turn_matching;
 
-pub use episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
+pub use episode::{
+    ControlConfig, Episode, EpisodeSpec, Prepared, action_params_for_world, prepare, run_episode,
+};
 pub use paths::{CLOSED_LOOP_COLOUR, OPEN_LOOP_COLOUR, draw_paths_over_zenith};
 pub use stats::{median, quantile, round_to};
 

@@ -16,17 +16,15 @@
 //! `thesis`, `timing`), `DIR/turn-control.csv` (one row per run and mode), and a markdown table.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
 use serde::Serialize;
 
-use super::episode::{Episode, EpisodeSpec, action_params_for_world, run_episode};
+use super::episode::{ControlConfig, Episode, EpisodeSpec, Prepared, prepare, run_episode};
 use super::forward_control::mode_name;
 use super::stats::{count_with_share, median, round_to};
-use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
-use crate::control::{Action, ActionParams, LoopMode};
-use crate::render::{Gpu, Renderer, request_device};
-use crate::world::World;
+use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar, table};
+use crate::control::{Action, LoopMode};
+use crate::render::{Gpu, request_device};
 
 /// The experiment's name (file stem of its outputs).
 pub const NAME: &str = "turn-control";
@@ -36,18 +34,8 @@ pub const ANGLES_DEG: [f64; 6] = [-90.0, -45.0, -20.0, 20.0, 45.0, 90.0];
 /// Correct: final |error| at most this (degrees).
 pub const ERROR_LIMIT_DEG: f64 = 5.0;
 
-/// What to run.
-#[derive(Debug, Clone)]
-pub struct Config {
-    /// The world file (default: `worlds/tmaze.ron`).
-    pub world_file: PathBuf,
-    /// Runs per angle and mode (the thesis: 20).
-    pub runs: usize,
-    /// Run j of angle i uses seed `seed + i·runs + j`.
-    pub seed: u64,
-    /// The actions' parameters (`None`: the defaults, with the world's camera and walk).
-    pub params: Option<ActionParams>,
-}
+/// What to run (see [`ControlConfig`]).
+pub type Config = ControlConfig;
 
 /// How a turn ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -231,13 +219,11 @@ pub fn run(
     gpu: &Gpu,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<TurnResult, ExperimentError> {
-    let world = World::load(&config.world_file)?;
-    let world_dir = crate::world::asset_dir(&config.world_file);
-    let mut renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
-    let params = config
-        .params
-        .clone()
-        .unwrap_or_else(|| action_params_for_world(&world));
+    let Prepared {
+        world,
+        mut renderer,
+        params,
+    } = prepare(config, gpu)?;
     let mut runs = Vec::new();
     let (mut closed_s, mut open_s) = (0.0, 0.0);
     let total = ANGLES_DEG.len() * config.runs;
@@ -310,42 +296,53 @@ impl TurnResult {
              heading within ±{ERROR_LIMIT_DEG:.0}° of the target (ground truth); counts are \
              correct / understeer / oversteer, error = median |final − target|.\n"
         );
-        let _ = writeln!(
-            s,
-            "| angle | thesis (real Aibo) | closed loop | closed-loop error | open loop | open-loop error |"
-        );
-        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- |");
         let thesis = thesis();
-        for row in &self.report.rows {
-            let t = thesis.rows.iter().find(|t| t.angle_deg == row.angle_deg);
-            let cell = |m: &TurnSummary| {
-                format!(
-                    "{} / {} / {}",
-                    count_with_share(m.correct, m.runs),
-                    m.understeer,
-                    m.oversteer
-                )
-            };
-            let err = |m: &TurnSummary| {
-                m.error_median_deg
-                    .map_or("–".to_string(), |e| format!("{e:.2}°"))
-            };
-            let _ = writeln!(
-                s,
-                "| {:+.0}° | {} | {} | {} | {} | {} |",
-                row.angle_deg,
-                t.map_or("–".to_string(), |t| format!(
-                    "{} / {} / {}",
-                    count_with_share(t.correct, t.runs),
-                    t.understeer,
-                    t.oversteer
-                )),
-                cell(&row.closed_loop),
-                err(&row.closed_loop),
-                cell(&row.open_loop),
-                err(&row.open_loop),
-            );
-        }
+        let cell = |m: &TurnSummary| {
+            format!(
+                "{} / {} / {}",
+                count_with_share(m.correct, m.runs),
+                m.understeer,
+                m.oversteer
+            )
+        };
+        let err = |m: &TurnSummary| {
+            m.error_median_deg
+                .map_or("–".to_string(), |e| format!("{e:.2}°"))
+        };
+        let rows: Vec<Vec<String>> = self
+            .report
+            .rows
+            .iter()
+            .map(|row| {
+                let t = thesis.rows.iter().find(|t| t.angle_deg == row.angle_deg);
+                vec![
+                    format!("{:+.0}°", row.angle_deg),
+                    t.map_or("–".to_string(), |t| {
+                        format!(
+                            "{} / {} / {}",
+                            count_with_share(t.correct, t.runs),
+                            t.understeer,
+                            t.oversteer
+                        )
+                    }),
+                    cell(&row.closed_loop),
+                    err(&row.closed_loop),
+                    cell(&row.open_loop),
+                    err(&row.open_loop),
+                ]
+            })
+            .collect();
+        s += &table(
+            &[
+                "angle",
+                "thesis (real Aibo)",
+                "closed loop",
+                "closed-loop error",
+                "open loop",
+                "open-loop error",
+            ],
+            &rows,
+        );
         s
     }
 
