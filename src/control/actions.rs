@@ -283,8 +283,6 @@ pub struct ActionRunner {
     turn: Option<TurnController>,
     veto: CollisionVeto,
     odometry: WalkOdometry,
-    /// The walk's modelled turn rate (rad/s), for the ramp down.
-    turn_speed_rad_per_s: f64,
     hold: NominalHold,
     phase: Phase,
     outcome: Option<Outcome>,
@@ -297,7 +295,15 @@ pub struct ActionRunner {
     seeing_s: Option<f64>,
     sent_walk: Option<WalkCommand>,
     sent_head: Option<HeadCommand>,
-    report: ActionReport,
+    counts: Counts,
+}
+
+/// The counts of [`ActionReport`]; the rest of it is derived from the runner's state.
+#[derive(Debug, Clone, Copy, Default)]
+struct Counts {
+    decisions: u32,
+    estimates: u32,
+    refusals: u32,
 }
 
 impl ActionRunner {
@@ -363,7 +369,6 @@ impl ActionRunner {
             turn,
             veto: CollisionVeto::new(params.veto),
             odometry: WalkOdometry::new(params.odometry),
-            turn_speed_rad_per_s: 0.0,
             hold,
             phase,
             outcome: None,
@@ -374,14 +379,7 @@ impl ActionRunner {
             seeing_s: None,
             sent_walk: None,
             sent_head: None,
-            report: ActionReport {
-                outcome: None,
-                decisions: 0,
-                odometry_m: 0.0,
-                estimated_rotation_rad: 0.0,
-                estimates: 0,
-                refusals: 0,
-            },
+            counts: Counts::default(),
             vision,
             params,
         })
@@ -414,11 +412,14 @@ impl ActionRunner {
 
     /// What the action did so far.
     pub fn report(&self) -> ActionReport {
-        let mut r = self.report;
-        r.outcome = self.outcome;
-        r.odometry_m = self.odometry.distance_m();
-        r.estimated_rotation_rad = self.turn.as_ref().map_or(0.0, |t| t.rotation_rad());
-        r
+        ActionReport {
+            outcome: self.outcome,
+            decisions: self.counts.decisions,
+            odometry_m: self.odometry.distance_m(),
+            estimated_rotation_rad: self.turn.as_ref().map_or(0.0, |t| t.rotation_rad()),
+            estimates: self.counts.estimates,
+            refusals: self.counts.refusals,
+        }
     }
 
     /// The action's nominal duration: the open-loop hold (seconds).
@@ -464,17 +465,17 @@ impl ActionRunner {
         match vision.step(observation, motion) {
             Ok(step) => match step.estimate {
                 e @ (Estimate::Steering(_) | Estimate::Heading { .. }) => {
-                    self.report.estimates += 1;
+                    self.counts.estimates += 1;
                     Some(e)
                 }
                 _ => {
-                    self.report.refusals += 1;
+                    self.counts.refusals += 1;
                     None
                 }
             },
             // No camera frame (a backend without one): nothing to see.
             Err(_) => {
-                self.report.refusals += 1;
+                self.counts.refusals += 1;
                 None
             }
         }
@@ -609,23 +610,19 @@ impl ActionRunner {
         self.elapsed_s += dt_s;
         // What the robot executed since the last observation.
         let in_force = self.sent_walk.unwrap_or(WalkCommand::STOP);
-        self.odometry.advance(dt_s, in_force.forward);
-        let o = &self.params.odometry;
-        let target = in_force.turn.clamp(-1.0, 1.0) as f64 * o.max_turn_rad_per_s;
-        let max_dw = o.turn_accel_rad_per_s2 * dt_s;
-        self.turn_speed_rad_per_s += (target - self.turn_speed_rad_per_s).clamp(-max_dw, max_dw);
+        self.odometry.advance(dt_s, in_force.forward, in_force.turn);
 
         if self.outcome.is_some() {
             self.final_s += dt_s;
-            let still =
-                self.odometry.speed_m_per_s() == 0.0 && self.turn_speed_rad_per_s.abs() < 1e-9;
+            let still = self.odometry.speed_m_per_s() == 0.0
+                && self.odometry.turn_rate_rad_per_s().abs() < 1e-9;
             if still && self.final_s >= self.params.settle_s {
                 return None;
             }
             let head = self.sent_head.unwrap_or_else(|| self.viewing_head());
             return Some(self.emit(WalkCommand::STOP, head));
         }
-        self.report.decisions += 1;
+        self.counts.decisions += 1;
 
         let (mut walk, head) = match (self.mode, self.action.is_turn()) {
             (LoopMode::Open, _) => self.open(),

@@ -6,6 +6,7 @@
 //! ```text
 //!   command in force (normalised) × max speed = target ─▶ |dv| ≤ a·dt ─▶ v ─▶ ∫ v dt = distance
 //!   stop when distance + v²/(2a) + v·dt/2 ≥ extent (the ramp down covers v²/(2a))
+//!   turn command × max turn rate = target ─▶ |dω| ≤ α·dt ─▶ ω (whether the walk is still)
 //! ```
 //!
 //! It knows nothing of the walk's speed-gain error or slips (σ 5 % in the simulator): a real
@@ -42,12 +43,13 @@ impl Default for OdometryParams {
     }
 }
 
-/// Dead reckoning of the forward motion from the commands.
+/// Dead reckoning of the forward motion from the commands, and the turn rate they ramp to.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkOdometry {
     params: OdometryParams,
     speed_m_per_s: f64,
     distance_m: f64,
+    turn_rate_rad_per_s: f64,
 }
 
 impl WalkOdometry {
@@ -57,12 +59,18 @@ impl WalkOdometry {
             params,
             speed_m_per_s: 0.0,
             distance_m: 0.0,
+            turn_rate_rad_per_s: 0.0,
         }
     }
 
-    /// Advances by `dt_s` with `forward` (the normalised forward command in force).
-    pub fn advance(&mut self, dt_s: f64, forward: f32) {
+    /// Advances by `dt_s` with `forward` and `turn` (the normalised forward and turn commands
+    /// in force).
+    pub fn advance(&mut self, dt_s: f64, forward: f32, turn: f32) {
         let p = &self.params;
+        let target_rad_per_s = turn.clamp(-1.0, 1.0) as f64 * p.max_turn_rad_per_s;
+        let max_dw = p.turn_accel_rad_per_s2 * dt_s;
+        self.turn_rate_rad_per_s +=
+            (target_rad_per_s - self.turn_rate_rad_per_s).clamp(-max_dw, max_dw);
         let f = (forward as f64).clamp(-1.0, 1.0);
         let target = if f >= 0.0 {
             f * p.max_forward_m_per_s
@@ -91,6 +99,11 @@ impl WalkOdometry {
     /// Signed speed now (m/s).
     pub fn speed_m_per_s(&self) -> f64 {
         self.speed_m_per_s
+    }
+
+    /// Signed turn rate now (rad/s, > 0 counter-clockwise).
+    pub fn turn_rate_rad_per_s(&self) -> f64 {
+        self.turn_rate_rad_per_s
     }
 
     /// How far the walk goes on after a stop command now (metres, unsigned).
@@ -160,11 +173,11 @@ mod tests {
         let dt = 1.0 / 30.0;
         let mut frames = 0;
         while !o.should_stop(0.3, dt) {
-            o.advance(dt, 1.0);
+            o.advance(dt, 1.0, 0.0);
             frames += 1;
         }
         while o.speed_m_per_s() > 0.0 {
-            o.advance(dt, 0.0);
+            o.advance(dt, 0.0, 0.0);
         }
         assert!(
             (o.distance_m() - 0.3).abs() < 0.16 * dt,
@@ -179,7 +192,7 @@ mod tests {
     fn backward_walks_count_negative() {
         let mut o = WalkOdometry::new(OdometryParams::default());
         for _ in 0..60 {
-            o.advance(1.0 / 30.0, -1.0);
+            o.advance(1.0 / 30.0, -1.0, 0.0);
         }
         assert!(o.distance_m() < -0.25 && o.speed_m_per_s() < -0.15);
     }
