@@ -8,7 +8,8 @@
 //!
 //! Open-loop actions run on the physics alone (no renderer, no vision), so they cost almost
 //! nothing; closed-loop ones render every frame. The renderer is passed in and handed back, so
-//! an experiment builds it once per world.
+//! an experiment builds it once per world: [`prepare`] loads a [`ControlConfig`]'s world and
+//! builds that renderer and the actions' parameters, for both control experiments.
 
 use std::path::PathBuf;
 use std::time::Instant;
