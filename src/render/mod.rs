@@ -24,7 +24,7 @@
 //!   occluders.
 //! - Lighting: ambient plus one directional light, scaled by the world's light schedule; no
 //!   shadows.
-//! - Textures: painted from the world's seed ([`texture`]): posters, bricks, graffiti, grass and
+//! - Textures: painted from the world's seed (`render::texture`): posters, bricks, graffiti, grass and
 //!   the lab; or image files; or flat grey. Mipmapped, trilinear.
 //!
 //! This module uses `world` and `robot` types only; composing a camera pose from the head
