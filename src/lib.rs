@@ -24,6 +24,7 @@ pub mod experiments;
 pub mod fake_aibo;
 pub mod recording;
 pub mod render;
+pub mod rl;
 pub mod robot;
 pub mod sim;
 pub mod sim_robot;

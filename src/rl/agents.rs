@@ -1,0 +1,437 @@
+//! The learners that run on the environment: NAC (thesis §2.6 corrected), and the baselines
+//! of the learning experiment on the same actions, rewards and episode rules — `random`
+//! (uniform), `sarsa_lambda` (linear SARSA(λ) on the same state vector) and `oracle_q`
+//! (tabular Q-learning on a grid of ground-truth poses: an upper bound that cheats, and says
+//! so). All serialisable, so that a checkpoint holds the whole learner.
+
+use serde::{Deserialize, Serialize};
+
+use super::nac::{Nac, NacParams, UpdateReason};
+use super::policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax};
+use crate::robot::GroundTruth;
+
+/// What an agent sees at a step: the state vector and, for the oracle alone, ground truth.
+#[derive(Debug, Clone, Copy)]
+pub struct AgentObs<'a> {
+    /// The state vector (R^(words+3)).
+    pub state: &'a [f32],
+    /// Ground truth (simulation only); only [`OracleQ`] reads it.
+    pub truth: Option<GroundTruth>,
+}
+
+/// One transition for learning.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// Before the action.
+    pub obs: AgentObs<'a>,
+    /// The action (0..4).
+    pub action: usize,
+    /// Its reward.
+    pub reward: f64,
+    /// After the action.
+    pub next: AgentObs<'a>,
+    /// The goal was reached or the workspace left (no bootstrap).
+    pub terminated: bool,
+    /// The episode was cut off (bootstrap, but the episode ends).
+    pub truncated: bool,
+}
+
+/// How NAC's kernels are placed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BasisKind {
+    /// The thesis: `d` random unit vectors, σ fixed.
+    Random {
+        /// Kernels.
+        d: usize,
+        /// σ.
+        sigma: f64,
+    },
+    /// Centres among the states of the first `warmup_actions` actions (farthest-point
+    /// sampling), σ by the median heuristic; until then the policy is uniform (θ = 0) and the
+    /// transitions are kept, then fed to the critic (nac.md §1.6 item 9).
+    Visited {
+        /// Kernels.
+        d: usize,
+        /// Actions before the centres are chosen.
+        warmup_actions: usize,
+    },
+}
+
+/// A NAC configuration: the critic's hyperparameters and the kernels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NacConfig {
+    /// λ, γ, α, ε, β and the safeguards.
+    pub nac: NacParams,
+    /// The kernels.
+    pub basis: BasisKind,
+}
+
+/// A transition kept for later (the warm-up of [`BasisKind::Visited`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredTransition {
+    state: Vec<f64>,
+    action: usize,
+    reward: f64,
+    next: Vec<f64>,
+    terminated: bool,
+    ended: bool,
+}
+
+/// NAC with a softmax RBF policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NacAgent {
+    config: NacConfig,
+    /// The policy (`None` during the warm-up of visited centres: uniform).
+    pub policy: Option<SoftmaxPolicy>,
+    /// The critic.
+    pub critic: Option<Nac>,
+    warmup: Vec<StoredTransition>,
+    /// Actor updates that converged / were forced.
+    pub converged_updates: u32,
+    /// Forced updates.
+    pub forced_updates: u32,
+}
+
+fn to_f64(state: &[f32]) -> Vec<f64> {
+    state.iter().map(|&v| f64::from(v)).collect()
+}
+
+impl NacAgent {
+    /// A learner for states of `state_len`; `centres_rng` draws the random centres.
+    pub fn new(
+        config: NacConfig,
+        state_len: usize,
+        centres_rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Self {
+        let mut agent = Self {
+            config,
+            policy: None,
+            critic: None,
+            warmup: Vec::new(),
+            converged_updates: 0,
+            forced_updates: 0,
+        };
+        if let BasisKind::Random { d, sigma } = config.basis {
+            agent.install(RbfBasis::random(d, state_len, sigma, centres_rng));
+        }
+        agent
+    }
+
+    fn install(&mut self, basis: RbfBasis) {
+        let policy = SoftmaxPolicy::new(basis);
+        let n = policy.basis.len();
+        self.critic = Some(Nac::new(self.config.nac, n, policy.parameter_len()));
+        self.policy = Some(policy);
+    }
+
+    /// π(·|x) (uniform during a warm-up).
+    pub fn probabilities(&self, state: &[f32]) -> [f64; ACTIONS] {
+        match &self.policy {
+            Some(p) => p.probabilities(&p.basis.features(&to_f64(state))),
+            None => [1.0 / ACTIONS as f64; ACTIONS],
+        }
+    }
+
+    fn feed(&mut self, t: &StoredTransition) -> Option<UpdateReason> {
+        let (policy, critic) = (self.policy.as_mut()?, self.critic.as_mut()?);
+        let f = policy.basis.features(&t.state);
+        let psi = policy.score(&f, t.action);
+        let next = (!t.terminated).then(|| policy.basis.features(&t.next));
+        critic.observe(&f, &psi, t.reward, next.as_ref());
+        let update = critic.actor_step();
+        if t.ended {
+            critic.end_episode();
+        }
+        let (step, reason) = update?;
+        policy.add(&step);
+        Some(reason)
+    }
+
+    fn learn(&mut self, t: StoredTransition) -> Option<UpdateReason> {
+        if self.policy.is_some() {
+            return self.feed(&t);
+        }
+        let BasisKind::Visited { d, warmup_actions } = self.config.basis else {
+            return None;
+        };
+        self.warmup.push(t);
+        if self.warmup.len() < warmup_actions {
+            return None;
+        }
+        let mut states: Vec<Vec<f64>> = Vec::new();
+        for s in &self.warmup {
+            states.push(s.state.clone());
+            if !s.terminated {
+                states.push(s.next.clone());
+            }
+        }
+        self.install(RbfBasis::from_visited(&states, d));
+        // The warm-up ran the uniform policy, which θ = 0 is: its transitions are on-policy.
+        let kept = std::mem::take(&mut self.warmup);
+        let mut last = None;
+        let (policy, critic) = (self.policy.as_ref()?, self.critic.as_mut()?);
+        for s in &kept {
+            let f = policy.basis.features(&s.state);
+            let psi = policy.score(&f, s.action);
+            let next = (!s.terminated).then(|| policy.basis.features(&s.next));
+            critic.observe(&f, &psi, s.reward, next.as_ref());
+            if s.ended {
+                critic.end_episode();
+            }
+        }
+        if let Some((step, reason)) = critic.actor_step() {
+            if let Some(p) = self.policy.as_mut() {
+                p.add(&step);
+            }
+            last = Some(reason);
+        }
+        last
+    }
+}
+
+/// Linear SARSA(λ) on `[1, x]` with ε-greedy exploration and replacing traces: does NAC beat
+/// plain TD on the same features?
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SarsaLambda {
+    /// Weights, action-major (ACTIONS × (1 + state length)).
+    pub weights: Vec<f64>,
+    trace: Vec<f64>,
+    /// Step size, divided by ‖[1, x]‖² (default 0.2).
+    pub alpha: f64,
+    /// γ (default 0.95).
+    pub gamma: f64,
+    /// λ (default 0.9).
+    pub lambda: f64,
+    /// ε of ε-greedy (default 0.1).
+    pub epsilon: f64,
+    /// The action chosen for the next state (SARSA's a′), drawn when it was seen.
+    next_action: Option<usize>,
+}
+
+impl SarsaLambda {
+    /// Zero weights for states of `state_len`.
+    pub fn new(state_len: usize) -> Self {
+        let n = ACTIONS * (state_len + 1);
+        Self {
+            weights: vec![0.0; n],
+            trace: vec![0.0; n],
+            alpha: 0.2,
+            gamma: 0.95,
+            lambda: 0.9,
+            epsilon: 0.1,
+            next_action: None,
+        }
+    }
+
+    fn q(&self, state: &[f32]) -> [f64; ACTIONS] {
+        let n = state.len() + 1;
+        let mut q = [0.0; ACTIONS];
+        for (k, qk) in q.iter_mut().enumerate() {
+            let w = &self.weights[k * n..(k + 1) * n];
+            *qk = w[0]
+                + state
+                    .iter()
+                    .zip(&w[1..])
+                    .map(|(x, w)| f64::from(*x) * w)
+                    .sum::<f64>();
+        }
+        q
+    }
+
+    fn epsilon_greedy(&self, state: &[f32], u1: f64, u2: f64) -> usize {
+        if u1 < self.epsilon {
+            ((u2 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+        } else {
+            argmax(&self.q(state))
+        }
+    }
+}
+
+/// Tabular Q-learning on (0.3 m cell, heading quadrant) from GROUND TRUTH: the oracle upper
+/// bound of the learning experiment. It cheats by design and is labelled so in every output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OracleQ {
+    /// Q, keyed by the cell index and the action (BTreeMap: a deterministic order).
+    pub q: std::collections::BTreeMap<(i32, i32, u8), [f64; ACTIONS]>,
+    /// Step size (default 0.5).
+    pub alpha: f64,
+    /// γ (default 0.95).
+    pub gamma: f64,
+    /// ε of ε-greedy (default 0.1).
+    pub epsilon: f64,
+    /// Cell size (metres; default 0.3, one FORWARD).
+    pub cell_m: f64,
+}
+
+impl Default for OracleQ {
+    fn default() -> Self {
+        Self {
+            q: Default::default(),
+            alpha: 0.5,
+            gamma: 0.95,
+            epsilon: 0.1,
+            cell_m: 0.3,
+        }
+    }
+}
+
+impl OracleQ {
+    fn key(&self, truth: Option<GroundTruth>) -> (i32, i32, u8) {
+        let Some(t) = truth else {
+            return (i32::MIN, i32::MIN, 0);
+        };
+        let q = ((t.yaw_rad + std::f64::consts::FRAC_PI_4).rem_euclid(std::f64::consts::TAU)
+            / std::f64::consts::FRAC_PI_2) as u8;
+        (
+            (t.x_m / self.cell_m).floor() as i32,
+            (t.y_m / self.cell_m).floor() as i32,
+            q % 4,
+        )
+    }
+
+    fn values(&self, truth: Option<GroundTruth>) -> [f64; ACTIONS] {
+        self.q
+            .get(&self.key(truth))
+            .copied()
+            .unwrap_or([0.0; ACTIONS])
+    }
+}
+
+/// Any learner of the experiment, as one serialisable value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Learner {
+    /// The Natural Actor-Critic.
+    Nac(NacAgent),
+    /// Uniformly random actions.
+    Random,
+    /// Linear SARSA(λ).
+    SarsaLambda(SarsaLambda),
+    /// Tabular Q-learning on ground truth (an oracle).
+    OracleQ(OracleQ),
+}
+
+impl Learner {
+    /// The action for `obs`, exploring; `u1`, `u2` are uniform draws in [0, 1) from the run's
+    /// policy stream (two per action whatever the learner, so streams never shift).
+    pub fn act(&mut self, obs: AgentObs<'_>, u1: f64, u2: f64) -> usize {
+        match self {
+            Learner::Nac(agent) => match &agent.policy {
+                Some(p) => p.sample_with(&p.basis.features(&to_f64(obs.state)), u1),
+                None => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
+            },
+            Learner::Random => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
+            Learner::SarsaLambda(s) => match s.next_action.take() {
+                Some(a) => a,
+                None => s.epsilon_greedy(obs.state, u1, u2),
+            },
+            Learner::OracleQ(o) => {
+                if u1 < o.epsilon {
+                    ((u2 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+                } else {
+                    argmax(&o.values(obs.truth))
+                }
+            }
+        }
+    }
+
+    /// The greedy action (evaluation).
+    pub fn greedy(&self, obs: AgentObs<'_>) -> usize {
+        match self {
+            Learner::Nac(agent) => argmax(&agent.probabilities(obs.state)),
+            Learner::Random => 0,
+            Learner::SarsaLambda(s) => argmax(&s.q(obs.state)),
+            Learner::OracleQ(o) => argmax(&o.values(obs.truth)),
+        }
+    }
+
+    /// Whether the greedy action is meaningful (not for `random`, which is evaluated as it
+    /// runs: uniformly).
+    pub fn has_greedy(&self) -> bool {
+        !matches!(self, Learner::Random)
+    }
+
+    /// Learns from a transition; `u1`, `u2` are the draws for SARSA's next action. Returns
+    /// whether NAC's actor moved.
+    pub fn learn(&mut self, t: Transition<'_>, u1: f64, u2: f64) -> Option<UpdateReason> {
+        let ended = t.terminated || t.truncated;
+        match self {
+            Learner::Nac(agent) => agent.learn(StoredTransition {
+                state: to_f64(t.obs.state),
+                action: t.action,
+                reward: t.reward,
+                next: to_f64(t.next.state),
+                terminated: t.terminated,
+                ended,
+            }),
+            Learner::Random => None,
+            Learner::SarsaLambda(s) => {
+                let n = t.obs.state.len() + 1;
+                let q = s.q(t.obs.state)[t.action];
+                let (target, next_a) = if t.terminated {
+                    (t.reward, None)
+                } else {
+                    let a2 = s.epsilon_greedy(t.next.state, u1, u2);
+                    (t.reward + s.gamma * s.q(t.next.state)[a2], Some(a2))
+                };
+                let delta = target - q;
+                let norm2 = 1.0
+                    + t.obs
+                        .state
+                        .iter()
+                        .map(|v| f64::from(*v).powi(2))
+                        .sum::<f64>();
+                let decay = s.gamma * s.lambda;
+                s.trace.iter_mut().for_each(|e| *e *= decay);
+                let block = t.action * n;
+                s.trace[block] = 1.0;
+                for (i, x) in t.obs.state.iter().enumerate() {
+                    s.trace[block + 1 + i] = f64::from(*x);
+                }
+                let step = s.alpha / norm2 * delta;
+                for (w, e) in s.weights.iter_mut().zip(&s.trace) {
+                    *w += step * e;
+                }
+                if ended {
+                    s.trace.iter_mut().for_each(|e| *e = 0.0);
+                    s.next_action = None;
+                } else {
+                    s.next_action = next_a;
+                }
+                None
+            }
+            Learner::OracleQ(o) => {
+                let key = o.key(t.obs.truth);
+                let next_max = if t.terminated {
+                    0.0
+                } else {
+                    o.values(t.next.truth)
+                        .iter()
+                        .copied()
+                        .fold(f64::NEG_INFINITY, f64::max)
+                };
+                let (alpha, gamma) = (o.alpha, o.gamma);
+                let entry = o.q.entry(key).or_insert([0.0; ACTIONS]);
+                entry[t.action] += alpha * (t.reward + gamma * next_max - entry[t.action]);
+                None
+            }
+        }
+    }
+
+    /// The NAC policy, if this is NAC and its kernels are placed.
+    pub fn policy(&self) -> Option<&SoftmaxPolicy> {
+        match self {
+            Learner::Nac(agent) => agent.policy.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// Actor updates (NAC) so far.
+    pub fn updates(&self) -> u32 {
+        match self {
+            Learner::Nac(agent) => agent.critic.as_ref().map_or(0, |c| c.updates),
+            _ => 0,
+        }
+    }
+}

@@ -1,0 +1,27 @@
+//! Learning the T-maze (thesis §2.6, §3.5, Table 2.3): the Natural Actor-Critic on the
+//! Bag-of-Visual-Words state with the zenith tracker's reward.
+//!
+//! ```text
+//!   Env (Gymnasium's contract): reset(seed) → (state, info);  step(action) → Step
+//!     backend (EnvBackend: a robot + its zenith source, reset together; sim or aibo)
+//!     ├─ ActionRunner (closed loop by vision)  ─▶ the robot walks or turns
+//!     ├─ StateEncoder (bovw)                    ─▶ x ∈ R^53
+//!     └─ Tracker + reward (zenith camera)       ─▶ r, terminated
+//!   Learner (NAC | SARSA(λ) | random | oracle Q) ─▶ action
+//!   training: experiments (≤ 100 actions) × runs (≤ 20 experiments), a checkpoint per action
+//! ```
+//!
+//! This module depends on `control`, `bovw`, `tracking`, `reward` and the `Robot` trait, never
+//! on `sim` or `render`: a simulated environment gets its backend from above.
+
+mod agents;
+mod nac;
+mod policy;
+mod presets;
+
+pub use agents::{
+    AgentObs, BasisKind, Learner, NacAgent, NacConfig, OracleQ, SarsaLambda, Transition,
+};
+pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
+pub use policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance};
+pub use presets::{PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};

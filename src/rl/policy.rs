@@ -1,0 +1,371 @@
+//! The policy of thesis §3.5, corrected: d Gaussian RBF kernels with centres shared by the four
+//! actions, per-action weights, and a softmax (Gibbs) over the per-action scores, with the exact
+//! score ∇θ log π (`../shared/reference/nac.md` §2).
+//!
+//! ```text
+//!   x ∈ R^53 ─▶ f(x) = [1, G_1(x), …, G_d(x)],  G_i(x) = exp(−‖x − x⁽ⁱ⁾‖² / σ)
+//!            ─▶ π(k|x) = exp(θ_kᵀ f) / Σ_j exp(θ_jᵀ f)          (max-subtracted)
+//!            ─▶ ψ(x, u) = ∇θ log π(u|x) = (e_u − π(·|x)) ⊗ f(x)  (block j: (1[j=u] − π_j) f)
+//! ```
+//!
+//! The thesis samples with a probability *proportional to* the kernel sums and takes the kernel
+//! vector as the gradient; those two do not fit together (the critic's matrix is singular in a
+//! direction that mixes value and advantage, nac.md §2.3). The softmax keeps the thesis's
+//! structure — shared centres, per-action weights, "kernel vector" gradients, scaled per block —
+//! with a gradient that is exact. θ starts at 0: the uniform policy, no knowledge of the maze.
+
+use nalgebra::{DMatrix, DVector};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// The number of actions (FORWARD, BACKWARD, LEFT, RIGHT).
+pub const ACTIONS: usize = 4;
+
+/// Shared Gaussian kernels: `f(x) = [1, G_1(x), …, G_d(x)]` (thesis Eq. 3.1's G, plus a bias).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RbfBasis {
+    /// The kernels' centres x⁽ⁱ⁾, each of the state's length.
+    pub centres: Vec<Vec<f64>>,
+    /// σ in `exp(−‖x − x⁽ⁱ⁾‖² / σ)` (thesis: 0.75·√2 = 1.06; it plays the role of 2s²).
+    pub sigma: f64,
+}
+
+impl RbfBasis {
+    /// The thesis's random centres: `d` points drawn uniformly in [0, 1]^dim and normalised to
+    /// unit length, as the state vectors are (thesis §3.5: "random x⁽ⁱ⁾ are used").
+    pub fn random(d: usize, dim: usize, sigma: f64, rng: &mut ChaCha8Rng) -> Self {
+        let centres = (0..d)
+            .map(|_| {
+                let mut c: Vec<f64> = (0..dim).map(|_| rng.random::<f64>()).collect();
+                let norm = c.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if norm > 0.0 {
+                    c.iter_mut().for_each(|v| *v /= norm);
+                }
+                c
+            })
+            .collect();
+        Self { centres, sigma }
+    }
+
+    /// Centres chosen among visited states by farthest-point sampling (the first state first,
+    /// then each time the state farthest from every centre chosen so far), and σ by the median
+    /// heuristic: the median squared distance between the chosen centres (nac.md §1.6, item 9).
+    /// Deterministic: no random draw, ties to the earliest state. Fewer distinct states than
+    /// `d` give fewer centres.
+    pub fn from_visited(states: &[Vec<f64>], d: usize) -> Self {
+        let mut centres: Vec<Vec<f64>> = Vec::new();
+        if let Some(first) = states.first() {
+            centres.push(first.clone());
+            let mut nearest: Vec<f64> = states.iter().map(|s| squared_distance(s, first)).collect();
+            while centres.len() < d {
+                let (best, dist) =
+                    nearest
+                        .iter()
+                        .enumerate()
+                        .fold(
+                            (0, -1.0),
+                            |(bi, bd), (i, &v)| if v > bd { (i, v) } else { (bi, bd) },
+                        );
+                if dist <= 1e-12 {
+                    break;
+                }
+                let chosen = states[best].clone();
+                for (n, s) in nearest.iter_mut().zip(states) {
+                    *n = n.min(squared_distance(s, &chosen));
+                }
+                centres.push(chosen);
+            }
+        }
+        let mut pairs: Vec<f64> = Vec::new();
+        for i in 0..centres.len() {
+            for j in i + 1..centres.len() {
+                pairs.push(squared_distance(&centres[i], &centres[j]));
+            }
+        }
+        pairs.sort_by(f64::total_cmp);
+        let sigma = if pairs.is_empty() {
+            1.06
+        } else {
+            pairs[pairs.len() / 2].max(1e-3)
+        };
+        Self { centres, sigma }
+    }
+
+    /// Length of f(x): the kernels plus the bias.
+    pub fn len(&self) -> usize {
+        self.centres.len() + 1
+    }
+
+    /// Whether there are no kernels (f(x) is the bias alone).
+    pub fn is_empty(&self) -> bool {
+        self.centres.is_empty()
+    }
+
+    /// `f(x) = [1, G_1(x), …, G_d(x)]`.
+    pub fn features(&self, x: &[f64]) -> DVector<f64> {
+        let mut f = DVector::zeros(self.len());
+        f[0] = 1.0;
+        for (i, c) in self.centres.iter().enumerate() {
+            f[i + 1] = (-squared_distance(x, c) / self.sigma).exp();
+        }
+        f
+    }
+}
+
+/// ‖a − b‖² over the shorter of the two (the state and the centres have one length).
+pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// The Gibbs policy over [`ACTIONS`] actions on the features of a [`RbfBasis`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SoftmaxPolicy {
+    /// The shared kernels.
+    pub basis: RbfBasis,
+    /// θ, action-major: θ_k is `theta[k·f_len .. (k+1)·f_len]` (length ACTIONS × f_len).
+    pub theta: Vec<f64>,
+}
+
+impl SoftmaxPolicy {
+    /// θ = 0: the uniform policy.
+    pub fn new(basis: RbfBasis) -> Self {
+        let n = ACTIONS * basis.len();
+        Self {
+            basis,
+            theta: vec![0.0; n],
+        }
+    }
+
+    /// Length of θ (and of the score ψ).
+    pub fn parameter_len(&self) -> usize {
+        self.theta.len()
+    }
+
+    /// The per-action scores θ_kᵀ f.
+    pub fn preferences(&self, f: &DVector<f64>) -> [f64; ACTIONS] {
+        let n = f.len();
+        let mut p = [0.0; ACTIONS];
+        for (k, pk) in p.iter_mut().enumerate() {
+            *pk = self.theta[k * n..(k + 1) * n]
+                .iter()
+                .zip(f.iter())
+                .map(|(t, x)| t * x)
+                .sum();
+        }
+        p
+    }
+
+    /// π(·|x) from the features: positive, summing to one, finite at any score (the largest
+    /// score is subtracted before the exponential).
+    pub fn probabilities(&self, f: &DVector<f64>) -> [f64; ACTIONS] {
+        softmax(self.preferences(f))
+    }
+
+    /// log π(u|x).
+    pub fn log_probability(&self, f: &DVector<f64>, u: usize) -> f64 {
+        let p = self.preferences(f);
+        let max = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let log_sum = p.iter().map(|v| (v - max).exp()).sum::<f64>().ln() + max;
+        p[u] - log_sum
+    }
+
+    /// The exact score ψ(x, u) = ∇θ log π(u|x): block j is (1[j = u] − π_j(x)) f(x).
+    pub fn score(&self, f: &DVector<f64>, u: usize) -> DVector<f64> {
+        let n = f.len();
+        let pi = self.probabilities(f);
+        let mut psi = DVector::zeros(ACTIONS * n);
+        for j in 0..ACTIONS {
+            let c = f64::from(u8::from(j == u)) - pi[j];
+            for i in 0..n {
+                psi[j * n + i] = c * f[i];
+            }
+        }
+        psi
+    }
+
+    /// Draws an action from π(·|x) with a uniform number in [0, 1).
+    pub fn sample_with(&self, f: &DVector<f64>, uniform: f64) -> usize {
+        let pi = self.probabilities(f);
+        let mut acc = 0.0;
+        for (k, p) in pi.iter().enumerate() {
+            acc += p;
+            if uniform < acc {
+                return k;
+            }
+        }
+        ACTIONS - 1
+    }
+
+    /// The most probable action (ties to the lowest number).
+    pub fn greedy(&self, f: &DVector<f64>) -> usize {
+        argmax(&self.preferences(f))
+    }
+
+    /// θ ← θ + step.
+    pub fn add(&mut self, step: &DVector<f64>) {
+        for (t, s) in self.theta.iter_mut().zip(step.iter()) {
+            *t += s;
+        }
+    }
+}
+
+/// The softmax of scores, max-subtracted.
+pub fn softmax(p: [f64; ACTIONS]) -> [f64; ACTIONS] {
+    let max = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut e = p.map(|v| (v - max).exp());
+    let sum: f64 = e.iter().sum();
+    e.iter_mut().for_each(|v| *v /= sum);
+    e
+}
+
+/// The index of the largest value (ties to the lowest index).
+pub fn argmax(values: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, v) in values.iter().enumerate() {
+        if *v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// A matrix of the per-state Fisher information `(diag π − π πᵀ) ⊗ f fᵀ` (tests, diagnostics).
+pub fn fisher(policy: &SoftmaxPolicy, f: &DVector<f64>) -> DMatrix<f64> {
+    let n = f.len();
+    let pi = policy.probabilities(f);
+    let mut m = DMatrix::zeros(ACTIONS * n, ACTIONS * n);
+    for a in 0..ACTIONS {
+        for b in 0..ACTIONS {
+            let c = if a == b {
+                pi[a] - pi[a] * pi[b]
+            } else {
+                -pi[a] * pi[b]
+            };
+            for i in 0..n {
+                for j in 0..n {
+                    m[(a * n + i, b * n + j)] = c * f[i] * f[j];
+                }
+            }
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn policy() -> (SoftmaxPolicy, DVector<f64>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let basis = RbfBasis::random(5, 7, 1.06, &mut rng);
+        let mut p = SoftmaxPolicy::new(basis);
+        for (i, t) in p.theta.iter_mut().enumerate() {
+            *t = ((i * 37 % 11) as f64 - 5.0) * 0.3;
+        }
+        let x: Vec<f64> = (0..7).map(|i| (i as f64 * 0.7).sin().abs()).collect();
+        let f = p.basis.features(&x);
+        (p, f)
+    }
+
+    #[test]
+    fn probabilities_sum_to_one_and_survive_extreme_scores() {
+        let (mut p, f) = policy();
+        let s: f64 = p.probabilities(&f).iter().sum();
+        assert!((s - 1.0).abs() < 1e-12);
+        p.theta
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, t)| *t = if i % 2 == 0 { 1e3 } else { -1e3 });
+        let pi = p.probabilities(&f);
+        assert!(pi.iter().all(|v| v.is_finite() && *v >= 0.0));
+        assert!((pi.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(p.log_probability(&f, 1).is_finite());
+    }
+
+    #[test]
+    fn score_matches_finite_differences() {
+        let (p, f) = policy();
+        for u in 0..ACTIONS {
+            let psi = p.score(&f, u);
+            for i in 0..p.parameter_len() {
+                let h = 1e-6;
+                let mut a = p.clone();
+                a.theta[i] += h;
+                let mut b = p.clone();
+                b.theta[i] -= h;
+                let fd = (a.log_probability(&f, u) - b.log_probability(&f, u)) / (2.0 * h);
+                assert!(
+                    (fd - psi[i]).abs() < 1e-6,
+                    "u {u} i {i}: {fd} vs {}",
+                    psi[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn score_is_mean_zero_and_its_blocks_sum_to_zero() {
+        let (p, f) = policy();
+        let pi = p.probabilities(&f);
+        let n = f.len();
+        let mut mean = DVector::zeros(p.parameter_len());
+        for (u, pu) in pi.iter().enumerate() {
+            let psi = p.score(&f, u);
+            mean += psi.clone() * *pu;
+            for i in 0..n {
+                let s: f64 = (0..ACTIONS).map(|j| psi[j * n + i]).sum();
+                assert!(s.abs() < 1e-12);
+            }
+        }
+        assert!(mean.amax() < 1e-12);
+    }
+
+    #[test]
+    fn adding_a_constant_to_every_preference_changes_nothing() {
+        let (p, f) = policy();
+        let mut q = p.clone();
+        let n = f.len();
+        for k in 0..ACTIONS {
+            q.theta[k * n] += 5.0; // the bias feature is 1
+        }
+        let (a, b) = (p.probabilities(&f), q.probabilities(&f));
+        for k in 0..ACTIONS {
+            assert!((a[k] - b[k]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn kernel_activations_spread_over_the_unit_interval_for_visited_centres() {
+        let states: Vec<Vec<f64>> = (0..40)
+            .map(|i| {
+                let mut v: Vec<f64> = (0..10).map(|j| ((i * 7 + j * 3) % 5) as f64).collect();
+                let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                v.iter_mut().for_each(|x| *x /= n);
+                v
+            })
+            .collect();
+        let basis = RbfBasis::from_visited(&states, 6);
+        assert!(basis.centres.len() >= 2);
+        let f = basis.features(&states[3]);
+        let g: Vec<f64> = f.iter().skip(1).copied().collect();
+        assert!(g.iter().all(|v| (0.0..=1.0).contains(v)));
+        let (lo, hi) = g
+            .iter()
+            .fold((1.0f64, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
+        assert!(hi - lo > 0.2, "activations {g:?}");
+    }
+
+    #[test]
+    fn uniform_at_theta_zero_and_sampling_follows_the_cumulative_distribution() {
+        let (p, f) = policy();
+        let u = SoftmaxPolicy::new(p.basis.clone());
+        assert_eq!(u.probabilities(&f), [0.25; 4]);
+        assert_eq!(u.sample_with(&f, 0.1), 0);
+        assert_eq!(u.sample_with(&f, 0.3), 1);
+        assert_eq!(u.sample_with(&f, 0.6), 2);
+        assert_eq!(u.sample_with(&f, 0.99), 3);
+        assert_eq!(u.greedy(&f), 0);
+    }
+}

@@ -1,0 +1,189 @@
+//! NAC is exact where it should be (nac.md §5.4 item 5: on a deterministic tabular MDP the
+//! critic recovers V^π and the advantages) and learns the mini T-maze of nac.md §5.5 quickly.
+
+use aibo_nav::rl::{Nac, NacParams, RbfBasis, SoftmaxPolicy, StepRule};
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A softmax policy over one-hot features of `states` states.
+fn tabular_policy(states: usize) -> SoftmaxPolicy {
+    SoftmaxPolicy::new(RbfBasis {
+        centres: vec![vec![0.0]; states - 1],
+        sigma: 1.0,
+    })
+}
+
+fn one_hot(states: usize, s: usize) -> DVector<f64> {
+    let mut f = DVector::zeros(states);
+    f[s] = 1.0;
+    f
+}
+
+/// The chain 0 → 1 → 2 → terminal: FORWARD +1, BACKWARD −1 (clamped), LEFT/RIGHT stay; −0.1 a
+/// step, +1 on leaving state 2 forward.
+fn chain_step(s: usize, u: usize) -> (Option<usize>, f64) {
+    match u {
+        0 if s == 2 => (None, 1.0),
+        0 => (Some(s + 1), -0.1),
+        1 => (Some(s.saturating_sub(1)), -0.1),
+        _ => (Some(s), -0.1),
+    }
+}
+
+#[test]
+fn critic_recovers_the_value_function_and_the_advantages_on_a_deterministic_mdp() {
+    const S: usize = 3;
+    let gamma = 0.9;
+    for lambda in [0.0, 0.5, 1.0] {
+        let mut policy = tabular_policy(S);
+        // A fixed, non-uniform policy: preferences per (action, state).
+        for (i, t) in policy.theta.iter_mut().enumerate() {
+            *t = [
+                0.8, -0.3, 0.1, 0.4, 1.2, 0.0, -0.5, 0.3, 0.9, 0.2, -0.1, 0.6,
+            ][i % 12];
+        }
+        let mut params = NacParams::thesis(lambda, gamma, 0.1);
+        params.ridge = 1e-12;
+        params.min_samples_factor = f64::INFINITY;
+        let mut nac = Nac::new(params, S, 4 * S);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for episode in 0..200 {
+            let mut s = episode % S;
+            for _ in 0..200 {
+                let f = one_hot(S, s);
+                let u = policy.sample_with(&f, rng.random());
+                let (next, r) = chain_step(s, u);
+                let psi = policy.score(&f, u);
+                let next_f = next.map(|n| one_hot(S, n));
+                nac.observe(&f, &psi, r, next_f.as_ref());
+                match next {
+                    Some(n) => s = n,
+                    None => break,
+                }
+            }
+            nac.end_episode();
+        }
+        let (v, w) = nac.solve().expect("a solution");
+        // V^π from (I − γ P_π) V = r_π.
+        let mut m = DMatrix::<f64>::identity(S, S);
+        let mut r = DVector::<f64>::zeros(S);
+        for s in 0..S {
+            let pi = policy.probabilities(&one_hot(S, s));
+            for (u, pu) in pi.iter().enumerate() {
+                let (next, ru) = chain_step(s, u);
+                r[s] += pu * ru;
+                if let Some(n) = next {
+                    m[(s, n)] -= gamma * pu;
+                }
+            }
+        }
+        let v_true = m.lu().solve(&r).unwrap();
+        assert!(
+            (&v - &v_true).amax() < 1e-6,
+            "λ {lambda}: v {v} vs {v_true}"
+        );
+        for s in 0..S {
+            let f = one_hot(S, s);
+            for u in 0..4 {
+                let (next, ru) = chain_step(s, u);
+                let q = ru + gamma * next.map_or(0.0, |n| v_true[n]);
+                let adv = q - v_true[s];
+                let fw = policy.score(&f, u).dot(&w);
+                assert!(
+                    (fw - adv).abs() < 1e-6,
+                    "λ {lambda} s {s} u {u}: {fw} vs {adv}"
+                );
+            }
+        }
+    }
+}
+
+/// The mini T-maze of nac.md §5.5: stem cells 0..3, the junction cell 3; FORWARD +1 (no-op at
+/// the junction), BACKWARD −1, LEFT at the junction → goal (+1), RIGHT → wrong arm (−1), both
+/// no-ops elsewhere; −0.02 a step.
+fn tmaze_step(s: usize, u: usize) -> (Option<usize>, f64) {
+    const J: usize = 3;
+    match (u, s == J) {
+        (2, true) => (None, 1.0),
+        (3, true) => (None, -1.0),
+        (0, _) => (Some((s + 1).min(J)), -0.02),
+        (1, _) => (Some(s.saturating_sub(1)), -0.02),
+        _ => (Some(s), -0.02),
+    }
+}
+
+#[test]
+fn nac_learns_the_mini_t_maze_and_beats_a_random_policy() {
+    const S: usize = 4;
+    let mut policy = tabular_policy(S);
+    let params = NacParams {
+        lambda: 0.2,
+        gamma: 0.95,
+        alpha: 0.5,
+        epsilon_rad: 1f64.to_radians(),
+        beta: 0.0,
+        ridge: 1e-6,
+        min_samples_factor: 5.0,
+        max_samples_factor: 100.0,
+        step: StepRule::Normalised,
+    };
+    let mut nac = Nac::new(params, S, 4 * S);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let run_episode = |policy: &SoftmaxPolicy, rng: &mut ChaCha8Rng| -> f64 {
+        let (mut s, mut ret) = (0, 0.0);
+        for _ in 0..100 {
+            let u = policy.sample_with(&one_hot(S, s), rng.random());
+            let (next, r) = tmaze_step(s, u);
+            ret += r;
+            match next {
+                Some(n) => s = n,
+                None => break,
+            }
+        }
+        ret
+    };
+    let random = tabular_policy(S);
+    let random_return: f64 = (0..200)
+        .map(|_| run_episode(&random, &mut rng))
+        .sum::<f64>()
+        / 200.0;
+    let mut learned = false;
+    for _episode in 0..5000 {
+        let mut s = 0;
+        for _ in 0..100 {
+            let f = one_hot(S, s);
+            let u = policy.sample_with(&f, rng.random());
+            let (next, r) = tmaze_step(s, u);
+            let next_f = next.map(|n| one_hot(S, n));
+            nac.observe(&f, &policy.score(&f, u), r, next_f.as_ref());
+            if let Some((step, _)) = nac.actor_step() {
+                policy.add(&step);
+            }
+            match next {
+                Some(n) => s = n,
+                None => break,
+            }
+        }
+        nac.end_episode();
+        let left = policy.probabilities(&one_hot(S, 3))[2];
+        let forward = (0..3).all(|s| policy.probabilities(&one_hot(S, s))[0] > 0.9);
+        if left > 0.95 && forward {
+            learned = true;
+            break;
+        }
+    }
+    assert!(
+        learned,
+        "not learned after 5000 episodes ({} updates)",
+        nac.updates
+    );
+    let learned_return: f64 = (0..200)
+        .map(|_| run_episode(&policy, &mut rng))
+        .sum::<f64>()
+        / 200.0;
+    assert!(
+        learned_return > random_return + 0.5,
+        "{learned_return} vs random {random_return}"
+    );
+}
