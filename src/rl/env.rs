@@ -41,6 +41,9 @@ pub trait EnvBackend {
     fn zenith_frame(&mut self) -> Result<RgbImage, EnvError>;
     /// What the backend is, for outputs (`sim`, `aibo HOST`).
     fn describe(&self) -> String;
+    /// Whether the next observations need the camera image (a hint: the open-loop actions of
+    /// tests look at no image, and a simulator then skips rendering; a real robot ignores it).
+    fn camera_needed(&mut self, _needed: bool) {}
 }
 
 /// Why the environment could not go on.
@@ -95,6 +98,10 @@ pub struct Info {
     pub ground_truth: Option<GroundTruth>,
     /// The ground-truth path of the action, every frame (simulation only; empty otherwise).
     pub path: Vec<GroundTruth>,
+    /// The tracker says the goal was reached (terminated).
+    pub goal_reached: bool,
+    /// The tracker says the workspace was left (terminated).
+    pub left_workspace: bool,
 }
 
 /// One step's result.
@@ -135,6 +142,7 @@ pub struct Env<B: EnvBackend> {
     lost_streak: u32,
     running: bool,
     timing: EnvTiming,
+    last_zenith: Option<RgbImage>,
 }
 
 impl<B: EnvBackend> std::fmt::Debug for Env<B> {
@@ -167,6 +175,7 @@ impl<B: EnvBackend> Env<B> {
             lost_streak: 0,
             running: false,
             timing: EnvTiming::default(),
+            last_zenith: None,
         }
     }
 
@@ -188,6 +197,11 @@ impl<B: EnvBackend> Env<B> {
     /// The backend, mutably (e.g. to render a frame for a picture).
     pub fn backend_mut(&mut self) -> &mut B {
         &mut self.backend
+    }
+
+    /// The zenith frame of the last reset or step (for pictures).
+    pub fn last_zenith(&self) -> Option<&RgbImage> {
+        self.last_zenith.as_ref()
     }
 
     /// Time spent so far.
@@ -212,6 +226,8 @@ impl<B: EnvBackend> Env<B> {
             outcome: None,
             ground_truth: self.backend.robot().ground_truth(),
             path: Vec::new(),
+            goal_reached: false,
+            left_workspace: false,
         };
         Ok((state, info))
     }
@@ -224,6 +240,8 @@ impl<B: EnvBackend> Env<B> {
             ));
         }
         let started = Instant::now();
+        let closed = self.config.mode == LoopMode::Closed;
+        self.backend.camera_needed(closed);
         let mut runner = ActionRunner::new(
             action,
             action.default_extent(),
@@ -262,6 +280,8 @@ impl<B: EnvBackend> Env<B> {
                 outcome,
                 ground_truth: self.backend.robot().ground_truth(),
                 path: path.0,
+                goal_reached: r.goal_reached,
+                left_workspace: r.left_workspace && !r.goal_reached,
             },
         })
     }
@@ -274,12 +294,17 @@ impl<B: EnvBackend> Env<B> {
     /// Head back to the walking pose, stand, and the state of the last frame.
     fn observe_state(&mut self) -> Result<Vec<f32>, EnvError> {
         let started = Instant::now();
+        let settle = self.config.settle_frames.max(1);
+        self.backend.camera_needed(settle == 1);
         let robot = self.backend.robot();
         robot.send_walk(WalkCommand::STOP)?;
         robot.send_head(HeadCommand::from_angles_rad(0.0, 0.0, 0.0))?;
         let mut observation: Observation = robot.next_observation()?;
-        for _ in 1..self.config.settle_frames.max(1) {
-            observation = robot.next_observation()?;
+        for k in 1..settle {
+            if k + 1 == settle {
+                self.backend.camera_needed(true);
+            }
+            observation = self.backend.robot().next_observation()?;
         }
         let state = self.encoder.encode(&observation);
         self.timing.state_s += started.elapsed().as_secs_f64();
@@ -290,6 +315,7 @@ impl<B: EnvBackend> Env<B> {
         let started = Instant::now();
         let frame = self.backend.zenith_frame()?;
         let track = self.tracker.track(&frame);
+        self.last_zenith = Some(frame);
         self.timing.tracking_s += started.elapsed().as_secs_f64();
         Ok(track)
     }

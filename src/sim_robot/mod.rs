@@ -76,6 +76,11 @@ impl SimRobot {
         self.renderer.as_ref()
     }
 
+    /// Attaches a renderer (built from the simulator's world): observations carry images again.
+    pub fn attach_renderer(&mut self, renderer: Renderer) {
+        self.renderer = Some(renderer);
+    }
+
     /// Detaches and returns the renderer (to reuse it for another episode of the same world).
     pub fn take_renderer(&mut self) -> Option<Renderer> {
         self.renderer.take()

@@ -1,0 +1,150 @@
+//! The simulated backend of the learning's environment: a [`SimRobot`] with its renderer (built
+//! once per run and reused across experiments) and the zenith camera's rendering of the live
+//! robot, behind [`EnvBackend`], so that `rl` knows nothing of `sim` or `render`.
+//!
+//! ```text
+//!   reset(seed, e) ─▶ Simulator::new(world, experiment_seed(seed, e)): start perturbation and
+//!                     walk errors from (run seed, experiment index); time from 0
+//!   robot()        ─▶ the SimRobot (renders the robot camera when the camera is needed)
+//!   zenith_frame() ─▶ the renderer's zenith view of the robot at its current pose
+//! ```
+
+use std::path::Path;
+
+use image::RgbImage;
+
+use super::ExperimentError;
+use super::episode::action_params_for_world;
+use crate::bovw::{Dictionary, StateEncoder};
+use crate::control::LoopMode;
+use crate::render::{Gpu, Renderer};
+use crate::reward::RewardParams;
+use crate::rl::{Env, EnvBackend, EnvConfig, EnvError};
+use crate::robot::Robot;
+use crate::sim::Simulator;
+use crate::sim_robot::SimRobot;
+use crate::tracking::Tracker;
+use crate::world::World;
+
+/// The seed of experiment `experiment` of the run of `seed`: FNV-1a-64 of both, little-endian
+/// (so experiments of one run, and runs of neighbouring seeds, share no episode).
+pub fn experiment_seed(seed: u64, experiment: u32) -> u64 {
+    let mut bytes = seed.to_le_bytes().to_vec();
+    bytes.extend_from_slice(&experiment.to_le_bytes());
+    crate::world::fnv1a64(&bytes)
+}
+
+/// The simulator behind the environment.
+pub struct SimBackend {
+    world: World,
+    robot: SimRobot,
+    /// The renderer while the camera is not needed (detached from the robot).
+    spare: Option<Renderer>,
+}
+
+impl std::fmt::Debug for SimBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SimBackend({})", self.world.name)
+    }
+}
+
+impl SimBackend {
+    /// The backend of `world`, its renderer built once on `gpu` (texture files relative to
+    /// `world_dir`).
+    pub fn new(world: &World, world_dir: &Path, gpu: &Gpu) -> Result<Self, ExperimentError> {
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+        let sim = Simulator::new(world, 0)?;
+        Ok(Self {
+            world: world.clone(),
+            robot: SimRobot::with_renderer(sim, renderer),
+            spare: None,
+        })
+    }
+
+    /// The simulated robot (ground truth, pictures).
+    pub fn sim_robot(&self) -> &SimRobot {
+        &self.robot
+    }
+
+    fn take_renderer(&mut self) -> Option<Renderer> {
+        self.robot.take_renderer().or_else(|| self.spare.take())
+    }
+}
+
+impl EnvBackend for SimBackend {
+    fn reset(&mut self, seed: u64, experiment: u32) -> Result<(), EnvError> {
+        let sim = Simulator::new(&self.world, experiment_seed(seed, experiment))
+            .map_err(|e| EnvError::Backend(e.to_string()))?;
+        let renderer = self.take_renderer();
+        self.robot = SimRobot::new(sim);
+        if let Some(r) = renderer {
+            self.robot.attach_renderer(r);
+        }
+        Ok(())
+    }
+
+    fn robot(&mut self) -> &mut dyn Robot {
+        &mut self.robot
+    }
+
+    fn zenith_frame(&mut self) -> Result<RgbImage, EnvError> {
+        let zenith = |e: crate::render::RenderError| EnvError::Zenith(e.to_string());
+        if let Some(spare) = self.spare.as_mut() {
+            return spare.render_zenith(&self.robot.scene_state()).map_err(zenith);
+        }
+        self.robot
+            .render_zenith()
+            .map_err(zenith)?
+            .ok_or_else(|| EnvError::Zenith("the simulated robot has no renderer".into()))
+    }
+
+    fn describe(&self) -> String {
+        "sim".into()
+    }
+
+    fn camera_needed(&mut self, needed: bool) {
+        if needed {
+            if let Some(r) = self.spare.take() {
+                self.robot.attach_renderer(r);
+            }
+        } else if let Some(r) = self.robot.take_renderer() {
+            self.spare = Some(r);
+        }
+    }
+}
+
+/// The default γ of the reward's shaping for a learner without one (the baselines): the
+/// `robust` preset's.
+pub const DEFAULT_GAMMA: f64 = 0.95;
+
+/// The learning's environment in `world` on the simulator: the state through `dictionary`, the
+/// reward from the zenith tracker, actions closed loop (or open loop for tests), the reward's
+/// shaping with the learner's `gamma`.
+pub fn sim_env(
+    world: &World,
+    world_dir: &Path,
+    dictionary: Dictionary,
+    mode: LoopMode,
+    gamma: f64,
+    gpu: &Gpu,
+) -> Result<Env<SimBackend>, ExperimentError> {
+    let backend = SimBackend::new(world, world_dir, gpu)?;
+    let params = action_params_for_world(world);
+    let encoder = StateEncoder::new(dictionary, params.vision.surf.clone())
+        .map_err(|e| ExperimentError::Learning(e.to_string()))?;
+    let tracker = Tracker::new(world).map_err(|e| ExperimentError::Learning(e.to_string()))?;
+    let config = EnvConfig {
+        mode,
+        action_params: params,
+        settle_frames: 6,
+        reward: world.reward.clone(),
+        gamma,
+        lost_limit: 3,
+    };
+    Ok(Env::new(backend, encoder, tracker, config))
+}
+
+/// The reward section of a world (re-exported for the CLI).
+pub fn reward_params(world: &World) -> RewardParams {
+    world.reward.clone()
+}
