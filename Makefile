@@ -1,25 +1,29 @@
 # aibo-nav: the two commands of the README's quick start, and the system packages they need.
-#   make run   trains in the default simulated T-maze (for now: a demo drive) and says where the
-#              outputs are
+#   make run   trains in the default simulated T-maze (NAC, the `robust` preset, seed 0) into
+#              out/train, resuming a killed run (running it again continues it, or shows the
+#              finished run), and ends with a line that says the outcome and where the files are
 #   make test  runs the whole test suite
 # Both install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
 export PATH := $(HOME)/.cargo/bin:$(PATH)
-OUT ?= out/demo
+OUT ?= out/train
+CONFIG ?= robust
 SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config
 
-.PHONY: run test deps system-packages rust
+.PHONY: run demo test deps system-packages rust
 
-# The demo drive: open loop down the T-maze's stem, a 90° left turn at the crossbar (0.967 of the
-# full turn rate for 0.8 s), a glance around, up the left arm towards the goal. With the default
-# walk errors (seed 0) it ends near the goal; with other errors (SEED=3) open loop hits the walls.
 SEED ?= 0
+
+run: deps
+	cargo run --release -- train --world worlds/tmaze.ron --config $(CONFIG) --seed $(SEED) --out $(OUT) --resume
+
+# The open-loop demo drive of the navigation layer: down the stem, a 90° left turn, up the left arm.
 DEMO_SCRIPT := walk 1,0,0 for 15s; walk 0,0,0.967 for 800ms; head pan=45 tilt=-15; \
 	walk 1,0,0 for 5s; head pan=0 tilt=0; walk 0,0,0 for 1s
 
-run: deps
-	cargo run --release -- drive --world worlds/tmaze.ron --seed $(SEED) --cmd "$(DEMO_SCRIPT)" --out $(OUT)
+demo: deps
+	cargo run --release -- drive --world worlds/tmaze.ron --seed $(SEED) --cmd "$(DEMO_SCRIPT)" --out out/demo
 
 test: deps
 	cargo test --workspace

@@ -102,6 +102,8 @@ pub struct Info {
     pub goal_reached: bool,
     /// The tracker says the workspace was left (terminated).
     pub left_workspace: bool,
+    /// The zenith frame the tracker saw (for pictures).
+    pub zenith: Option<RgbImage>,
 }
 
 /// One step's result.
@@ -228,6 +230,7 @@ impl<B: EnvBackend> Env<B> {
             path: Vec::new(),
             goal_reached: false,
             left_workspace: false,
+            zenith: self.last_zenith.clone(),
         };
         Ok((state, info))
     }
@@ -282,6 +285,7 @@ impl<B: EnvBackend> Env<B> {
                 path: path.0,
                 goal_reached: r.goal_reached,
                 left_workspace: r.left_workspace && !r.goal_reached,
+                zenith: self.last_zenith.clone(),
             },
         })
     }

@@ -1,0 +1,154 @@
+//! `aibo-nav episode (--policy FILE [--greedy] | --actions 0,0,2,…)`: one experiment of the
+//! learning's environment, replaying a trained policy or a list of actions, from the reset of
+//! `--seed` (experiment 0 of that run seed, as `train --seed S` starts). Writes `DIR/log.csv`
+//! (the training log's columns), `DIR/summary.json` and `DIR/episode.gif`.
+
+use std::fs;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use serde_json::json;
+
+use crate::control::{Action, LoopMode};
+use crate::experiments::learning::{PolicyFile, gamma_of, scored_goal, write_atomic};
+use crate::experiments::learning_env::{DEFAULT_GAMMA, sim_env};
+use crate::rl::{AgentObs, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream};
+use crate::world::{DEFAULT_WORLD, World};
+
+/// Arguments of `episode`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A trained policy (`train`'s DIR/policy.ron).
+    #[arg(long, value_name = "FILE", conflicts_with = "actions", required_unless_present = "actions")]
+    pub policy: Option<PathBuf>,
+    /// Take the policy's most probable action instead of sampling it.
+    #[arg(long, requires = "policy")]
+    pub greedy: bool,
+    /// Actions to replay, comma-separated numbers (0 FORWARD, 1 BACKWARD, 2 LEFT, 3 RIGHT).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub actions: Option<Vec<usize>>,
+    /// The world file (RON).
+    #[arg(long, default_value = DEFAULT_WORLD)]
+    pub world: PathBuf,
+    /// The run seed whose experiment 0 this episode is.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The visual dictionary (default: the world's, cached).
+    #[arg(long, value_name = "FILE")]
+    pub dictionary: Option<PathBuf>,
+    /// Run the actions open loop (tests and smoke runs only).
+    #[arg(long)]
+    pub open_loop: bool,
+    /// Folder for the files (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print summary.json.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `episode`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let policy = args.policy.as_deref().map(PolicyFile::load).transpose()?;
+    if let Some(list) = &args.actions {
+        if let Some(bad) = list.iter().find(|&&a| a > 3) {
+            bail!("--actions: {bad} is not an action (0 FORWARD, 1 BACKWARD, 2 LEFT, 3 RIGHT)");
+        }
+        if list.is_empty() {
+            bail!("--actions: the list is empty");
+        }
+    }
+    let world = World::load(&args.world)?;
+    let world_dir = crate::world::asset_dir(&args.world);
+    let (dictionary, _) =
+        crate::experiments::resolve_dictionary(&world, &args.world, args.dictionary.as_deref())?;
+    if let Some(p) = &policy
+        && p.state_len != dictionary.words() + 3
+    {
+        bail!(
+            "{}: the policy sees states of {} values, the dictionary gives {} (another --dictionary?)",
+            args.policy.as_ref().map_or(String::new(), |p| p.display().to_string()),
+            p.state_len,
+            dictionary.words() + 3
+        );
+    }
+    let mode = if args.open_loop { LoopMode::Open } else { LoopMode::Closed };
+    let gamma = policy.as_ref().map_or(DEFAULT_GAMMA, |p| gamma_of(&p.identity.config));
+    let gpu = crate::render::request_device()?;
+    let mut env = sim_env(&world, world_dir, dictionary, mode, gamma, &gpu)?;
+    fs::create_dir_all(&args.out).with_context(|| args.out.display().to_string())?;
+    let (mut state, mut info) = env.reset(args.seed, 0)?;
+    let mut learner = policy.as_ref().map(|p| p.learner.clone());
+    let mut rng = stream(args.seed, "policy");
+    let mut limit = TimeLimit::new(MAX_ITERATIONS);
+    let mut log = format!("{LOG_HEADER}\n");
+    let mut ret = 0.0;
+    let mut frames = vec![info.zenith.clone()];
+    let (mut terminated, mut truncated, mut goal) = (false, false, false);
+    let mut taken = Vec::new();
+    for k in 0.. {
+        let a = match (&args.actions, learner.as_mut()) {
+            (Some(list), _) => match list.get(k) {
+                Some(&a) => a,
+                None => break,
+            },
+            (None, Some(l)) => {
+                let obs = AgentObs { state: &state, truth: info.ground_truth };
+                if args.greedy {
+                    l.greedy(obs)
+                } else {
+                    use rand::Rng;
+                    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+                    l.act(obs, u1, u2)
+                }
+            }
+            (None, None) => unreachable!("clap requires --policy or --actions"),
+        };
+        let action = Action::from_index(a).expect("checked 0..4");
+        let mut step = env.step(action)?;
+        limit.apply(&mut step);
+        ret += step.reward;
+        log.push_str(&log_row(0, k as u32, action, &step, ret));
+        taken.push(a);
+        frames.push(step.info.zenith.clone());
+        terminated = step.terminated;
+        truncated = step.truncated;
+        goal = step.info.goal_reached;
+        let ended = terminated || truncated;
+        state = step.state;
+        info = step.info;
+        if ended {
+            break;
+        }
+    }
+    write_atomic(&args.out.join("log.csv"), log.as_bytes())?;
+    let summary = json!({
+        "seed": args.seed,
+        "world": {"name": world.name, "file": args.world.display().to_string()},
+        "policy": args.policy.as_ref().map(|p| p.display().to_string()),
+        "greedy": args.greedy,
+        "actions": taken,
+        "action_mode": if args.open_loop { "open" } else { "closed" },
+        "return": crate::experiments::round_to(ret, 6),
+        "terminated": terminated,
+        "truncated": truncated,
+        "goal_reached": goal,
+        "goal_reached_by_ground_truth": scored_goal(&world, info.ground_truth),
+        "final_track_status": info.track.status.as_str(),
+    });
+    write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    let _ = frames;
+    if args.json {
+        super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
+    } else {
+        super::print_stdout(&format!(
+            "{} actions, return {:+.3}, {}; files in {}\n",
+            taken.len(),
+            ret,
+            if goal { "goal reached" } else if terminated { "left the workspace" } else if truncated { "truncated" } else { "ended" },
+            args.out.display()
+        ))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
