@@ -63,6 +63,10 @@ pub struct AiboRobot {
     link: Option<AiboLink>,
     truth: Option<GroundTruth>,
     to_linear: [u8; 256],
+    /// An observation fetched ahead (by [`AiboRobot::first_frame_size`]), handed out next.
+    pending: Option<(Observation, Option<GroundTruth>)>,
+    /// The size every frame must have, once set ([`AiboRobot::expect_frame_size`]).
+    frame_size: Option<(u32, u32)>,
 }
 
 fn link_lost(err: impl std::fmt::Display) -> RobotError {
@@ -88,6 +92,46 @@ impl AiboRobot {
             link: Some(link),
             truth: None,
             to_linear: coded_to_linear_table(),
+            pending: None,
+            frame_size: None,
+        })
+    }
+
+    /// The size of the robot's camera frames (`None` for a lockstep fake robot that renders
+    /// nothing): the first observation is fetched for it and handed out by the next
+    /// [`Robot::next_observation`], so nothing is skipped (in lockstep, no extra step).
+    pub fn first_frame_size(&mut self) -> Result<Option<(u32, u32)>, RobotError> {
+        if self.pending.is_none() {
+            let obs = self.fetch()?;
+            self.pending = Some(obs);
+        }
+        Ok(self
+            .pending
+            .as_ref()
+            .and_then(|(obs, _)| obs.image.as_ref())
+            .map(|image| (image.width(), image.height())))
+    }
+
+    /// From now on, a frame of another size than `width × height` is an error naming both
+    /// (the vision's intrinsics were fitted to this size).
+    pub fn expect_frame_size(&mut self, width: u32, height: u32) {
+        self.frame_size = Some((width, height));
+    }
+
+    /// The next usable observation from the link, with its ground truth.
+    fn fetch(&mut self) -> Result<(Observation, Option<GroundTruth>), RobotError> {
+        // A frame that cannot be used (a JPEG that does not decode) is reported and skipped.
+        for _ in 0..30 {
+            let obs = self.link()?.next_observation().map_err(link_lost)?;
+            self.report_faults();
+            match self.observation(&obs) {
+                Ok(observation) => return Ok((observation, obs.truth.map(GroundTruth::from))),
+                Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),
+            }
+        }
+        Err(RobotError::Backend {
+            component: "camera",
+            reason: "30 frames in a row could not be used".into(),
         })
     }
 
@@ -275,22 +319,25 @@ impl Robot for AiboRobot {
     }
 
     fn next_observation(&mut self) -> Result<Observation, RobotError> {
-        // A frame that cannot be used (a JPEG that does not decode) is reported and skipped.
-        for _ in 0..30 {
-            let obs = self.link()?.next_observation().map_err(link_lost)?;
-            self.report_faults();
-            match self.observation(&obs) {
-                Ok(observation) => {
-                    self.truth = obs.truth.map(GroundTruth::from);
-                    return Ok(observation);
-                }
-                Err(why) => eprintln!("warning: aibo link: frame skipped: {why}"),
-            }
+        let (observation, truth) = match self.pending.take() {
+            Some(fetched) => fetched,
+            None => self.fetch()?,
+        };
+        if let (Some((w, h)), Some(image)) = (self.frame_size, &observation.image)
+            && (image.width(), image.height()) != (w, h)
+        {
+            return Err(RobotError::Backend {
+                component: "camera",
+                reason: format!(
+                    "frame {} is {}×{}, but the run's camera model is {w}×{h}",
+                    observation.frame,
+                    image.width(),
+                    image.height()
+                ),
+            });
         }
-        Err(RobotError::Backend {
-            component: "camera",
-            reason: "30 frames in a row could not be used".into(),
-        })
+        self.truth = truth;
+        Ok(observation)
     }
 
     fn ground_truth(&self) -> Option<GroundTruth> {
@@ -347,6 +394,8 @@ mod tests {
             link: None,
             truth: None,
             to_linear: coded_to_linear_table(),
+            pending: None,
+            frame_size: None,
         };
         let image = Arc::new(CameraImage::raw_luminance(2, 1, 4, 0, 3, vec![128, 255]));
         let coded = robot.gray_frame(&image, false).unwrap();

@@ -164,10 +164,10 @@ pub fn start_fake_aibo(
         } else {
             FakeMode::FreeRunning
         },
-        version: options.version,
         // The simulator's walk has the walk server's 3 s dead-man already.
         walk_timeout: None,
-        ..FakeAiboConfig::default()
+        // 5.x: the e-stop's 400 ms fade and a head released at its target, as on 5.04.
+        ..FakeAiboConfig::for_version(options.version)
     };
     Ok(FakeAibo::start(config, Box::new(body))?)
 }

@@ -55,8 +55,7 @@ fn assert_whole(obs: &LinkObservation) {
 }
 
 #[test]
-fn lockstep_applies_every_announced_command_before_the_step_and_re_sends_the_walk_every_30_frames()
-{
+fn lockstep_applies_every_announced_command_before_the_step_and_sends_each_command_once() {
     let (fake, body, ports) = fake(20100, FakeMode::Lockstep, TekkotsuVersion::Tekkotsu5);
     let mut link = link(ports, LinkMode::Lockstep);
     assert_eq!(link.estop_state(), Some(EStopState::Off));
@@ -84,11 +83,9 @@ fn lockstep_applies_every_announced_command_before_the_step_and_re_sends_the_wal
         assert_eq!(obs.world_state.head_angles_rad(), (-0.5, 0.25, 1.0));
     }
     let log = body.lock().unwrap();
-    // Applied once before step 1 (the body had done 1 step, frame 0), then re-sent every 30
-    // frames of simulated time.
-    let steps: Vec<u32> = log.walk_calls.iter().map(|(s, _)| *s).collect();
-    assert_eq!(steps, [1, 31, 61]);
-    assert!(log.walk_calls.iter().all(|(_, w)| *w == [1.0, 0.0, 0.0]));
+    // Applied once before step 1 (the body had done 1 step, frame 0); the link sends each
+    // command once (the caller keeps it alive: the drive loop, every second).
+    assert_eq!(log.walk_calls, [(1, [1.0, 0.0, 0.0])]);
     assert_eq!(log.head_calls, [(1, [-0.5, 0.25, 1.0])]);
     drop(log);
 
@@ -240,7 +237,6 @@ fn without_walk_records_for_3_s_of_simulated_time_the_walk_stops() {
     let mut config = LinkConfig::new("127.0.0.1", LinkMode::Lockstep);
     config.ports = ports;
     config.timeouts = test_timeouts();
-    config.lockstep_walk_resend_frames = 10_000; // no heartbeat: let the dead-man fire
     let mut link = AiboLink::connect(config).unwrap();
     link.next_observation().unwrap();
     link.send_walk([1.0, 0.0, 0.0]).unwrap();
@@ -307,11 +303,14 @@ fn a_walk_server_stopped_behind_the_clients_back_is_started_again_through_the_co
     link.next_observation().unwrap();
     let calls = body.lock().unwrap().walk_calls.clone();
     assert_eq!(calls.last(), Some(&(2, [0.5, 0.0, 0.0])), "{calls:?}");
+    // 5.04 lists the stopped behaviour by its plain name again: the same name restarts it.
     let lines = link.controller_lines();
-    assert!(
-        lines.iter().any(|l| l == "!select \"-WalkController\""),
-        "{lines:?}"
-    );
+    let walk_selects = lines
+        .iter()
+        .filter(|l| *l == "!select \"WalkController\"")
+        .count();
+    assert_eq!(walk_selects, 2, "{lines:?}");
+    assert!(!lines.iter().any(|l| l.contains("\"-")), "{lines:?}");
     link.shutdown();
     fake.shutdown();
 }

@@ -1,6 +1,6 @@
-//! The walk sender re-sends the newest command at least every `walk_resend_interval` (the walk
-//! server stops after 3 s of silence) and, like the head sender, sends it again after a dropped
-//! connection without a new call.
+//! The walk and head senders send each command once (the caller keeps commands alive; the
+//! drive loop does, every second), and send the newest one again after a dropped connection
+//! without a new call.
 
 mod common;
 
@@ -45,10 +45,8 @@ fn record_server<R: hw_bridge::codec::Decode + Send + 'static>(
 }
 
 #[test]
-fn the_walk_command_is_re_sent_without_new_calls() {
+fn each_walk_command_is_sent_once_and_again_only_when_the_caller_sends_it() {
     let (addr, rx) = record_server::<WalkRecord>(None);
-    let mut t = test_timeouts();
-    t.walk_resend_interval = Duration::from_millis(100);
     let sender = CommandSender::spawn(
         CommandKind::Walk,
         Endpoint {
@@ -56,33 +54,29 @@ fn the_walk_command_is_re_sent_without_new_calls() {
             addr,
             kind: None,
         },
-        t,
+        test_timeouts(),
         None,
         FaultLog::new(),
-        Some(t.walk_resend_interval),
     )
     .unwrap();
+    let triple = [
+        WalkRecord::Forward(0.5),
+        WalkRecord::Strafe(0.0),
+        WalkRecord::Rotate(-0.25),
+    ];
+    let next = || {
+        rx.recv_timeout(Duration::from_secs(10))
+            .expect("a record")
+            .1
+    };
     sender.send([0.5, 0.0, -0.25]).unwrap();
-    // Three sends of the same command: nine records, f s r each time.
-    let records: Vec<WalkRecord> = (0..9)
-        .map(|_| {
-            rx.recv_timeout(Duration::from_secs(10))
-                .expect("a record")
-                .1
-        })
-        .collect();
-    for triple in records.chunks(3) {
-        assert_eq!(
-            triple,
-            [
-                WalkRecord::Forward(0.5),
-                WalkRecord::Strafe(0.0),
-                WalkRecord::Rotate(-0.25)
-            ]
-        );
-    }
-    // The third write may not have returned yet; the first two have.
-    assert!(sender.records_written() >= 6);
+    assert_eq!([next(), next(), next()], triple);
+    // Nothing more without a call: no heartbeat of the sender's own (1.5 s is longer than any
+    // keep-alive period; silence is what is checked, not a duration).
+    assert!(rx.recv_timeout(Duration::from_millis(1500)).is_err());
+    // The caller's keep-alive: the same command again is sent again.
+    sender.send([0.5, 0.0, -0.25]).unwrap();
+    assert_eq!([next(), next(), next()], triple);
 }
 
 #[test]
@@ -99,7 +93,6 @@ fn the_head_command_is_sent_again_on_a_new_connection_after_a_drop() {
         test_timeouts(),
         None,
         faults.clone(),
-        None,
     )
     .unwrap();
     sender.send([-0.5, 0.25, 1.0]).unwrap();

@@ -126,6 +126,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Cameras::Off
         },
     )?;
+    if mode == LoopMode::Closed {
+        // The vision's intrinsics must fit the frames it sees.
+        robot.fit_camera(&mut world)?;
+    }
     let mut runner = ActionRunner::new(args.action, extent, mode, action_params_for_world(&world))?;
     let extent_text = extent_text(args.action, args.extent);
     let inputs = SummaryInputs {

@@ -118,6 +118,40 @@ impl DrivenRobot {
         }
     }
 
+    /// Fits the world's robot camera (the intrinsics the vision uses) to the frames the robot
+    /// sends: an Aibo's first frame is checked against `world.robot_camera`; of another size
+    /// with the same aspect ratio (another of Tekkotsu's layers), fx, fy, cx, cy are scaled to it
+    /// with one warning; of another aspect ratio (Tekkotsu's host simulator sends 160×120) it is
+    /// an error naming both sizes. Every later frame must have that size. The simulator renders
+    /// the world's camera: nothing to do.
+    pub fn fit_camera(&mut self, world: &mut World) -> anyhow::Result<()> {
+        let DrivenRobot::Aibo(aibo) = self else {
+            return Ok(());
+        };
+        let Some((w, h)) = aibo.first_frame_size()? else {
+            return Ok(());
+        };
+        let camera = &world.robot_camera;
+        let fitted = camera.scaled_to(w, h)?;
+        if fitted != *camera {
+            eprintln!(
+                "warning: the robot's camera sends {w}×{h} frames, the world's robot camera is \
+                 {}×{} (the same aspect ratio): its intrinsics are scaled by {} to fx {:.1}, \
+                 fy {:.1}, cx {:.1}, cy {:.1} px",
+                camera.width,
+                camera.height,
+                f64::from(w) / f64::from(camera.width),
+                fitted.fx,
+                fitted.fy,
+                fitted.cx,
+                fitted.cy
+            );
+            world.robot_camera = fitted;
+        }
+        aibo.expect_frame_size(w, h);
+        Ok(())
+    }
+
     /// Records a drive from `source` into `out` (`record_drive`), with `--frames` also every
     /// frame through a [`FrameRecorder`].
     pub fn record<S: CommandSource + ?Sized>(

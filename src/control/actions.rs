@@ -585,7 +585,7 @@ impl ActionRunner {
     }
 
     /// The commands to send: each when it changed (the drive loop keeps the walk alive,
-    /// [`crate::recording::WALK_RESEND_MS`]).
+    /// [`crate::recording::KEEP_ALIVE_MS`]).
     fn emit(&mut self, walk: WalkCommand, head: HeadCommand) -> Commands {
         let mut out = Commands::default();
         if self.sent_walk != Some(walk) {

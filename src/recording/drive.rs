@@ -4,14 +4,18 @@
 //!   obs₀ = robot.next_observation()                       frame 0, before any command
 //!   loop: row(obsₖ, ground truth, walk command in force during frame k−1 → k)
 //!         commands = source.next_commands(obsₖ)   (None: the episode ends)
-//!         no walk among them for WALK_RESEND_MS? the last walk again
+//!         no walk (head) among them for KEEP_ALIVE_MS? the last walk (head) again
 //!         robot.send_walk / send_head
 //!         obsₖ₊₁ = robot.next_observation()
 //! ```
 //!
-//! Sources say what changes; the loop keeps the walk alive: when no walk command has gone out
-//! for [`WALK_RESEND_MS`] of the observations' timestamps, it sends the last one again (the
-//! walk server stops after 3 s without a record), whatever the source.
+//! Sources say what changes; the loop keeps the walk and the head alive: when no walk command
+//! has gone out for [`KEEP_ALIVE_MS`] of the observations' timestamps, it sends the last one
+//! again (the walk server stops after 3 s without a record), and likewise the head (Tekkotsu
+//! 5.x's head motion stops driving the joints at its target, so whatever moved the head away —
+//! the e-stop's fade, a hand — is corrected within a second), whatever the source and backend.
+//! This is the one keep-alive: the bridge sends each command once, so a PC whose control loop
+//! stalls lets the walk server's dead-man stop the robot.
 //!
 //! A row's `cmd_*` columns hold the last walk command sent before the frame interval that ends
 //! at the row's frame, i.e. the command the robot was executing while it moved to the row's pose
@@ -26,21 +30,19 @@ use super::summary::{Summary, SummaryInputs};
 use super::trajectory::{TrajectoryRow, TrajectoryWriter};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 
-/// An unchanged walk command is sent again after this long (by the observations' timestamps):
-/// the walk server stops after 3 s without a record. 1000 ms is 30 frames at 30 fps, the period
-/// of the bridge's lockstep heartbeat (`hw_bridge::client::LinkConfig::lockstep_walk_resend_frames`),
-/// so in lockstep this re-send resets that heartbeat before it fires, and the simulator in
-/// process and the one behind `fake-aibo --lockstep` take the same walk commands on the same
-/// frames. (Free running, the bridge's own wall-clock heartbeat also keeps the walk alive.)
-pub const WALK_RESEND_MS: u64 = 1000;
+/// An unchanged walk or head command is sent again after this long (by the observations'
+/// timestamps, 30 frames at 30 fps): the walk server stops after 3 s without a record, and 5.x's
+/// head server lets go of the joints at its target. Time is the robot's, so the simulator in
+/// process and the one behind `fake-aibo --lockstep` take the same commands on the same frames.
+pub const KEEP_ALIVE_MS: u64 = 1000;
 
 /// Commands to send after an observation, before the next frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Commands {
     /// A walk command to send, if any (the walk keeps the last one otherwise, and [`drive`]
-    /// re-sends it every [`WALK_RESEND_MS`]).
+    /// re-sends it every [`KEEP_ALIVE_MS`]).
     pub walk: Option<WalkCommand>,
-    /// A head command to send, if any.
+    /// A head command to send, if any (likewise kept alive).
     pub head: Option<HeadCommand>,
 }
 
@@ -143,6 +145,8 @@ where
     let mut sent = WalkCommand::STOP;
     // The timestamp of the observation after which `sent` went out (`None`: nothing sent yet).
     let mut walk_sent_at_ms: Option<u32> = None;
+    // The last head command and when it went out, likewise.
+    let mut head_sent: Option<(HeadCommand, u32)> = None;
     let mut outcome = DriveOutcome {
         rows: 0,
         sim_time_s: 0.0,
@@ -181,18 +185,25 @@ where
         let Some(mut commands) = source.next_commands(&observation) else {
             break;
         };
-        let resend_due = walk_sent_at_ms
-            .is_some_and(|t| u64::from(observation.timestamp_ms.wrapping_sub(t)) >= WALK_RESEND_MS);
-        if commands.walk.is_none() && resend_due {
+        let now_ms = observation.timestamp_ms;
+        let due = |t: u32| u64::from(now_ms.wrapping_sub(t)) >= KEEP_ALIVE_MS;
+        if commands.walk.is_none() && walk_sent_at_ms.is_some_and(due) {
             commands.walk = Some(sent);
+        }
+        if commands.head.is_none()
+            && let Some((head, at)) = head_sent
+            && due(at)
+        {
+            commands.head = Some(head);
         }
         if let Some(walk) = commands.walk {
             robot.send_walk(walk)?;
             sent = walk;
-            walk_sent_at_ms = Some(observation.timestamp_ms);
+            walk_sent_at_ms = Some(now_ms);
         }
         if let Some(head) = commands.head {
             robot.send_head(head)?;
+            head_sent = Some((head, now_ms));
         }
         observation = robot.next_observation()?;
         in_force = sent;

@@ -18,8 +18,8 @@ mod summary;
 mod trajectory;
 
 pub use drive::{
-    CommandSource, Commands, DriveError, DriveLimits, DriveOutcome, RecordedFiles, TrajectorySink,
-    WALK_RESEND_MS, drive, record_drive,
+    CommandSource, Commands, DriveError, DriveLimits, DriveOutcome, KEEP_ALIVE_MS, RecordedFiles,
+    TrajectorySink, drive, record_drive,
 };
 pub use script::{Script, ScriptCommand, ScriptError, ScriptPlayer};
 pub use summary::{FinalPose, Summary, SummaryInputs};

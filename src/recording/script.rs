@@ -13,7 +13,7 @@
 //!
 //! Durations are rounded to whole camera frames (1/30 s): commands go out between frames. The
 //! player sends each command once; while a walk is held for D (or kept by `wait`), the drive
-//! loop re-sends it every second ([`super::WALK_RESEND_MS`]), as Tekkotsu's walk GUI does, so
+//! loop re-sends it every second ([`super::KEEP_ALIVE_MS`]), as Tekkotsu's walk GUI does, so
 //! the walk's 3 s dead-man stop does not fire. `head` sets the joints it names and keeps the others'
 //! targets. A `walk` without `for` and a `head` take no time: the next command goes out with them.
 //! Head angles must lie within the ERS-7's ranges (pan ±88°, tilt −75…0°, nod −15…45°).

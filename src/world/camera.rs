@@ -47,7 +47,54 @@ impl Default for RobotCamera {
     }
 }
 
+/// A robot's frames whose size the world's robot camera cannot be scaled to: another aspect
+/// ratio (Tekkotsu's host simulator sends 160×120, 4:3; the ERS-7's layers are 13:10).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "the robot's camera sends {frame_width}×{frame_height} frames, but the world's robot camera is \
+     {camera_width}×{camera_height}: another aspect ratio, so its intrinsics cannot be scaled to \
+     the frames (the ERS-7's layers are 416×320, 208×160, 104×80, 52×40); give the world file a \
+     robot_camera of the robot's size and calibration"
+)]
+pub struct FrameSizeMismatch {
+    /// The frames' width (pixels).
+    pub frame_width: u32,
+    /// The frames' height (pixels).
+    pub frame_height: u32,
+    /// The world camera's width (pixels).
+    pub camera_width: u32,
+    /// The world camera's height (pixels).
+    pub camera_height: u32,
+}
+
 impl RobotCamera {
+    /// This camera for frames of `width × height`: itself when the size is its own; with the
+    /// same aspect ratio, fx, fy, cx, cy scaled by `width / self.width` (the same pinhole seen
+    /// at another resolution, as Tekkotsu's filter-bank layers are; distortion is in normalised
+    /// coordinates and stays); otherwise an error naming both sizes.
+    pub fn scaled_to(&self, width: u32, height: u32) -> Result<RobotCamera, FrameSizeMismatch> {
+        let same_aspect =
+            u64::from(width) * u64::from(self.height) == u64::from(height) * u64::from(self.width);
+        if width == 0 || height == 0 || !same_aspect {
+            return Err(FrameSizeMismatch {
+                frame_width: width,
+                frame_height: height,
+                camera_width: self.width,
+                camera_height: self.height,
+            });
+        }
+        let s = f64::from(width) / f64::from(self.width);
+        Ok(RobotCamera {
+            width,
+            height,
+            fx: self.fx * s,
+            fy: self.fy * s,
+            cx: self.cx * s,
+            cy: self.cy * s,
+            distortion: self.distortion,
+        })
+    }
+
     /// Horizontal field of view (radians), derived from the intrinsics.
     pub fn hfov_rad(&self) -> f64 {
         2.0 * libm::atan(self.width as f64 / 2.0 / self.fx)
@@ -104,5 +151,25 @@ impl ZenithCamera {
         let (cx, cy) = self.principal_point();
         let depth = self.height_m - z_m;
         (cx + f * x_m / depth, cy - f * y_m / depth)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_layer_of_the_same_aspect_scales_the_intrinsics_and_another_aspect_is_refused() {
+        let camera = RobotCamera::default();
+        assert_eq!(camera.scaled_to(208, 160).unwrap(), camera);
+        let half = camera.scaled_to(104, 80).unwrap();
+        assert_eq!(
+            (half.width, half.height, half.cx, half.cy),
+            (104, 80, 52.0, 40.0)
+        );
+        assert_eq!((half.fx, half.fy), (camera.fx / 2.0, camera.fy / 2.0));
+        assert!((half.hfov_rad() - camera.hfov_rad()).abs() < 1e-12);
+        let err = camera.scaled_to(160, 120).unwrap_err().to_string();
+        assert!(err.contains("160×120") && err.contains("208×160"), "{err}");
     }
 }

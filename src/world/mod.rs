@@ -28,7 +28,7 @@ mod units;
 mod validate;
 
 pub use appearance::{LightChange, Lighting, Marker, Occluder, Surroundings, Texture};
-pub use camera::{RobotCamera, ZenithCamera};
+pub use camera::{FrameSizeMismatch, RobotCamera, ZenithCamera};
 pub use geometry::{Goal, Plot, StartPose, Wall, Workspace};
 pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,

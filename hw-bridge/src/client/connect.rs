@@ -33,17 +33,20 @@ pub(crate) fn prepare(stream: &TcpStream, timeouts: &LinkTimeouts) -> io::Result
 }
 
 /// Connects to `endpoint`, retrying with exponential backoff (`backoff_initial` doubling up to
-/// `backoff_max`) until `give_up_at`. While the port refuses and `starter` is given, the server
-/// is started through the Controller (one menu name per `select_wait`). Returns
-/// [`LinkError::ShutDown`] as soon as `stop` is set.
+/// `backoff_max`) until `reconnect_deadline` after `since` (the loss, or the first attempt).
+/// While the port refuses and `starter` is given, the server is started through the Controller
+/// (one menu name per `select_wait`; a nudge never blocks on another thread's). Every blocking
+/// step (a connection attempt, the Controller's) is cut to the time left, and the last attempt
+/// is made at the deadline, so the error comes within a connection attempt of it however many
+/// servers are down. Returns [`LinkError::ShutDown`] as soon as `stop` is set.
 pub fn connect_with_backoff(
     endpoint: &Endpoint,
     timeouts: &LinkTimeouts,
     starter: Option<&ServerStarter>,
-    give_up_at: Instant,
+    since: Instant,
     stop: &AtomicBool,
 ) -> Result<TcpStream, LinkError> {
-    let began = Instant::now();
+    let give_up_at = since + timeouts.reconnect_deadline;
     let mut delay = timeouts.backoff_initial.max(Duration::from_millis(1));
     let mut attempts = 0u32;
     loop {
@@ -51,10 +54,18 @@ pub fn connect_with_backoff(
             return Err(LinkError::ShutDown);
         }
         attempts += 1;
-        let last = match TcpStream::connect_timeout(&endpoint.addr, timeouts.connect_timeout) {
+        let left = give_up_at.saturating_duration_since(Instant::now());
+        let attempt_timeout = timeouts
+            .connect_timeout
+            .min(left)
+            .max(Duration::from_millis(1));
+        let last = match TcpStream::connect_timeout(&endpoint.addr, attempt_timeout) {
             Ok(stream) => {
                 prepare(&stream, timeouts)
                     .map_err(|e| LinkError::io(endpoint.server, "setting socket options", &e))?;
+                if let (Some(starter), Some(kind)) = (starter, endpoint.kind) {
+                    starter.connected(kind);
+                }
                 return Ok(stream);
             }
             Err(err) => {
@@ -64,22 +75,23 @@ pub fn connect_with_backoff(
                         io::ErrorKind::ConnectionRefused | io::ErrorKind::ConnectionReset
                     )
                 {
-                    starter.nudge(kind);
+                    starter.nudge(kind, give_up_at);
                 }
                 err.to_string()
             }
         };
         let now = Instant::now();
-        if now + delay > give_up_at {
+        if now >= give_up_at {
             return Err(LinkError::Unreachable {
                 server: endpoint.server,
                 addr: endpoint.addr,
-                deadline: give_up_at.saturating_duration_since(began),
+                deadline: timeouts.reconnect_deadline,
                 attempts,
                 last,
             });
         }
-        sleep_unless_stopped(delay, stop);
+        // The last attempt is made at the deadline, not a backoff before it.
+        sleep_unless_stopped(delay.min(give_up_at - now), stop);
         delay = (delay * 2).min(timeouts.backoff_max.max(Duration::from_millis(1)));
     }
 }

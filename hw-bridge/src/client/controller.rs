@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use std::io::{self, Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::sync::Mutex;
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use super::connect::prepare;
 use super::error::LinkError;
@@ -100,10 +101,21 @@ impl CameraSetup {
     }
 }
 
-#[derive(Debug)]
-struct StarterState {
-    client: Option<ControllerClient>,
-    tried: BTreeMap<ServerKind, (Instant, usize)>,
+/// Where one server's selects stand.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tried {
+    /// When the last select went out (`None`: the next may go at once).
+    last: Option<Instant>,
+    /// The index of the next candidate name to send.
+    next: usize,
+    /// A select went out since the port last accepted a connection.
+    awaiting: bool,
+}
+
+#[derive(Debug, Default)]
+struct Bookkeeping {
+    tried: BTreeMap<ServerKind, Tried>,
+    /// Every line sent, in order.
     sent: Vec<String>,
 }
 
@@ -111,6 +123,11 @@ struct StarterState {
 /// a time, the next only after `select_wait` without the port opening, so an item is never
 /// toggled twice in a row; running names (`#…`) are never sent. The camera settings are sent
 /// before every select of the camera server.
+///
+/// No lock is held while connecting or writing: the Controller connection is taken out of its
+/// slot by the one thread that uses it, and a thread that finds it in use skips its nudge (its
+/// next connection attempt nudges again), so one thread's slow Controller never holds up another
+/// thread's deadline.
 #[derive(Debug)]
 pub struct ServerStarter {
     addr: SocketAddr,
@@ -118,7 +135,81 @@ pub struct ServerStarter {
     flavour: MenuFlavour,
     camera_setup: Option<CameraSetup>,
     faults: FaultLog,
-    state: Mutex<StarterState>,
+    /// Set while one thread talks to the Controller.
+    busy: AtomicBool,
+    /// The open Controller connection between uses (locked only to take or put it back).
+    client: Mutex<Option<ControllerClient>>,
+    book: Mutex<Bookkeeping>,
+}
+
+/// The Controller connection in the hands of the one thread using it.
+struct Session<'a> {
+    starter: &'a ServerStarter,
+    client: Option<ControllerClient>,
+    give_up_at: Instant,
+}
+
+impl Session<'_> {
+    /// Sends one line, reconnecting with backoff for up to `select_wait` (cut to the caller's
+    /// deadline) when the connection is refused or reset (the Controller serves one client at a
+    /// time, so a connection made while another client is leaving can be turned away).
+    fn send(&mut self, command: &ControllerCommand) -> bool {
+        let starter = self.starter;
+        let t = &starter.timeouts;
+        let give_up = (Instant::now() + t.select_wait).min(self.give_up_at);
+        let mut delay = t.backoff_initial.max(Duration::from_millis(1));
+        let line = match command.to_bytes() {
+            Ok(line) => line,
+            Err(err) => {
+                starter.faults.push("controller", err.to_string());
+                return false;
+            }
+        };
+        let mut last_error = None;
+        loop {
+            if self.client.is_none() {
+                let left = give_up.saturating_duration_since(Instant::now());
+                let mut attempt = *t;
+                attempt.connect_timeout = t.connect_timeout.min(left).max(Duration::from_millis(1));
+                match ControllerClient::connect(starter.addr, &attempt) {
+                    Ok(c) => self.client = Some(c),
+                    Err(err) => last_error = Some(err),
+                }
+            }
+            if let Some(client) = &mut self.client {
+                match client.send_line(&line) {
+                    Ok(()) => {
+                        starter
+                            .book()
+                            .sent
+                            .push(String::from_utf8_lossy(&line).trim_end().to_owned());
+                        return true;
+                    }
+                    Err(err) => {
+                        last_error = Some(err);
+                        self.client = None;
+                    }
+                }
+            }
+            let now = Instant::now();
+            if now + delay > give_up {
+                if let Some(err) = last_error {
+                    starter.faults.push("controller", err.to_string());
+                }
+                return false;
+            }
+            std::thread::sleep(delay);
+            delay = (delay * 2).min(t.backoff_max);
+        }
+    }
+
+    fn send_camera_setup(&mut self) {
+        if let Some(setup) = &self.starter.camera_setup {
+            for command in &setup.commands {
+                self.send(command);
+            }
+        }
+    }
 }
 
 impl ServerStarter {
@@ -136,112 +227,117 @@ impl ServerStarter {
             flavour,
             camera_setup,
             faults,
-            state: Mutex::new(StarterState {
-                client: None,
-                tried: BTreeMap::new(),
-                sent: Vec::new(),
-            }),
+            busy: AtomicBool::new(false),
+            client: Mutex::new(None),
+            book: Mutex::new(Bookkeeping::default()),
         }
     }
 
-    /// Sends one line, reconnecting with backoff for up to `select_wait` when the connection
-    /// is refused or reset (the Controller serves one client at a time, so a connection made
-    /// while another client is leaving can be turned away).
-    fn send_locked(&self, state: &mut StarterState, command: &ControllerCommand) -> bool {
-        let give_up = Instant::now() + self.timeouts.select_wait;
-        let mut delay = self
-            .timeouts
-            .backoff_initial
-            .max(std::time::Duration::from_millis(1));
-        let line = match command.to_bytes() {
-            Ok(line) => line,
-            Err(err) => {
-                self.faults.push("controller", err.to_string());
-                return false;
-            }
+    fn book(&self) -> std::sync::MutexGuard<'_, Bookkeeping> {
+        self.book.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn slot(&self) -> std::sync::MutexGuard<'_, Option<ControllerClient>> {
+        self.client.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Runs `f` with the Controller connection, unless another thread is using it (`None`).
+    fn with_controller<R>(
+        &self,
+        give_up_at: Instant,
+        f: impl FnOnce(&mut Session) -> R,
+    ) -> Option<R> {
+        if self
+            .busy
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .is_err()
+        {
+            return None;
+        }
+        let client = self.slot().take();
+        let mut session = Session {
+            starter: self,
+            client,
+            give_up_at,
         };
-        let mut last_error = None;
-        loop {
-            if state.client.is_none() {
-                match ControllerClient::connect(self.addr, &self.timeouts) {
-                    Ok(c) => state.client = Some(c),
-                    Err(err) => last_error = Some(err),
-                }
-            }
-            if let Some(client) = &mut state.client {
-                match client.send_line(&line) {
-                    Ok(()) => {
-                        state
-                            .sent
-                            .push(String::from_utf8_lossy(&line).trim_end().to_owned());
-                        return true;
-                    }
-                    Err(err) => {
-                        last_error = Some(err);
-                        state.client = None;
-                    }
-                }
-            }
-            if Instant::now() + delay > give_up {
-                if let Some(err) = last_error {
-                    self.faults.push("controller", err.to_string());
-                }
-                return false;
-            }
-            std::thread::sleep(delay);
-            delay = (delay * 2).min(self.timeouts.backoff_max);
-        }
+        let result = f(&mut session);
+        *self.slot() = session.client;
+        self.busy.store(false, Ordering::Release);
+        Some(result)
     }
 
-    /// Sends the camera settings now (at startup, before any server is started).
+    /// Sends the camera settings now (at startup, before any server is started), waiting for a
+    /// thread that is using the Controller.
     pub fn configure_camera(&self) {
-        let mut state = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(setup) = &self.camera_setup {
-            for command in &setup.commands {
-                self.send_locked(&mut state, command);
+        let give_up_at = Instant::now() + self.timeouts.reconnect_deadline;
+        while self
+            .with_controller(give_up_at, |s| s.send_camera_setup())
+            .is_none()
+        {
+            if Instant::now() >= give_up_at {
+                return;
             }
+            std::thread::sleep(Duration::from_millis(5));
         }
     }
 
     /// Called when `kind`'s port refuses a connection: selects the next menu name for it, unless
-    /// one was sent less than `select_wait` ago.
-    pub fn nudge(&self, kind: ServerKind) {
-        let mut state = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        let tried = state.tried.get(&kind).copied();
-        if let Some((last, _)) = tried
-            && last.elapsed() < self.timeouts.select_wait
+    /// one was sent less than `select_wait` ago or another thread is using the Controller (the
+    /// caller's next refused attempt calls again). Nothing here waits past `give_up_at`.
+    pub fn nudge(&self, kind: ServerKind, give_up_at: Instant) {
+        let tried = self.book().tried.get(&kind).copied().unwrap_or_default();
+        if tried
+            .last
+            .is_some_and(|t| t.elapsed() < self.timeouts.select_wait)
         {
             return;
         }
-        let next = tried.map_or(0, |(_, n)| n);
+        let next = tried.next;
         let candidates = kind.select_candidates(self.flavour);
         let Some(name) = candidates.get(next % candidates.len().max(1)) else {
             return;
         };
-        if kind == ServerKind::RawCam
-            && let Some(setup) = &self.camera_setup
-        {
-            for command in &setup.commands {
-                self.send_locked(&mut state, command);
+        let sent = self.with_controller(give_up_at, |session| {
+            if kind == ServerKind::RawCam {
+                session.send_camera_setup();
+            }
+            session.send(&ControllerCommand::select(name))
+        });
+        // Not sent (the Controller is in use, or unreachable): the next refused attempt tries
+        // again, so a robot that comes back is picked up at the caller's backoff.
+        if sent == Some(true) {
+            self.book().tried.insert(
+                kind,
+                Tried {
+                    last: Some(Instant::now()),
+                    next: next + 1,
+                    awaiting: true,
+                },
+            );
+        }
+    }
+
+    /// Called when `kind`'s port accepted a connection: the name sent last (if any) is the one
+    /// that started it, so it is tried first, at once, when the server must be started again
+    /// (after the robot restarted, or 5.x's WalkController stopped itself).
+    pub fn connected(&self, kind: ServerKind) {
+        if let Some(tried) = self.book().tried.get_mut(&kind) {
+            tried.last = None;
+            if tried.awaiting {
+                tried.next = tried.next.saturating_sub(1);
+                tried.awaiting = false;
             }
         }
-        let sent = self.send_locked(&mut state, &ControllerCommand::select(name));
-        state
-            .tried
-            .insert(kind, (Instant::now(), if sent { next + 1 } else { next }));
     }
 
     /// Closes the Controller connection (it is opened again when a line must be sent).
     pub fn release_connection(&self) {
-        self.state.lock().unwrap_or_else(|p| p.into_inner()).client = None;
+        // A thread using it puts it back afterwards; it is closed at the next release.
+        *self.slot() = None;
     }
 
     /// The Controller lines sent so far, in order (for diagnostics and tests).
     pub fn lines_sent(&self) -> Vec<String> {
-        self.state
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .sent
-            .clone()
+        self.book().sent.clone()
     }
 }

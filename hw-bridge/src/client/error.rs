@@ -11,14 +11,16 @@ use crate::error::{DecodeError, EncodeError};
 pub enum LinkError {
     /// A server could not be reached (or reached again) before the deadline.
     #[error(
-        "{server} server at {addr}: not reachable within {deadline:?} ({attempts} attempts); last error: {last}"
+        "{server} server at {addr}: not reachable within {} ({attempts} attempts); last error: {last}",
+        secs(.deadline)
     )]
     Unreachable {
         /// The server.
         server: &'static str,
         /// Its address.
         addr: SocketAddr,
-        /// The deadline that passed.
+        /// The deadline that passed (the reconnection deadline, counted from the loss or the
+        /// first attempt).
         deadline: Duration,
         /// Connection attempts made.
         attempts: u32,
@@ -47,7 +49,7 @@ pub enum LinkError {
     #[error("{0}")]
     Encode(#[from] EncodeError),
     /// An answer did not come in time.
-    #[error("{server} server: no {what} within {waited:?}")]
+    #[error("{server} server: no {what} within {}", secs(.waited))]
     Timeout {
         /// The server.
         server: &'static str,
@@ -73,6 +75,11 @@ pub enum LinkError {
     /// The link was shut down.
     #[error("the link is shut down")]
     ShutDown,
+}
+
+/// A duration for messages, rounded: `15.0 s`.
+fn secs(d: impl std::borrow::Borrow<Duration>) -> String {
+    super::timeouts::seconds(*d.borrow())
 }
 
 impl LinkError {

@@ -14,7 +14,7 @@ use super::connect::{Endpoint, connect_with_backoff};
 use super::controller::ServerStarter;
 use super::error::LinkError;
 use super::faults::FaultLog;
-use super::timeouts::LinkTimeouts;
+use super::timeouts::{LinkTimeouts, seconds};
 use crate::codec::{EStopCommand, EStopState, Encode};
 use crate::stream::StreamDecoder;
 
@@ -28,6 +28,7 @@ struct Shared {
 pub struct EStopClient {
     shared: Arc<Shared>,
     thread: Option<JoinHandle<()>>,
+    released_at: Option<Instant>,
 }
 
 fn write(stream: &mut TcpStream, command: EStopCommand) -> Result<(), LinkError> {
@@ -56,10 +57,11 @@ impl EStopClient {
             &endpoint,
             &timeouts,
             starter.as_deref(),
-            Instant::now() + timeouts.reconnect_deadline,
+            Instant::now(),
             &shared.stop,
         )?;
         let mut decoder = StreamDecoder::<EStopState>::new();
+        let mut released_at = None;
         if release {
             write(&mut stream, EStopCommand::Start)?;
             write(&mut stream, EStopCommand::Refresh)?;
@@ -67,6 +69,7 @@ impl EStopClient {
             loop {
                 match decoder.read_record(&mut stream) {
                     Ok(EStopState::Off) => {
+                        released_at = Some(Instant::now());
                         *shared.state.lock().unwrap_or_else(|p| p.into_inner()) =
                             Some(EStopState::Off);
                         break;
@@ -77,8 +80,8 @@ impl EStopClient {
                 }
                 if Instant::now() > deadline {
                     return Err(LinkError::EStop(format!(
-                        "still engaged {:?} after `start` (is someone holding it, or was the back double-tapped?)",
-                        timeouts.estop_timeout
+                        "still engaged {} after `start` (is someone holding it, or was the back double-tapped?)",
+                        seconds(timeouts.estop_timeout)
                     )));
                 }
             }
@@ -105,7 +108,13 @@ impl EStopClient {
         Ok(Self {
             shared,
             thread: Some(thread),
+            released_at,
         })
+    }
+
+    /// When the robot reported `off` after the release at startup (`None` without a release).
+    pub fn released_at(&self) -> Option<Instant> {
+        self.released_at
     }
 
     /// The state last reported by the robot (`None` before any report).
@@ -155,7 +164,7 @@ fn monitor(
                     &endpoint,
                     &timeouts,
                     starter.as_deref(),
-                    lost_at + timeouts.reconnect_deadline,
+                    lost_at,
                     &shared.stop,
                 ) {
                     Ok(mut s) => {

@@ -19,7 +19,7 @@ use super::faults::{FaultLog, LinkFault};
 use super::lockstep::LockstepClient;
 use super::reader::{CameraReader, WorldStateReader};
 use super::sender::{CommandKind, CommandSender, SyncCommandSender};
-use super::timeouts::LinkTimeouts;
+use super::timeouts::{LinkTimeouts, seconds};
 use crate::Ports;
 use crate::codec::{CameraImage, MenuFlavour, ServerKind, StepStatus, Truth, WorldState};
 
@@ -54,9 +54,6 @@ pub struct LinkConfig {
     pub configure_camera: bool,
     /// Release the e-stop at startup (default: true; the ERS-7 boots with it engaged).
     pub release_estop: bool,
-    /// Lockstep: re-send the walk command every this many frames, i.e. once per simulated second
-    /// (default: 30).
-    pub lockstep_walk_resend_frames: u32,
 }
 
 impl LinkConfig {
@@ -70,7 +67,6 @@ impl LinkConfig {
             mode,
             configure_camera: true,
             release_estop: true,
-            lockstep_walk_resend_frames: 30,
         }
     }
 }
@@ -100,8 +96,6 @@ enum Commands {
         head: Box<SyncCommandSender>,
         session: Box<LockstepClient>,
         steps: u64,
-        frames_since_walk: u32,
-        resend_frames: u32,
     },
 }
 
@@ -211,8 +205,6 @@ impl AiboLink {
                 head: Box::new(head),
                 session: Box::new(session),
                 steps: 0,
-                frames_since_walk: 0,
-                resend_frames: config.lockstep_walk_resend_frames.max(1),
             }
         } else {
             Commands::Free {
@@ -222,7 +214,6 @@ impl AiboLink {
                     t,
                     Some(starter.clone()),
                     faults.clone(),
-                    Some(t.walk_resend_interval),
                 )?,
                 head: CommandSender::spawn(
                     CommandKind::Head,
@@ -230,13 +221,20 @@ impl AiboLink {
                     t,
                     Some(starter.clone()),
                     faults.clone(),
-                    None,
                 )?,
             }
         };
         // One client per server: leave the Controller free (e.g. for a person's ControllerGUI);
         // the starter reconnects if a server has to be started again.
         starter.release_connection();
+        // No motion command before the e-stop has let go of the joints (its 400 ms fade).
+        if let Some(released_at) = estop.released_at() {
+            let settle = released_at + t.estop_release_wait;
+            let now = Instant::now();
+            if settle > now {
+                std::thread::sleep(settle - now);
+            }
+        }
         Ok(Self {
             timeouts: t,
             faults,
@@ -253,14 +251,7 @@ impl AiboLink {
     pub fn send_walk(&mut self, values: [f32; 3]) -> Result<(), LinkError> {
         match &mut self.commands {
             Commands::Free { walk, .. } => walk.send(values),
-            Commands::Lockstep {
-                walk,
-                frames_since_walk,
-                ..
-            } => {
-                *frames_since_walk = 0;
-                walk.send(values)
-            }
+            Commands::Lockstep { walk, .. } => walk.send(values),
         }
     }
 
@@ -332,17 +323,10 @@ impl AiboLink {
             head,
             session,
             steps,
-            frames_since_walk,
-            resend_frames,
         } = &mut self.commands
         else {
             return Err(LinkError::Lockstep("not in lockstep".into()));
         };
-        // The walk's heartbeat in simulated time: once per second of frames.
-        if walk.last().is_some() && *frames_since_walk >= *resend_frames {
-            walk.resend()?;
-            *frames_since_walk = 0;
-        }
         let target = *steps + 1;
         let give_up = Instant::now() + self.timeouts.reconnect_deadline;
         loop {
@@ -364,7 +348,6 @@ impl AiboLink {
                         .wait_for(0, wait, |w| w.frame == report.world_state_frame)?;
                     if let (Some(image), Some((_, world_state))) = (&image, &world_state) {
                         *steps = target;
-                        *frames_since_walk += 1;
                         return Ok(LinkObservation {
                             camera_frame: report.camera_frame,
                             image: image.as_ref().map(|(_, i)| i.clone()),
@@ -382,8 +365,8 @@ impl AiboLink {
                     self.faults.push(
                         "lockstep",
                         format!(
-                            "camera frame {} / world-state record {} did not arrive within {wait:?}; asking for them again",
-                            report.camera_frame, report.world_state_frame
+                            "camera frame {} / world-state record {} did not arrive within {}; asking for them again",
+                            report.camera_frame, report.world_state_frame, seconds(wait)
                         ),
                     );
                 }
@@ -438,7 +421,9 @@ impl AiboLink {
     /// Stops the walk and engages the e-stop (best effort), then closes everything.
     pub fn shutdown(mut self) {
         let _ = self.send_walk([0.0; 3]);
-        if let Commands::Free { walk, .. } = &self.commands {
+        if let Commands::Free { walk, .. } = &self.commands
+            && walk.is_connected()
+        {
             let until = Instant::now() + Duration::from_millis(500);
             while !walk.is_flushed() && Instant::now() < until {
                 std::thread::sleep(Duration::from_millis(5));

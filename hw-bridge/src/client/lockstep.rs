@@ -78,13 +78,7 @@ impl LockstepClient {
         // The session is driven from one thread, which waits here itself: nothing else can ask
         // the backoff to stop early.
         let never = AtomicBool::new(false);
-        let stream = connect_with_backoff(
-            &self.endpoint,
-            &self.timeouts,
-            None,
-            lost_at + self.timeouts.reconnect_deadline,
-            &never,
-        )?;
+        let stream = connect_with_backoff(&self.endpoint, &self.timeouts, None, lost_at, &never)?;
         self.hello(stream)
     }
 

@@ -42,4 +42,4 @@ pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation};
 pub use lockstep::LockstepClient;
 pub use reader::{CameraReader, Reader, WorldStateReader};
 pub use sender::{CommandKind, CommandSender, SyncCommandSender};
-pub use timeouts::LinkTimeouts;
+pub use timeouts::{ESTOP_FADE_OUT, LinkTimeouts, seconds};

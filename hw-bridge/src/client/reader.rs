@@ -18,7 +18,7 @@ use super::controller::ServerStarter;
 use super::error::LinkError;
 use super::faults::FaultLog;
 use super::latest::{Latest, SharedLatest};
-use super::timeouts::LinkTimeouts;
+use super::timeouts::{LinkTimeouts, seconds};
 use crate::codec::{CameraImage, CameraMessage, Decode, WorldState};
 use crate::stream::{StreamDecoder, StreamError};
 
@@ -62,7 +62,7 @@ fn run<D: Decode, T>(
                 &setup.endpoint,
                 &setup.timeouts,
                 setup.starter.as_deref(),
-                lost_at + setup.timeouts.reconnect_deadline,
+                lost_at,
                 &shared.stop,
             ) {
                 Ok(s) => s,
@@ -111,7 +111,8 @@ fn run<D: Decode, T>(
                         setup.faults.push(
                             server,
                             format!(
-                                "stalled: no complete record for {stall:?} ({} bytes of a partial record dropped); reconnecting",
+                                "stalled: no complete record for {} ({} bytes of a partial record dropped); reconnecting",
+                                seconds(stall),
                                 decoder.buffered()
                             ),
                         );
@@ -187,7 +188,7 @@ impl<T: Send + Sync + 'static> Reader<T> {
             &endpoint,
             &timeouts,
             starter.as_deref(),
-            Instant::now() + timeouts.reconnect_deadline,
+            Instant::now(),
             &shared.stop,
         )?;
         let server = endpoint.server;

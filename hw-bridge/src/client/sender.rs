@@ -1,19 +1,23 @@
 //! Command senders for the walk (10050) and head (10052) servers.
 //!
 //! A command is three records, one per axis (`f`,`s`,`r` or `t`,`p`,`r`), always sent together.
-//! [`CommandSender`] (free running) owns a thread that holds only the newest command, sends it
-//! when it changes and, for the walk, re-sends it at least every `walk_resend_interval` because
-//! the walk server stops after 3 s of silence. [`SyncCommandSender`] (lockstep) writes on the
-//! caller's thread and counts the records written, which the lockstep step request carries.
-//! Both watch their socket for the peer closing it and reconnect with backoff, then send the
-//! newest command again.
+//! [`CommandSender`] (free running) owns a thread that holds only the newest command and sends
+//! it once per [`CommandSender::send`]. [`SyncCommandSender`] (lockstep) writes on the caller's
+//! thread and counts the records written, which the lockstep step request carries. Both watch
+//! their socket for the peer closing it and reconnect with backoff, then send the newest command
+//! again.
+//!
+//! Neither keeps a command alive on its own: the caller re-sends (the walk server stops after
+//! 3 s without a record, and 5.x's head motion stops driving the joints at its target). The
+//! main crate's drive loop does it every second of the robot's clock, for every backend, so a
+//! PC whose control loop stalls lets the walk server's dead-man stop the robot.
 
 use std::io::Write;
 use std::net::TcpStream;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use super::connect::{Endpoint, connect_with_backoff, peer_closed};
 use super::controller::ServerStarter;
@@ -61,6 +65,8 @@ struct Shared {
     state: Mutex<State>,
     wake: Condvar,
     stop: AtomicBool,
+    /// Whether the thread holds a connection now.
+    connected: AtomicBool,
     records_written: AtomicU64,
 }
 
@@ -73,14 +79,12 @@ pub struct CommandSender {
 
 impl CommandSender {
     /// Connects (starting the server through the Controller if needed) and starts the thread.
-    /// `resend` is the heartbeat (`Some` for the walk).
     pub fn spawn(
         kind: CommandKind,
         endpoint: Endpoint,
         timeouts: LinkTimeouts,
         starter: Option<Arc<ServerStarter>>,
         faults: FaultLog,
-        resend: Option<Duration>,
     ) -> Result<Self, LinkError> {
         let shared = Arc::new(Shared {
             state: Mutex::new(State {
@@ -90,15 +94,17 @@ impl CommandSender {
             }),
             wake: Condvar::new(),
             stop: AtomicBool::new(false),
+            connected: AtomicBool::new(false),
             records_written: AtomicU64::new(0),
         });
         let first = connect_with_backoff(
             &endpoint,
             &timeouts,
             starter.as_deref(),
-            Instant::now() + timeouts.reconnect_deadline,
+            Instant::now(),
             &shared.stop,
         )?;
+        shared.connected.store(true, Ordering::Relaxed);
         let name = match kind {
             CommandKind::Walk => "hw-bridge-walk-sender",
             CommandKind::Head => "hw-bridge-head-sender",
@@ -114,7 +120,6 @@ impl CommandSender {
                     timeouts,
                     starter,
                     faults,
-                    resend,
                     &thread_shared,
                     first,
                 )
@@ -144,6 +149,11 @@ impl CommandSender {
         self.shared.records_written.load(Ordering::Relaxed)
     }
 
+    /// Whether the thread holds a connection now (not reconnecting).
+    pub fn is_connected(&self) -> bool {
+        self.shared.connected.load(Ordering::Relaxed)
+    }
+
     /// Whether the newest command has been written.
     pub fn is_flushed(&self) -> bool {
         !self
@@ -165,37 +175,30 @@ impl Drop for CommandSender {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn run(
     kind: CommandKind,
     endpoint: Endpoint,
     timeouts: LinkTimeouts,
     starter: Option<Arc<ServerStarter>>,
     faults: FaultLog,
-    resend: Option<Duration>,
     shared: &Shared,
     first: TcpStream,
 ) {
     let server = endpoint.server;
     let mut conn = Some(first);
     let mut lost_at = Instant::now();
-    let mut last_sent: Option<Instant> = None;
     loop {
         // Wait until there is something to send, or the poll interval passes.
         let (values, due) = {
             let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
-            let heartbeat_due = |s: &State| {
-                s.desired.is_some()
-                    && resend.is_some_and(|every| last_sent.is_none_or(|t| t.elapsed() >= every))
-            };
-            if !s.dirty && !heartbeat_due(&s) && !shared.stop.load(Ordering::Relaxed) {
+            if !s.dirty && !shared.stop.load(Ordering::Relaxed) {
                 s = shared
                     .wake
                     .wait_timeout(s, timeouts.poll_interval)
                     .unwrap_or_else(|p| p.into_inner())
                     .0;
             }
-            (s.desired, s.dirty || heartbeat_due(&s))
+            (s.desired, s.dirty)
         };
         if shared.stop.load(Ordering::Relaxed) {
             return;
@@ -205,6 +208,7 @@ fn run(
         {
             faults.push(server, "the robot closed the connection; reconnecting");
             conn = None;
+            shared.connected.store(false, Ordering::Relaxed);
             lost_at = Instant::now();
         }
         if conn.is_none() {
@@ -212,11 +216,12 @@ fn run(
                 &endpoint,
                 &timeouts,
                 starter.as_deref(),
-                lost_at + timeouts.reconnect_deadline,
+                lost_at,
                 &shared.stop,
             ) {
                 Ok(s) => {
                     conn = Some(s);
+                    shared.connected.store(true, Ordering::Relaxed);
                     // Send the newest command again on the new connection.
                     let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
                     s.dirty = s.desired.is_some();
@@ -237,7 +242,6 @@ fn run(
         match stream.write_all(&command_bytes(kind, values)) {
             Ok(()) => {
                 shared.records_written.fetch_add(3, Ordering::Relaxed);
-                last_sent = Some(Instant::now());
                 let mut s = shared.state.lock().unwrap_or_else(|p| p.into_inner());
                 if s.desired == Some(values) {
                     s.dirty = false;
@@ -249,6 +253,7 @@ fn run(
                     format!("writing a command failed ({err}); reconnecting"),
                 );
                 conn = None;
+                shared.connected.store(false, Ordering::Relaxed);
                 lost_at = Instant::now();
             }
         }
@@ -281,7 +286,7 @@ impl SyncCommandSender {
             &endpoint,
             &timeouts,
             starter.as_deref(),
-            Instant::now() + timeouts.reconnect_deadline,
+            Instant::now(),
             &AtomicBool::new(false),
         )?;
         Ok(Self {
@@ -327,7 +332,7 @@ impl SyncCommandSender {
                     &self.endpoint,
                     &self.timeouts,
                     self.starter.as_deref(),
-                    lost_at + self.timeouts.reconnect_deadline,
+                    lost_at,
                     &AtomicBool::new(false),
                 )?);
             }

@@ -2,6 +2,11 @@
 
 use std::time::Duration;
 
+/// How long Tekkotsu's e-stop takes to let go of the joints after a release (`EStopController`'s
+/// `FADE_OUT_TIME`, 400 ms; aibo-ers7.md §7): the default of
+/// [`LinkTimeouts::estop_release_wait`], and of the fake robot's emulated fade.
+pub const ESTOP_FADE_OUT: Duration = Duration::from_millis(400);
+
 /// Timeouts of the PC side (defaults suit an ERS-7 on 802.11b; tests shorten them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LinkTimeouts {
@@ -30,11 +35,13 @@ pub struct LinkTimeouts {
     /// After a `!select` that should start a server, how long to wait for its port before the
     /// next menu name is tried (default: 2 s).
     pub select_wait: Duration,
-    /// Free-running: the walk command is re-sent at least this often; the walk server stops
-    /// after 3 s without one (default: 1 s, as Tekkotsu's own `MechaController`).
-    pub walk_resend_interval: Duration,
     /// How long to wait for the e-stop's `off` after `start` (default: 5 s).
     pub estop_timeout: Duration,
+    /// After the e-stop reports `off`, how long bring-up waits before it returns, so that no
+    /// motion command goes out earlier: Tekkotsu's e-stop lets go of the joints over 400 ms
+    /// (`EStopController`'s `FADE_OUT_TIME`), and a head command that arrives inside that fade
+    /// loses to the pose the e-stop froze (aibo-ers7.md §7) (default: 400 ms).
+    pub estop_release_wait: Duration,
 }
 
 impl Default for LinkTimeouts {
@@ -50,8 +57,13 @@ impl Default for LinkTimeouts {
             backoff_initial: Duration::from_millis(50),
             backoff_max: Duration::from_secs(1),
             select_wait: Duration::from_secs(2),
-            walk_resend_interval: Duration::from_secs(1),
             estop_timeout: Duration::from_secs(5),
+            estop_release_wait: ESTOP_FADE_OUT,
         }
     }
+}
+
+/// A duration in seconds with one decimal, for messages (`15.0 s`, `0.4 s`).
+pub fn seconds(d: Duration) -> String {
+    format!("{:.1} s", d.as_secs_f64())
 }

@@ -2,10 +2,13 @@
 //! start each server in Tekkotsu 4.0 and 5.x.
 //!
 //! `!select "<menu item>"` finds an item by its *displayed* name, depth-first, and activates it;
-//! for a behaviour switch that toggles it. The displayed name is the plain label until the
-//! behaviour has been created, then `#<behaviour>` while it runs and `-<behaviour>` while stopped
-//! (TK4/TK5 `Behaviors/Controls/BehaviorSwitchControl.h`). `!set section.key=value` sets a config
-//! value (`Config::setValue`). Replies are GUI messages this crate does not rely on.
+//! for a behaviour switch that toggles it. Tekkotsu 5.04 lists a running behaviour as
+//! `#<label>` (`#WalkController`) and a stopped one as its plain label, before and after it first
+//! ran (seen on the 5.04 host simulator, aibo-ers7.md §7). Tekkotsu 4.0's source
+//! (`Behaviors/Controls/BehaviorSwitchControl.h`) shows the plain label until the behaviour has
+//! been created, then `#<behaviour>` while it runs and `-<behaviour>` while stopped (not seen on
+//! a robot). `!set section.key=value` sets a config value (`Config::setValue`). Replies are GUI
+//! messages this crate does not rely on.
 
 use super::text::{TextLine, check_line_text, with_record};
 use super::{Decode, Decoded, Encode};
@@ -215,8 +218,8 @@ impl ServerKind {
         }
     }
 
-    /// The behaviour's class name, which the menu shows as `#name` (running) or `-name`
-    /// (stopped) once the behaviour exists.
+    /// The behaviour's class name, which Tekkotsu 4.0's menu shows as `#name` (running) or
+    /// `-name` (stopped) once the behaviour exists (5.x shows `#<label>` and `<label>`).
     pub fn behavior_name(self, tekkotsu5: bool) -> &'static str {
         match (self, tekkotsu5) {
             (ServerKind::Walk, false) => "WalkControllerBehavior",
@@ -232,9 +235,11 @@ impl ServerKind {
     }
 
     /// The names to try, in order, to *start* this server while its port is closed: the plain
-    /// label, then the stopped name `-<behaviour>`. Never the running name `#<behaviour>`, which
-    /// would stop it. Duplicates (the World State Serializer's label is the same in both
-    /// versions) appear once, so no item is toggled twice in one round.
+    /// labels (what 5.04 lists for a stopped behaviour, always; 4.0 before its first start),
+    /// then Tekkotsu 4.0's stopped name `-<behaviour>` (from its source). Never a running name
+    /// `#…`, which would stop it, and no `-<label>` for 5.x, which 5.04 does not list.
+    /// Duplicates (the World State Serializer's label is the same in both versions) appear
+    /// once, so no item is toggled twice in one round.
     pub fn select_candidates(self, flavour: MenuFlavour) -> Vec<String> {
         let versions: &[bool] = match flavour {
             MenuFlavour::Tekkotsu4 => &[false],
@@ -245,8 +250,8 @@ impl ServerKind {
         for &v in versions {
             push_unique(&mut names, self.menu_label(v).to_owned());
         }
-        for &v in versions {
-            push_unique(&mut names, format!("-{}", self.behavior_name(v)));
+        if versions.contains(&false) {
+            push_unique(&mut names, format!("-{}", self.behavior_name(false)));
         }
         names
     }
@@ -302,9 +307,12 @@ mod tests {
             [
                 "WalkController",
                 "Walk Remote Control",
-                "-WalkController",
                 "-WalkControllerBehavior"
             ]
+        );
+        assert_eq!(
+            ServerKind::Walk.select_candidates(MenuFlavour::Tekkotsu5),
+            ["WalkController"]
         );
     }
 }

@@ -40,6 +40,18 @@ pub enum TekkotsuVersion {
     Tekkotsu5,
 }
 
+/// How the head server's motion treats its target once there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeadMotion {
+    /// It keeps driving the joints to the target: a head pushed away goes back at once.
+    Holds,
+    /// It stops driving the joints once at the target (5.04's `HeadController`,
+    /// `setHold(false)`, aibo-ers7.md §7): a head pushed away stays there until the next head
+    /// record.
+    #[default]
+    ReleasesAtTarget,
+}
+
 /// A fault the camera server plays on the next frame it sends, as a wireless link might.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CameraFault {
@@ -76,6 +88,12 @@ pub struct FakeAiboConfig {
     pub world_state_period: Duration,
     /// The filter-bank layer the frames claim (default: 4, the 208×160 layer of the ERS-7).
     pub camera_layer: i32,
+    /// The e-stop's fade after a release (5.04's `FADE_OUT_TIME`, aibo-ers7.md §7): a head record
+    /// that arrives this soon after the release loses to the pose the e-stop froze, which the
+    /// head returns to when the fade ends (default: 400 ms; `None`: the release is immediate).
+    pub estop_fade: Option<Duration>,
+    /// Whether the head motion holds its target (default: released at the target, as 5.04).
+    pub head_motion: HeadMotion,
 }
 
 impl Default for FakeAiboConfig {
@@ -90,6 +108,27 @@ impl Default for FakeAiboConfig {
             camera_period: Duration::from_nanos(1_000_000_000 / 30),
             world_state_period: Duration::from_millis(32),
             camera_layer: 4,
+            estop_fade: Some(crate::client::ESTOP_FADE_OUT),
+            head_motion: HeadMotion::ReleasesAtTarget,
+        }
+    }
+}
+
+impl FakeAiboConfig {
+    /// The defaults with `version`'s menu and behaviour: for 5.x the e-stop's 400 ms fade and a
+    /// head released at its target (as seen on 5.04); for 4.0 (not seen on a robot) an
+    /// immediate release and a head that holds.
+    pub fn for_version(version: TekkotsuVersion) -> Self {
+        let five = version == TekkotsuVersion::Tekkotsu5;
+        Self {
+            version,
+            estop_fade: five.then_some(crate::client::ESTOP_FADE_OUT),
+            head_motion: if five {
+                HeadMotion::ReleasesAtTarget
+            } else {
+                HeadMotion::Holds
+            },
+            ..Self::default()
         }
     }
 }
@@ -240,6 +279,24 @@ impl FakeAibo {
             .unwrap_or_else(|p| p.into_inner()) = Some(fault);
     }
 
+    /// Moves the head to `values` (head-server wire values: tilt, pan, nod) at the next step,
+    /// as a hand or a bump would: a holding head motion ([`HeadMotion::Holds`]) drives it back
+    /// to its target on the step after; one released at its target leaves it there until the
+    /// next head record.
+    pub fn push_head(&self, values: [f32; 3]) {
+        self.shared.lock().head_push = Some(values);
+    }
+
+    /// Makes `kind`'s server stop and never start again (as if its behaviour crashed): its port
+    /// closes, connected clients are dropped, and selecting it does nothing.
+    pub fn break_server(&self, kind: ServerKind) {
+        self.shared.lock().broken.insert(kind);
+        self.shared.events.push(
+            kind.name(),
+            "broken (injected fault): the port stays closed",
+        );
+    }
+
     /// Whether the clock is still running (it stops when the body fails).
     pub fn is_running(&self) -> bool {
         self.clock.as_ref().is_some_and(|c| !c.is_finished())
@@ -284,13 +341,16 @@ impl Drop for FakeAibo {
 
 /// Applies the commands that arrived since the last step to the body. While the e-stop is
 /// engaged the walk is held at zero and head commands wait; after `walk_timeout` without a walk
-/// record (`walk_timed_out`), the walk is zeroed as the walk server's dead-man does.
+/// record (`walk_timed_out`), the walk is zeroed as the walk server's dead-man does. When the
+/// e-stop's fade ends, a head command that came inside it gives way to the frozen pose; a pushed
+/// head is applied, and with a holding head motion the target again on the next step.
 fn apply_commands(
     shared: &Shared,
     body: &mut dyn RobotBody,
     held: &mut bool,
     walk_timed_out: bool,
 ) -> Result<(), BodyError> {
+    let mut notes: Vec<String> = Vec::new();
     let (walk, head) = {
         let mut robot = shared.lock();
         if walk_timed_out && robot.walk != [0.0; 3] {
@@ -309,13 +369,40 @@ fn apply_commands(
             (stop, None)
         } else {
             let walk = (robot.walk_dirty || *held).then_some(robot.walk);
-            let head = robot.head_dirty.then_some(robot.head);
+            let mut head = robot.head_dirty.then_some(robot.head);
             robot.walk_dirty = false;
             robot.head_dirty = false;
             *held = false;
+            let holds = shared.config.head_motion == HeadMotion::Holds;
+            if let Some(until) = robot.fade_until {
+                if Instant::now() < until {
+                    robot.head_in_fade |= head.is_some();
+                } else {
+                    robot.fade_until = None;
+                    if std::mem::take(&mut robot.head_in_fade) {
+                        head = Some(robot.frozen_head);
+                        robot.head_dirty = holds;
+                        notes.push(
+                            "a head command inside the e-stop's fade lost to the pose it froze"
+                                .into(),
+                        );
+                    }
+                }
+            }
+            if let Some(push) = robot.head_push.take() {
+                head = Some(push);
+                robot.head_dirty = holds;
+                notes.push(format!("head pushed to {push:?} (injected)"));
+            }
+            if let Some(h) = head {
+                robot.applied_head = h;
+            }
             (walk, head)
         }
     };
+    for note in notes {
+        shared.events.push("head", note);
+    }
     if let Some(w) = walk {
         body.apply_walk(w)?;
     }
@@ -595,8 +682,8 @@ fn step(
         shared.events.push(
             "lockstep",
             format!(
-                "records missing after {:?}: walk {walk_applied}/{walk_records}, head {head_applied}/{head_records}",
-                shared.config.record_wait
+                "records missing after {}: walk {walk_applied}/{walk_records}, head {head_applied}/{head_records}",
+                crate::client::seconds(shared.config.record_wait)
             ),
         );
         let last = session.last.as_ref().map(|last| last.report);

@@ -24,4 +24,4 @@ mod servers;
 mod state;
 
 pub use body::{BodyError, BodyFrame, GrayImage, RobotBody};
-pub use fake_aibo::{CameraFault, FakeAibo, FakeAiboConfig, FakeMode, TekkotsuVersion};
+pub use fake_aibo::{CameraFault, FakeAibo, FakeAiboConfig, FakeMode, HeadMotion, TekkotsuVersion};

@@ -137,6 +137,19 @@ pub(crate) fn serve_controller(shared: &Shared, mut stream: TcpStream) {
             match ControllerCommand::parse(&line.0) {
                 Ok(ControllerCommand::Select(name)) => {
                     let mut robot = shared.lock();
+                    if let Some(kind) = robot.find(&name, version)
+                        && robot.broken.contains(&kind)
+                    {
+                        drop(robot);
+                        shared.events.push(
+                            "controller",
+                            format!(
+                                "!select \"{name}\": the {} server is broken (injected fault), nothing done",
+                                kind.name()
+                            ),
+                        );
+                        return Ok(());
+                    }
                     match robot.select(&name, version) {
                         Some((kind, running)) => {
                             let mut what = format!(
@@ -194,6 +207,12 @@ pub(crate) fn serve_estop(shared: &Shared, mut stream: TcpStream) {
                     EStopCommand::Refresh => {}
                 }
                 let changed = before != robot.estop_engaged;
+                if changed && !robot.estop_engaged {
+                    // Tekkotsu's e-stop lets go over FADE_OUT_TIME, holding the pose it froze.
+                    robot.fade_until = shared.config.estop_fade.map(|fade| Instant::now() + fade);
+                    robot.frozen_head = robot.applied_head;
+                    robot.head_in_fade = false;
+                }
                 (changed || command == EStopCommand::Refresh).then_some(if robot.estop_engaged {
                     EStopState::On
                 } else {
@@ -249,7 +268,8 @@ pub(crate) fn serve_walk(shared: &Shared, mut stream: TcpStream) {
     }
 }
 
-/// The head server: records set one joint each and are counted; the head holds its target.
+/// The head server: records set one joint each and are counted. How the head then moves (held
+/// at its target, or — 5.x — released there) is the clock's (`FakeAiboConfig::head_motion`).
 pub(crate) fn serve_head(shared: &Shared, mut stream: TcpStream) {
     read_records::<HeadRecord>(
         shared,

@@ -1,7 +1,7 @@
 //! The fake robot's shared state: which servers run, the settings, the e-stop, the commanded
 //! walk and head with their record counts, and the outgoing single-slot queues.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::Instant;
@@ -32,6 +32,18 @@ pub(crate) struct RobotState {
     pub head: [f32; 3],
     pub head_dirty: bool,
     pub head_records: u64,
+    /// The head values last applied to the body.
+    pub applied_head: [f32; 3],
+    /// The e-stop's fade after a release: until then, the pose it froze wins over head records.
+    pub fade_until: Option<Instant>,
+    /// The head values applied when the e-stop was released (the pose it froze).
+    pub frozen_head: [f32; 3],
+    /// A head record arrived inside the fade (it will lose to the frozen pose).
+    pub head_in_fade: bool,
+    /// A push of the head injected by a test, applied at the next step.
+    pub head_push: Option<[f32; 3]>,
+    /// Servers made unable to run (an injected fault): their ports stay closed.
+    pub broken: BTreeSet<ServerKind>,
 }
 
 impl RobotState {
@@ -73,28 +85,41 @@ impl RobotState {
             head: [0.0; 3],
             head_dirty: false,
             head_records: 0,
+            applied_head: [0.0; 3],
+            fade_until: None,
+            frozen_head: [0.0; 3],
+            head_in_fade: false,
+            head_push: None,
+            broken: BTreeSet::new(),
         }
     }
 
-    /// The name the menu shows for `kind` now.
+    /// The name the menu shows for `kind` now. Tekkotsu 5.04 (as seen on its host simulator,
+    /// aibo-ers7.md §7): `#<label>` running, `<label>` stopped, whether or not it ran before.
+    /// Tekkotsu 4.0 (its `BehaviorSwitchControl` source): the plain label until first created,
+    /// then `#<behaviour>` running and `-<behaviour>` stopped.
     pub fn displayed_name(&self, kind: ServerKind, version: TekkotsuVersion) -> String {
-        let v5 = version == TekkotsuVersion::Tekkotsu5;
         let b = self.behaviours.get(&kind).copied().unwrap_or_default();
-        if !b.created {
-            kind.menu_label(v5).to_owned()
-        } else if b.running {
-            format!("#{}", kind.behavior_name(v5))
-        } else {
-            format!("-{}", kind.behavior_name(v5))
+        match version {
+            TekkotsuVersion::Tekkotsu5 if b.running => format!("#{}", kind.menu_label(true)),
+            TekkotsuVersion::Tekkotsu5 => kind.menu_label(true).to_owned(),
+            TekkotsuVersion::Tekkotsu4 if !b.created => kind.menu_label(false).to_owned(),
+            TekkotsuVersion::Tekkotsu4 if b.running => format!("#{}", kind.behavior_name(false)),
+            TekkotsuVersion::Tekkotsu4 => format!("-{}", kind.behavior_name(false)),
         }
+    }
+
+    /// The behaviour whose displayed name is `name` now.
+    pub fn find(&self, name: &str, version: TekkotsuVersion) -> Option<ServerKind> {
+        ServerKind::ALL
+            .into_iter()
+            .find(|&k| self.displayed_name(k, version) == name)
     }
 
     /// `!select "<name>"`: toggles the behaviour whose displayed name is `name`; returns it and
     /// whether it runs now. A name that matches nothing does nothing.
     pub fn select(&mut self, name: &str, version: TekkotsuVersion) -> Option<(ServerKind, bool)> {
-        let kind = ServerKind::ALL
-            .into_iter()
-            .find(|&k| self.displayed_name(k, version) == name)?;
+        let kind = self.find(name, version)?;
         let b = self.behaviours.entry(kind).or_default();
         b.created = true;
         b.running = !b.running;
@@ -116,7 +141,7 @@ impl RobotState {
     }
 
     pub fn running(&self, kind: ServerKind) -> bool {
-        self.behaviours.get(&kind).is_some_and(|b| b.running)
+        !self.broken.contains(&kind) && self.behaviours.get(&kind).is_some_and(|b| b.running)
     }
 
     /// Whether the camera server runs over TCP (`transport` `TCP` or `1`).

@@ -26,8 +26,8 @@ pub fn test_timeouts() -> LinkTimeouts {
         backoff_initial: Duration::from_millis(10),
         backoff_max: Duration::from_millis(200),
         select_wait: Duration::from_millis(250),
-        walk_resend_interval: Duration::from_secs(1),
         estop_timeout: Duration::from_secs(2),
+        estop_release_wait: hw_bridge::client::ESTOP_FADE_OUT,
     }
 }
 
