@@ -314,3 +314,96 @@ fn a_walk_server_stopped_behind_the_clients_back_is_started_again_through_the_co
     link.shutdown();
     fake.shutdown();
 }
+
+/// Takes the fake robot's events until one contains `until` (the servers report disconnects
+/// from their own threads), failing after 20 s.
+fn events_until(fake: &FakeAibo, until: &str) -> Vec<String> {
+    let mut events = Vec::new();
+    let give_up = std::time::Instant::now() + Duration::from_secs(20);
+    loop {
+        events.extend(fake.take_events().iter().map(|e| e.to_string()));
+        if events.iter().any(|e| e.contains(until)) {
+            return events;
+        }
+        assert!(
+            std::time::Instant::now() < give_up,
+            "no {until:?} in {events:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// One free-running session: bring-up, a walk, shutdown; returns the Controller lines sent
+/// and the fake robot's events up to the walk server stopping itself.
+fn walking_session(fake: &FakeAibo, ports: Ports) -> (Vec<String>, Vec<String>) {
+    let mut link = link(ports, LinkMode::FreeRunning);
+    link.send_walk([0.5, 0.0, 0.0]).unwrap();
+    for _ in 0..5 {
+        link.next_observation().unwrap();
+    }
+    let lines = link.controller_lines();
+    link.shutdown();
+    let mut events = events_until(fake, "WalkController stopped itself");
+    // A run that follows starts after every server saw its client leave (and listens again,
+    // which each does right after), as a second command run after the first would.
+    for server in [
+        "controller",
+        "e-stop",
+        "walk",
+        "head",
+        "world state",
+        "camera",
+    ] {
+        let left = format!("{server} server: client");
+        while !events
+            .iter()
+            .any(|e| e.starts_with(&left) && e.ends_with(" disconnected"))
+        {
+            events.extend(events_until(fake, "disconnected"));
+        }
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    (lines, events)
+}
+
+#[test]
+fn two_sessions_in_a_row_against_a_tekkotsu_5_menu_select_each_server_once_without_retries() {
+    let (fake, _body, ports) = fake(21200, FakeMode::FreeRunning, TekkotsuVersion::Tekkotsu5);
+    let runs = [walking_session(&fake, ports), walking_session(&fake, ports)];
+    for (run, (lines, events)) in runs.iter().enumerate() {
+        let selects: Vec<&String> = events.iter().filter(|e| e.contains("!select")).collect();
+        // Every select started its server at the first try: no name the menu lacks, none that
+        // stopped a running server, no server selected twice.
+        assert!(
+            selects.iter().all(|e| e.contains("server started")),
+            "run {run}: {selects:?}"
+        );
+        let mut servers: Vec<&str> = selects
+            .iter()
+            .map(|e| e.split(": ").nth(2).unwrap_or_default())
+            .collect();
+        let count = servers.len();
+        servers.sort();
+        servers.dedup();
+        assert_eq!(servers.len(), count, "run {run}: {selects:?}");
+        // One Controller connection per run: nothing was retried.
+        let controller_connections = events
+            .iter()
+            .filter(|e| e.starts_with("controller server: client") && e.ends_with(" connected"))
+            .count();
+        assert_eq!(controller_connections, 1, "run {run}: {events:?}");
+        let select_lines = lines.iter().filter(|l| l.starts_with("!select")).count();
+        assert_eq!(select_lines, count, "run {run}: {lines:?}");
+    }
+    // The first run starts the four servers; the second finds all but the walk running (5.x's
+    // WalkController stopped itself when its client left) and starts it by the same name.
+    let first: Vec<&String> = runs[0].1.iter().filter(|e| e.contains("!select")).collect();
+    assert_eq!(first.len(), 4, "{first:?}");
+    let second: Vec<&String> = runs[1].1.iter().filter(|e| e.contains("!select")).collect();
+    assert_eq!(second.len(), 1, "{second:?}");
+    assert!(
+        second[0].contains("!select \"WalkController\": walk server started"),
+        "{second:?}"
+    );
+    fake.shutdown();
+}

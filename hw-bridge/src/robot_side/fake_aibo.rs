@@ -290,7 +290,12 @@ impl FakeAibo {
     /// Makes `kind`'s server stop and never start again (as if its behaviour crashed): its port
     /// closes, connected clients are dropped, and selecting it does nothing.
     pub fn break_server(&self, kind: ServerKind) {
-        self.shared.lock().broken.insert(kind);
+        let mut robot = self.shared.lock();
+        robot.broken.insert(kind);
+        if let Some(b) = robot.behaviours.get_mut(&kind) {
+            b.running = false;
+        }
+        drop(robot);
         self.shared.events.push(
             kind.name(),
             "broken (injected fault): the port stays closed",
