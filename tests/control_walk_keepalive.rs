@@ -1,6 +1,7 @@
-//! Guards the walk's keep-alive: command sources (a script, an action) send each command once,
-//! and the drive loop sends an unchanged walk again every second of observation timestamps
-//! (30 frames), so the walk's 3 s dead-man stop never fires.
+//! Guards the keep-alive: command sources (a script, an action) send each command once, and the
+//! drive loop sends an unchanged walk, and an unchanged head, again every second of observation
+//! timestamps (30 frames), so the walk's 3 s dead-man stop never fires and a head that something
+//! moved away (5.x's head motion does not hold its target) goes back.
 
 use aibo_nav::control::{Action, ActionParams, ActionRunner, LoopMode};
 use aibo_nav::recording::{CommandSource, DriveLimits, Script, TrajectoryWriter, drive};
@@ -57,6 +58,13 @@ fn a_held_script_walk_is_sent_again_every_second() {
     assert_eq!(sent.observations, 79, "78 decisions, then the last row");
     assert_eq!(sent.walks, vec![0, 30, 60]);
     assert_eq!(sent.heads, vec![75]);
+}
+
+#[test]
+fn a_held_script_head_is_sent_again_every_second() {
+    let script = Script::parse("head pan=10; wait 2.5s").unwrap();
+    let sent = drive_empty_world(&mut script.player(), None);
+    assert_eq!(sent.heads, vec![0, 30, 60]);
 }
 
 #[test]
