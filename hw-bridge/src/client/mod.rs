@@ -3,8 +3,8 @@
 //!
 //! ```text
 //!                 ┌──────────── AiboLink ─────────────────────────────────────┐
-//!   send_walk ──▶ │ walk sender thread ── latest command, re-sent every 1 s ─┼──▶ 10050
-//!   send_head ──▶ │ head sender thread ── latest command, sent on change ────┼──▶ 10052
+//!   send_walk ──▶ │ walk sender thread ── latest command, sent once per call ┼──▶ 10050
+//!   send_head ──▶ │ head sender thread ── latest command, sent once per call ┼──▶ 10052
 //!                 │ e-stop monitor thread ◀── on / off pushes ────────────────┼─── 10053
 //!   next_obs  ◀── │ newest camera frame ◀── camera reader thread ─────────────┼─── 10011
 //!             ◀── │ newest world state  ◀── world-state reader thread ────────┼─── 10031
