@@ -18,7 +18,6 @@
 //! free-running client still gets its 30 Hz stream.
 
 use std::net::IpAddr;
-use std::path::Path;
 
 use hw_bridge::Ports;
 use hw_bridge::codec::{Truth, WorldState, world_state_offsets as ws};
@@ -30,7 +29,7 @@ use crate::aibo_robot::{apply_luminance_table, linear_to_coded_table};
 use crate::robot::{HeadCommand, Observation, Robot, WalkCommand};
 use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
-use crate::world::World;
+use crate::world::{Assets, World};
 
 /// [`SimRobot`] as the fake robot's body.
 pub struct SimBody {
@@ -140,19 +139,19 @@ pub struct FakeAiboOptions {
     pub render: bool,
 }
 
-/// Builds the simulator for `world` and `seed` and starts a fake Aibo serving it.
+/// Builds the simulator for `world` (texture files read from `assets`,
+/// [`crate::world::ResolvedWorld::assets`]) and `seed` and starts a fake Aibo serving it.
 pub fn start_fake_aibo(
     world: &World,
-    world_file: &Path,
+    assets: &Assets,
     seed: u64,
     options: &FakeAiboOptions,
 ) -> anyhow::Result<FakeAibo> {
-    let in_file = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", world_file.display());
+    let in_world = |e: &dyn std::fmt::Display| anyhow::anyhow!("world \"{}\": {e}", world.name);
     let robot = if options.render {
-        SimRobot::rendering(world, crate::world::asset_dir(world_file), seed)
-            .map_err(|e| in_file(&e))?
+        SimRobot::rendering(world, assets, seed).map_err(|e| in_world(&e))?
     } else {
-        SimRobot::new(Simulator::new(world, seed).map_err(|e| in_file(&e))?)
+        SimRobot::new(Simulator::new(world, seed).map_err(|e| in_world(&e))?)
     };
     let body = SimBody::new(robot, options.lockstep);
     let ports = Ports::default().with_offset(options.port_offset)?;
@@ -178,7 +177,7 @@ mod tests {
     use crate::world::DEFAULT_WORLD;
 
     fn robot() -> SimRobot {
-        let world = World::load(Path::new(DEFAULT_WORLD)).unwrap();
+        let world = World::load(DEFAULT_WORLD).unwrap();
         SimRobot::new(Simulator::new(&world, 5).unwrap())
     }
 

@@ -22,6 +22,7 @@ pub mod cli;
 pub mod control;
 pub mod experiments;
 pub mod fake_aibo;
+pub mod image_file;
 pub mod recording;
 pub mod render;
 pub mod robot;

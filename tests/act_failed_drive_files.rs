@@ -38,8 +38,7 @@ impl CommandSource for Breaking<'_> {
 fn inputs() -> SummaryInputs {
     SummaryInputs {
         seed: 0,
-        world: "empty".into(),
-        world_file: "worlds/empty.ron".into(),
+        world: aibo_nav::world::resolve("empty").unwrap().world_ref,
         noise: true,
         backend: "sim".into(),
         script: "walk 1,0,0 for 1s".into(),

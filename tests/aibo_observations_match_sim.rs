@@ -2,25 +2,23 @@
 //! accelerometer, frame number, timestamp — and the ground truth equal the in-process
 //! simulator's, bit for bit, for the same world, seed and commands.
 
-use std::path::Path;
-
 use aibo_nav::aibo_robot::{AiboConfig, AiboRobot, LinkMode};
 use aibo_nav::fake_aibo::{FakeAiboOptions, start_fake_aibo};
 use aibo_nav::render::{Renderer, request_device};
 use aibo_nav::robot::{HeadCommand, Robot, WalkCommand};
 use aibo_nav::sim::Simulator;
 use aibo_nav::sim_robot::SimRobot;
-use aibo_nav::world::{DEFAULT_WORLD, World};
+use aibo_nav::world::{DEFAULT_WORLD, resolve};
 use hw_bridge::robot_side::TekkotsuVersion;
 
 #[test]
 fn rendered_observations_over_the_bridge_equal_the_simulators() {
-    let world_file = Path::new(DEFAULT_WORLD);
-    let world = World::load(world_file).unwrap();
+    let tmaze = resolve(DEFAULT_WORLD).unwrap();
+    let world = &tmaze.world;
     let seed = 4;
     let fake = start_fake_aibo(
-        &world,
-        world_file,
+        world,
+        &tmaze.assets,
         seed,
         &FakeAiboOptions {
             listen: "127.0.0.1".parse().unwrap(),
@@ -37,8 +35,8 @@ fn rendered_observations_over_the_bridge_equal_the_simulators() {
     let mut aibo = AiboRobot::connect(&config).unwrap();
 
     let gpu = request_device().unwrap();
-    let renderer = Renderer::new(&gpu.device, &gpu.queue, &world, Path::new("worlds")).unwrap();
-    let mut sim = SimRobot::with_renderer(Simulator::new(&world, seed).unwrap(), renderer);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue, world, &tmaze.assets).unwrap();
+    let mut sim = SimRobot::with_renderer(Simulator::new(world, seed).unwrap(), renderer);
 
     for k in 0..40u32 {
         if k % 10 == 1 {

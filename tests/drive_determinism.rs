@@ -57,6 +57,13 @@ fn same_seed_gives_byte_identical_outputs_and_another_seed_differs() {
     assert_eq!(summary["trajectory_sha256"], sha.as_str());
     assert_eq!(summary["seed"], 3);
     assert_eq!(summary["world"], "tmaze");
+    // The built-in T-maze (no --world): no file, and the hash of the text it was built from.
+    assert!(summary["world_file"].is_null());
+    let world_sha: String = sha2::Sha256::digest(common::world_text("tmaze"))
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    assert_eq!(summary["world_sha256"], world_sha.as_str());
     // 10 s of script: rows 0 … 300.
     assert_eq!(summary["frames"], 301);
     assert_eq!(summary["sim_time_s"], 10.0);

@@ -1,6 +1,7 @@
 //! Guards the `experiment` command: each of the vision experiments runs with `--quick`, prints
 //! its table beside the thesis's figures and writes `DIR/NAME.json` with `ours`, `thesis`,
-//! `criterion` and `timing`; an unknown name is refused with the list of names.
+//! `criterion` and `timing`, and the world it ran in (`world`, `world_file`, `world_sha256`, as
+//! `summary.json`); an unknown name is refused with the list of names.
 
 use std::process::Command;
 
@@ -50,6 +51,9 @@ fn each_vision_experiment_writes_its_json_beside_the_thesis() {
         for key in ["ours", "thesis", "criterion", "timing"] {
             assert!(v.get(key).is_some(), "{name}: no {key}");
         }
+        assert_eq!(v["world"], "tmaze", "{name}");
+        assert!(v["world_file"].is_null(), "{name}: the default is built in");
+        assert_eq!(v["world_sha256"].as_str().map(str::len), Some(64), "{name}");
         for key in keys {
             assert!(
                 v["ours"].get(*key).is_some(),

@@ -97,10 +97,14 @@ fn unknown_field_names_line_and_column() {
 }
 
 #[test]
-fn missing_file_names_the_file() {
+fn missing_file_names_the_file_the_folder_and_the_built_in_worlds() {
     let err = World::load("worlds/no-such-world.ron").unwrap_err();
-    assert!(matches!(err, WorldError::Io { .. }));
-    assert!(err.to_string().contains("worlds/no-such-world.ron"));
+    assert!(matches!(err, WorldError::NotFound { .. }));
+    let text = err.to_string();
+    let here = std::env::current_dir().unwrap();
+    assert!(text.contains("worlds/no-such-world.ron"), "{text}");
+    assert!(text.contains(&here.display().to_string()), "{text}");
+    assert!(text.contains("tmaze, tmaze-mirrored, empty"), "{text}");
 }
 
 #[test]

@@ -36,7 +36,15 @@ pub enum StreamError {
     /// Reading failed; `WouldBlock`/`TimedOut` mean the read timeout passed (partial bytes are
     /// kept; call again).
     #[error("read failed: {0}")]
-    Io(#[from] io::Error),
+    Io(io::Error),
+}
+
+// By hand, not `#[from]`: that would also make the I/O error the source, and a report of the
+// chain would print it twice.
+impl From<io::Error> for StreamError {
+    fn from(e: io::Error) -> Self {
+        StreamError::Io(e)
+    }
 }
 
 fn partial_note(partial: usize) -> String {

@@ -19,7 +19,7 @@ use super::backend::{BackendArgs, Cameras, DrivenRobot};
 use crate::control::{Action, ActionRunner, LoopMode};
 use crate::experiments::action_params_for_world;
 use crate::recording::SummaryInputs;
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 
 /// Longest walk `--extent` accepts (metres).
 const MAX_WALK_M: f64 = 10.0;
@@ -36,8 +36,9 @@ pub struct Args {
     /// (default 90).
     #[arg(long, value_name = "METRES_OR_DEG")]
     pub extent: Option<f64>,
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The episode's seed: start-pose perturbation, walk errors and sensor noise.
     #[arg(long, default_value_t = 0)]
@@ -104,10 +105,12 @@ fn extent_text(action: Action, given: Option<f64>) -> String {
 /// Runs `act`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let extent = extent(args.action, args.extent)?;
-    let mut world = World::load(&args.world)?;
-    if args.no_noise {
-        world = world.without_noise();
-    }
+    let resolved = world::resolve(&args.world)?;
+    let world = if args.no_noise {
+        resolved.world.clone().without_noise()
+    } else {
+        resolved.world.clone()
+    };
     let mode = if args.open_loop {
         LoopMode::Open
     } else {
@@ -116,7 +119,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut robot = DrivenRobot::open(
         &args.backend,
         &world,
-        &args.world,
+        &resolved.assets,
         args.seed,
         if args.frames {
             Cameras::Recorded
@@ -130,8 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let extent_text = extent_text(args.action, args.extent);
     let inputs = SummaryInputs {
         seed: args.seed,
-        world: world.name.clone(),
-        world_file: args.world.display().to_string(),
+        world: resolved.world_ref.clone(),
         noise: !args.no_noise,
         backend: args.backend.backend.name().to_string(),
         script: format!(
@@ -162,7 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             } else {
                 "closed loop"
             },
-            summary.world,
+            summary.world.name,
             summary.seed,
             if summary.noise { "" } else { " (no noise)" },
             summary.outcome.as_deref().unwrap_or("unfinished"),

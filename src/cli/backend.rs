@@ -14,7 +14,7 @@ use crate::aibo_robot::{AiboConfig, AiboRobot};
 use crate::recording::{CommandSource, DriveLimits, RecordedFiles, Summary, SummaryInputs};
 use crate::sim::Simulator;
 use crate::sim_robot::{FrameRecorder, FramesWritten, SimRobot};
-use crate::world::World;
+use crate::world::{Assets, World};
 
 /// The kinds of robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -87,13 +87,14 @@ pub enum DrivenRobot {
 }
 
 impl DrivenRobot {
-    /// Opens the robot `args` names. For the simulator: `world` (loaded from `world_file`)
-    /// seeded with `seed`, with the `cameras` the command needs; an Aibo has its own camera,
-    /// and `Cameras::Recorded` (`--frames`) is refused for it.
+    /// Opens the robot `args` names. For the simulator: `world` (texture files read from
+    /// `assets`, [`crate::world::ResolvedWorld::assets`]) seeded with `seed`, with the `cameras`
+    /// the command needs; an Aibo has its own camera, and `Cameras::Recorded` (`--frames`) is
+    /// refused for it.
     pub fn open(
         args: &BackendArgs,
         world: &World,
-        world_file: &Path,
+        assets: &Assets,
         seed: u64,
         cameras: Cameras,
     ) -> anyhow::Result<DrivenRobot> {
@@ -103,12 +104,11 @@ impl DrivenRobot {
             }
             Backend::Aibo => Ok(DrivenRobot::Aibo(Box::new(open_aibo(args)?))),
             Backend::Sim => {
-                let in_file = || world_file.display().to_string();
+                let in_world = || format!("world \"{}\"", world.name);
                 let robot = if cameras == Cameras::Off {
-                    SimRobot::new(Simulator::new(world, seed).with_context(in_file)?)
+                    SimRobot::new(Simulator::new(world, seed).with_context(in_world)?)
                 } else {
-                    SimRobot::rendering(world, crate::world::asset_dir(world_file), seed)
-                        .with_context(in_file)?
+                    SimRobot::rendering(world, assets, seed).with_context(in_world)?
                 };
                 Ok(DrivenRobot::Sim {
                     robot: Box::new(robot),

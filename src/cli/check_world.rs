@@ -1,14 +1,15 @@
-//! `aibo-nav check-world PATH`: load a world file and summarise it, or report why it is refused.
+//! `aibo-nav check-world FILE|NAME`: load a world file (or a built-in world) and summarise it, or
+//! report why it is refused.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::world::World;
-
 /// Arguments of `check-world`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The world file (RON).
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(value_name = "FILE|NAME")]
     pub path: PathBuf,
     /// Print the parsed world as JSON instead of a summary.
     #[arg(long)]
@@ -17,7 +18,7 @@ pub struct Args {
 
 /// Runs `check-world`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let world = World::load(&args.path)?;
+    let world = crate::world::resolve(&args.path)?.world;
     if args.json {
         super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&world)?))?;
     } else {

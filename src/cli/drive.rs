@@ -9,13 +9,14 @@ use anyhow::Context;
 
 use super::backend::{BackendArgs, Cameras, DrivenRobot};
 use crate::recording::{Script, SummaryInputs};
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 
 /// Arguments of `drive`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The episode's seed: start-pose perturbation, walk errors and sensor noise.
     #[arg(long, default_value_t = 0)]
@@ -47,14 +48,16 @@ pub struct Args {
 /// Runs `drive`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let script = Script::parse(&args.script).context("--cmd")?;
-    let mut world = World::load(&args.world)?;
-    if args.no_noise {
-        world = world.without_noise();
-    }
+    let resolved = world::resolve(&args.world)?;
+    let world = if args.no_noise {
+        resolved.world.clone().without_noise()
+    } else {
+        resolved.world.clone()
+    };
     let mut robot = DrivenRobot::open(
         &args.backend,
         &world,
-        &args.world,
+        &resolved.assets,
         args.seed,
         if args.frames {
             Cameras::Recorded
@@ -64,8 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     let inputs = SummaryInputs {
         seed: args.seed,
-        world: world.name.clone(),
-        world_file: args.world.display().to_string(),
+        world: resolved.world_ref.clone(),
         noise: !args.no_noise,
         backend: args.backend.backend.name().to_string(),
         script: args.script.clone(),
@@ -86,7 +88,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.frames,
             summary.sim_time_s,
             started.elapsed().as_secs_f64(),
-            summary.world,
+            summary.world.name,
             summary.seed,
             if summary.noise { "" } else { " (no noise)" },
             summary.collisions,

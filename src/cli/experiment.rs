@@ -2,7 +2,8 @@
 //! chapter-4 experiments in simulation, with ground truth. Prints a markdown table beside the
 //! thesis's figures (or, with `--json`, the JSON) and writes `DIR/NAME.json` with
 //! `{"ours", "thesis", "criterion", "timing"}` (the control experiments: the layout their issue
-//! fixes) and any further files the experiment makes (`DIR/NAME.csv`, `DIR/NAME.png`). The
+//! fixes), with the keys of the world it ran in (`world`, `world_file`, `world_sha256`, as in
+//! `summary.json`), and any further files the experiment makes (`DIR/NAME.csv`, `DIR/NAME.png`). The
 //! experiments are the entries of `experiments::EXPERIMENTS`; adding one there adds it here.
 
 use std::path::PathBuf;
@@ -13,7 +14,7 @@ use anyhow::Context;
 use clap::builder::PossibleValuesParser;
 
 use crate::experiments::{EXPERIMENTS, ExperimentOptions, find};
-use crate::world::DEFAULT_WORLD;
+use crate::world::{self, DEFAULT_WORLD};
 
 fn names() -> PossibleValuesParser {
     PossibleValuesParser::new(
@@ -44,8 +45,9 @@ pub struct Args {
     /// if missing).
     #[arg(long, value_name = "DIR", default_value = "out/experiments")]
     pub out: PathBuf,
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
@@ -55,6 +57,8 @@ pub struct Args {
 /// Runs `experiment`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let experiment = find(&args.name).context("unknown experiment")?;
+    // Resolved here too, to refuse a bad world before the run and to record which one it was.
+    let world_ref = world::resolve(&args.world)?.world_ref;
     let options = ExperimentOptions {
         world: args.world.clone(),
         seed: args.seed,
@@ -67,6 +71,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut json = report.json;
     // The whole run, for every experiment (the experiments measure their parts).
     json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
+    if let Some(object) = json.as_object_mut() {
+        object.extend(world_ref.json_fields());
+    }
     std::fs::create_dir_all(&args.out).with_context(|| format!("{}", args.out.display()))?;
     let path = args.out.join(format!("{}.json", experiment.name));
     let text = serde_json::to_string_pretty(&json)?;

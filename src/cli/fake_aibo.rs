@@ -10,7 +10,7 @@ use hw_bridge::Ports;
 use hw_bridge::robot_side::TekkotsuVersion;
 
 use crate::fake_aibo::{FakeAiboOptions, start_fake_aibo};
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 
 /// Which Tekkotsu menu the fake Controller shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -24,8 +24,9 @@ pub enum MenuVersion {
 /// Arguments of `fake-aibo`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The episode's seed.
     #[arg(long, default_value_t = 0)]
@@ -55,10 +56,12 @@ pub struct Args {
 
 /// Runs `fake-aibo` until it is killed or the simulation fails.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let mut world = World::load(&args.world)?;
-    if args.no_noise {
-        world = world.without_noise();
-    }
+    let resolved = world::resolve(&args.world)?;
+    let world = if args.no_noise {
+        resolved.world.clone().without_noise()
+    } else {
+        resolved.world.clone()
+    };
     let options = FakeAiboOptions {
         listen: args.listen,
         port_offset: args.port_offset,
@@ -69,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         render: !args.no_render,
     };
-    let fake = start_fake_aibo(&world, &args.world, args.seed, &options)?;
+    let fake = start_fake_aibo(&world, &resolved.assets, args.seed, &options)?;
     let ports = Ports::default().with_offset(args.port_offset)?;
     let list: Vec<String> = ports
         .named()
@@ -78,9 +81,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|(name, port)| format!("{name} {port}"))
         .collect();
     super::print_stdout(&format!(
-        "fake-aibo: world \"{}\" ({}), seed {}{}, {}{}; listening on {}: {}\n",
-        world.name,
-        args.world.display(),
+        "fake-aibo: {}, seed {}{}, {}{}; listening on {}: {}\n",
+        resolved.world_ref,
         args.seed,
         if args.no_noise { " (no noise)" } else { "" },
         if args.lockstep {

@@ -10,13 +10,7 @@ use crate::robot::GrayFrame;
 /// Loads `path` as a greyscale frame; an unreadable, undecodable or empty image is an error that
 /// names the file.
 pub fn load_gray(path: &Path) -> anyhow::Result<GrayFrame> {
-    let reader = image::ImageReader::open(path)
-        .with_context(|| format!("{}: cannot open the image", path.display()))?
-        .with_guessed_format()
-        .with_context(|| format!("{}: cannot read the image", path.display()))?;
-    let decoded = reader
-        .decode()
-        .with_context(|| format!("{}: cannot decode the image", path.display()))?;
+    let decoded = crate::image_file::open(path).with_context(|| path.display().to_string())?;
     let (width, height) = (decoded.width(), decoded.height());
     if width == 0 || height == 0 {
         bail!(

@@ -14,6 +14,7 @@ mod features;
 mod gray_image;
 pub mod render;
 mod vision;
+mod worlds;
 mod zenith_grab;
 
 /// aibo-nav: a deterministic simulation-first testbed for vision-based navigation and RL path
@@ -29,8 +30,11 @@ pub struct Cli {
 /// The commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Check a world file: print a one-paragraph summary, or the error (exit 1).
+    /// Check a world (a file or a built-in name): print a one-paragraph summary, or the error
+    /// (exit 1).
     CheckWorld(check_world::Args),
+    /// List the built-in worlds, or write one out (`--export NAME > my-world.ron`).
+    Worlds(worlds::Args),
     /// Drive the simulated Aibo with a command script; write trajectory.csv and summary.json.
     Drive(drive::Args),
     /// The vision step on a pair of images: keypoints, matches, correspondences, and the
@@ -57,6 +61,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
+        Command::Worlds(args) => worlds::run(args),
         Command::Drive(args) => drive::run(args),
         Command::Vision(args) => vision::run(args),
         Command::Features(args) => features::run(args),

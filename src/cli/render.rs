@@ -12,7 +12,7 @@ use nalgebra::Isometry3;
 
 use crate::render::{Renderer, SceneState, depth_to_mm_image, request_device};
 use crate::sim::{HeadJoints, body_from_camera, world_from_body};
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD, World};
 
 /// Which camera to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -50,8 +50,9 @@ impl std::str::FromStr for Triple {
 /// Arguments of `render`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The robot's pose: x and y in metres, heading in degrees (counter-clockwise from +x).
     #[arg(long, allow_hyphen_values = true, value_name = "X,Y,YAW_DEG")]
@@ -121,20 +122,20 @@ pub fn head_joints(world: &World, head_deg: Triple) -> anyhow::Result<HeadJoints
 
 /// Runs `render`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let world = World::load(&args.world)?;
-    let world_dir = crate::world::asset_dir(&args.world);
+    let resolved = world::resolve(&args.world)?;
+    let world = &resolved.world;
     if args.depth.is_some() && args.camera != CameraKind::Robot {
         bail!("--depth needs --camera robot");
     }
     let Triple(x, y, yaw_deg) = args.pose;
-    let joints = head_joints(&world, args.head)?;
-    let body = standing_body(&world, x, y, yaw_deg.to_radians());
+    let joints = head_joints(world, args.head)?;
+    let body = standing_body(world, x, y, yaw_deg.to_radians());
     let state = SceneState {
         world_from_body: body,
         time_s: args.time,
     };
     let gpu = request_device()?;
-    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?;
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, world, &resolved.assets)?;
     let (width, height) = match args.camera {
         CameraKind::Robot => {
             let view = renderer.render_robot(&(body * body_from_camera(joints)), &state)?;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 use crate::zenith::{DirSource, SimZenith, ZenithError, ZenithSource, ZenithSpec, grab_frames};
 
 /// Arguments of `zenith-grab`.
@@ -22,8 +22,9 @@ pub struct Args {
     /// Folder for zenith_000000.png, … (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// The world file (`sim` source only).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
+    /// a file of that name wins).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The seed (`sim` source only).
     #[arg(long, default_value_t = 0)]
@@ -42,12 +43,12 @@ pub fn open_source(
     match spec {
         ZenithSpec::Dir(path) => Ok(Box::new(DirSource::open(path)?)),
         ZenithSpec::Sim => {
-            let world_data = World::load(world).map_err(|e| ZenithError::File {
-                path: world.to_path_buf(),
-                reason: e.to_string(),
-            })?;
-            let world_dir = crate::world::asset_dir(world);
-            Ok(Box::new(SimZenith::open(&world_data, world_dir, seed)?))
+            let resolved = world::resolve(world)?;
+            Ok(Box::new(SimZenith::open(
+                &resolved.world,
+                &resolved.assets,
+                seed,
+            )?))
         }
         #[cfg(feature = "v4l2")]
         ZenithSpec::V4l2(device) => Ok(Box::new(crate::zenith::V4l2Source::open(device)?)),

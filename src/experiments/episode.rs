@@ -50,7 +50,7 @@ pub fn action_params_for_world(world: &World) -> ActionParams {
 /// What a control experiment (`forward-control`, `turn-control`) runs.
 #[derive(Debug, Clone)]
 pub struct ControlConfig {
-    /// The world file (default: `worlds/tmaze.ron`).
+    /// The world: a file or a built-in name (default: `tmaze`, [`crate::world::DEFAULT_WORLD`]).
     pub world_file: PathBuf,
     /// Runs per mode (forward-control; the thesis: 50), or per angle and mode (turn-control;
     /// the thesis: 20).
@@ -76,9 +76,9 @@ pub struct Prepared {
 
 /// Loads the config's world, builds its renderer on `gpu`, and settles the parameters.
 pub fn prepare(config: &ControlConfig, gpu: &Gpu) -> Result<Prepared, ExperimentError> {
-    let world = World::load(&config.world_file)?;
-    let world_dir = crate::world::asset_dir(&config.world_file);
-    let renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, world_dir)?);
+    let crate::world::ResolvedWorld { world, assets, .. } =
+        crate::world::resolve(&config.world_file)?;
+    let renderer = Some(Renderer::new(&gpu.device, &gpu.queue, &world, assets)?);
     let params = config
         .params
         .clone()

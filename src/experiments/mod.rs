@@ -45,12 +45,12 @@ use crate::render::RenderError;
 use crate::robot::RobotError;
 use crate::sim::SimError;
 use crate::vision::{SurfParamsError, VisionError};
-use crate::world::{World, WorldError};
+use crate::world::{Assets, World, WorldError};
 
 /// What every experiment is run with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentOptions {
-    /// The world file.
+    /// The world: a file or a built-in name (`--world`, as [`crate::world::resolve`] takes it).
     pub world: PathBuf,
     /// The episode's seed.
     pub seed: u64,
@@ -163,10 +163,11 @@ pub fn find(name: &str) -> Option<&'static Experiment> {
     EXPERIMENTS.iter().find(|e| e.name == name)
 }
 
-/// The world of the options and the folder its texture files are relative to.
-pub fn load_world(options: &ExperimentOptions) -> Result<(World, PathBuf), ExperimentError> {
-    let world = World::load(&options.world)?;
-    Ok((world, crate::world::asset_dir(&options.world).to_path_buf()))
+/// The world of the options (a file or a built-in name, as [`crate::world::resolve`]) and
+/// where its texture files are read from.
+pub fn load_world(options: &ExperimentOptions) -> Result<(World, Assets), ExperimentError> {
+    let resolved = crate::world::resolve(&options.world)?;
+    Ok((resolved.world, resolved.assets))
 }
 
 /// A share as a percentage, rounded to 0.01.

@@ -2,14 +2,12 @@
 //! commands, and every camera frame is kept with its ground truth (the camera's pose, and, when
 //! asked, the depth along the optical axis).
 
-use std::path::Path;
-
 use nalgebra::Isometry3;
 
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, WalkCommand};
 use crate::sim_robot::{SimRobot, SimRobotError};
 use crate::vision::CameraIntrinsics;
-use crate::world::World;
+use crate::world::{Assets, World};
 
 use super::ExperimentError;
 
@@ -30,10 +28,10 @@ pub struct SimFrame {
 /// A simulated robot with a renderer attached ([`SimRobot::rendering`]).
 pub fn rendering_robot(
     world: &World,
-    world_dir: &Path,
+    assets: impl Into<Assets>,
     seed: u64,
 ) -> Result<SimRobot, ExperimentError> {
-    SimRobot::rendering(world, world_dir, seed).map_err(|e| match e {
+    SimRobot::rendering(world, assets, seed).map_err(|e| match e {
         SimRobotError::Sim(e) => ExperimentError::Sim(e),
         SimRobotError::Render(e) => ExperimentError::Render(e),
     })

@@ -116,12 +116,12 @@ pub enum DriveError {
     #[error("writing the trajectory: {0}")]
     Write(std::io::Error),
     /// Writing an output file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (its text is this error's; not a separate cause).
+        error: std::io::Error,
     },
 }
 
@@ -230,7 +230,7 @@ where
     };
     let at = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| DriveError::Io { path, source }
+        move |error| DriveError::Io { path, error }
     };
     std::fs::create_dir_all(out_dir).map_err(at(out_dir))?;
     // A summary from an earlier drive must not outlive its trajectory: should this drive fail,
@@ -244,9 +244,9 @@ where
         TrajectoryWriter::with_extra_columns(BufWriter::new(file), source.extra_columns())
             .map_err(at(&files.trajectory))?;
     let outcome = drive(robot, source, &mut writer, limits).map_err(|e| match e {
-        DriveError::Write(source) => DriveError::Io {
+        DriveError::Write(error) => DriveError::Io {
             path: files.trajectory.clone(),
-            source,
+            error,
         },
         other => other,
     })?;

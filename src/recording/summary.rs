@@ -5,7 +5,8 @@
 //! {
 //!   "seed": 0,
 //!   "world": "tmaze",
-//!   "world_file": "worlds/tmaze.ron",
+//!   "world_file": null,
+//!   "world_sha256": "…",
 //!   "noise": true,
 //!   "backend": "sim",
 //!   "script": "walk 1,0,0 for 2s",
@@ -19,7 +20,9 @@
 //! }
 //! ```
 //!
-//! `collisions` counts contact onsets (free → touching a wall); `final_pose` is `null` without
+//! `world`, `world_file`, `world_sha256` say which world ([`WorldRef`]): its name, the world file
+//! as given (`null` for a built-in world) and the SHA-256 of the file's bytes (of a built-in
+//! world's compiled-in text). `collisions` counts contact onsets (free → touching a wall); `final_pose` is `null` without
 //! ground truth. A command source that says how the episode ended (the actions of
 //! `aibo-nav act`) adds `"outcome"` after `trajectory_sha256`. Numbers are rounded (positions to 1 µm, angles to 0.0001°) so the text is short
 //! and stable.
@@ -27,16 +30,15 @@
 use serde::{Deserialize, Serialize};
 
 use super::drive::DriveOutcome;
+use crate::world::WorldRef;
 
 /// What the caller knows about a drive beyond what the drive loop sees.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SummaryInputs {
     /// The episode's seed.
     pub seed: u64,
-    /// The world's name.
-    pub world: String,
-    /// The world file as given.
-    pub world_file: String,
+    /// Which world: name, file (if any), content hash.
+    pub world: WorldRef,
     /// Whether the world's noise was on (`false` with `--no-noise`).
     pub noise: bool,
     /// The backend (`"sim"`, later `"aibo"`).
@@ -72,10 +74,9 @@ impl std::fmt::Display for FinalPose {
 pub struct Summary {
     /// The episode's seed.
     pub seed: u64,
-    /// The world's name.
-    pub world: String,
-    /// The world file as given on the command line.
-    pub world_file: String,
+    /// Which world (keys `world`, `world_file`, `world_sha256`).
+    #[serde(flatten)]
+    pub world: WorldRef,
     /// Whether noise was on.
     pub noise: bool,
     /// The backend that was driven.
@@ -109,7 +110,6 @@ impl Summary {
         Self {
             seed: inputs.seed,
             world: inputs.world,
-            world_file: inputs.world_file,
             noise: inputs.noise,
             backend: inputs.backend,
             script: inputs.script,

@@ -2,8 +2,6 @@
 //! writes uniforms (the camera's, and for the zenith view the robot's and the occluders' model
 //! matrices), draws, and reads back.
 
-use std::path::Path;
-
 use nalgebra::{Isometry3, Matrix4};
 use wgpu::util::DeviceExt;
 
@@ -17,7 +15,7 @@ use super::scene::{
 use super::schedule::{light_scale_at, occluder_position_at};
 use super::texture::TextureImage;
 use crate::robot::GrayFrame;
-use crate::world::{Lighting, Occluder, World};
+use crate::world::{Assets, Lighting, Occluder, World};
 
 /// Near plane of the robot camera (metres): the head can touch a wall.
 pub const ROBOT_NEAR_M: f64 = 0.005;
@@ -161,10 +159,10 @@ struct Batch {
 /// ```no_run
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// use aibo_nav::render::{Renderer, SceneState, request_device};
-/// use aibo_nav::world::World;
-/// let world = World::load("worlds/tmaze.ron")?;
+/// use aibo_nav::world::resolve;
+/// let tmaze = resolve("tmaze")?; // a built-in name, or a world file
 /// let gpu = request_device()?;
-/// let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &world, std::path::Path::new("worlds"))?;
+/// let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &tmaze.world, &tmaze.assets)?;
 /// let state = SceneState { world_from_body: nalgebra::Isometry3::identity(), time_s: 0.0 };
 /// let top = renderer.render_zenith(&state)?;
 /// top.save("zenith.png")?;
@@ -223,13 +221,16 @@ fn uniform_of(clip_from_world: &Matrix4<f64>, lighting: &Lighting, time_s: f64) 
 
 impl Renderer {
     /// Builds the scene of `world` on `device`: textures (procedural ones painted from the
-    /// world's seed; files found relative to `world_dir`), meshes, pipelines and targets.
+    /// world's seed; `File` images read from `assets`: a folder such as the world file's own,
+    /// or a built-in world's compiled-in files, [`crate::world::ResolvedWorld::assets`]),
+    /// meshes, pipelines and targets.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         world: &World,
-        world_dir: &Path,
+        assets: impl Into<Assets>,
     ) -> Result<Self, RenderError> {
+        let assets = assets.into();
         let max_dim = device.limits().max_texture_dimension_2d;
         for (field, w, h) in [
             (
@@ -260,7 +261,7 @@ impl Renderer {
             }
             None => (robot_output, None),
         };
-        let scene = build_static_scene(world, world_dir, max_dim)?;
+        let scene = build_static_scene(world, &assets, max_dim)?;
         let scope_validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let scope_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
 

@@ -28,7 +28,7 @@ use rayon::prelude::*;
 
 use super::error::RenderError;
 use super::texture::{Canvas, Pattern, TextureImage, material_rng, paint};
-use crate::world::{Occluder, RobotBody, Texture, World};
+use crate::world::{Assets, Occluder, RobotBody, Texture, World};
 
 /// Height of the top of the robot's trunk box in the body frame (metres): the marker lies on it.
 pub const TRUNK_TOP_IN_BODY_M: f64 = 0.04;
@@ -180,7 +180,8 @@ enum TextureJob {
         texel_m: f64,
         stream: u64,
     },
-    File(PathBuf),
+    /// A file reference: where it is (for messages), and the reference as the world gives it.
+    File { path: PathBuf, reference: PathBuf },
 }
 
 /// The static scene: its textures (index 0 is white) and, per texture, its triangles.
@@ -201,7 +202,7 @@ enum Look {
 
 struct Builder<'a> {
     world: &'a World,
-    world_dir: &'a Path,
+    assets: &'a Assets,
     jobs: Vec<TextureJob>,
     /// The look of each texture file already registered: a file used by several surfaces is
     /// loaded and mipmapped once.
@@ -216,11 +217,14 @@ impl Builder<'_> {
         match texture {
             Texture::Flat(g) => Look::Flat(*g as f32),
             Texture::File(p) => {
-                let path = self.world_dir.join(p);
+                let path = self.assets.locate(Path::new(p));
                 if let Some(look) = self.files.get(&path) {
                     return *look;
                 }
-                self.jobs.push(TextureJob::File(path.clone()));
+                self.jobs.push(TextureJob::File {
+                    path: path.clone(),
+                    reference: PathBuf::from(p),
+                });
                 let look = Look::Textured(self.jobs.len());
                 self.files.insert(path, look);
                 look
@@ -515,7 +519,12 @@ impl Builder<'_> {
 }
 
 impl TextureJob {
-    fn run(&self, world_seed: u64, max_dimension: u32) -> Result<TextureImage, RenderError> {
+    fn run(
+        &self,
+        world_seed: u64,
+        assets: &Assets,
+        max_dimension: u32,
+    ) -> Result<TextureImage, RenderError> {
         match self {
             TextureJob::Paint {
                 pattern,
@@ -546,22 +555,30 @@ impl TextureJob {
                 canvas.blit(&b, 0, face_height + WALL_GAP_TEXELS);
                 Ok(TextureImage::from_canvas(&canvas))
             }
-            TextureJob::File(path) => TextureImage::load(path, max_dimension),
+            TextureJob::File { path, reference } => {
+                let bytes = assets
+                    .read(reference)
+                    .map_err(|e| RenderError::TextureFile {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    })?;
+                TextureImage::decode(path, &bytes, max_dimension)
+            }
         }
     }
 }
 
-/// Builds the static scene of a world; texture files are found relative to `world_dir`.
+/// Builds the static scene of a world; texture files are read from `assets`.
 /// Textures are painted in parallel (each from its own random stream, so the result does not
 /// depend on the order).
 pub(crate) fn build_static_scene(
     world: &World,
-    world_dir: &Path,
+    assets: &Assets,
     max_texture_dimension: u32,
 ) -> Result<StaticScene, RenderError> {
     let mut b = Builder {
         world,
-        world_dir,
+        assets,
         jobs: Vec::new(),
         files: BTreeMap::new(),
         parts: Vec::new(),
@@ -574,7 +591,7 @@ pub(crate) fn build_static_scene(
     let painted: Result<Vec<TextureImage>, RenderError> = b
         .jobs
         .par_iter()
-        .map(|job| job.run(world.seed, max_texture_dimension))
+        .map(|job| job.run(world.seed, assets, max_texture_dimension))
         .collect();
     let mut textures = vec![TextureImage::solid([1.0; 3])];
     textures.extend(painted?);
@@ -645,9 +662,11 @@ mod tests {
 
     /// The size of the plot's painted texture for `world` (planned only: nothing is painted).
     fn builder(world: &World) -> Builder<'_> {
+        static HERE: std::sync::LazyLock<Assets> =
+            std::sync::LazyLock::new(|| Assets::Dir(".".into()));
         Builder {
             world,
-            world_dir: Path::new("."),
+            assets: &HERE,
             jobs: Vec::new(),
             files: BTreeMap::new(),
             parts: Vec::new(),
@@ -726,7 +745,7 @@ mod tests {
             .jobs
             .iter()
             .filter_map(|j| match j {
-                TextureJob::File(p) => Some(p),
+                TextureJob::File { path, .. } => Some(path),
                 _ => None,
             })
             .collect();

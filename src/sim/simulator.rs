@@ -32,7 +32,15 @@ use crate::world::{InvalidField, World};
 pub enum SimError {
     /// The world fails the loader's semantic checks (a world built or changed in code).
     #[error("invalid world: {0}")]
-    InvalidWorld(#[from] InvalidField),
+    InvalidWorld(InvalidField),
+}
+
+// By hand, not `#[from]`: that would also make the field the error's source, and a report of the
+// chain would print it twice.
+impl From<InvalidField> for SimError {
+    fn from(e: InvalidField) -> Self {
+        SimError::InvalidWorld(e)
+    }
 }
 
 /// The simulated robot in its world. See the module documentation.

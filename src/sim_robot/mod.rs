@@ -23,12 +23,10 @@ mod frames;
 pub use error::SimRobotError;
 pub use frames::{FrameRecorder, FramesError, FramesWritten, draw_path};
 
-use std::path::Path;
-
 use crate::render::{RenderError, Renderer, RobotView, SceneState, request_device};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 use crate::sim::Simulator;
-use crate::world::World;
+use crate::world::{Assets, World};
 
 /// The simulated ERS-7 as a [`Robot`].
 #[derive(Debug)]
@@ -52,7 +50,7 @@ impl SimRobot {
 
     /// Wraps a simulator with a renderer: every observation carries the robot camera's image.
     /// The renderer must have been built from the simulator's world
-    /// (`Renderer::new(device, queue, sim.world(), world_dir)`).
+    /// (`Renderer::new(device, queue, sim.world(), assets)`).
     pub fn with_renderer(sim: Simulator, renderer: Renderer) -> Self {
         Self {
             sim,
@@ -62,12 +60,17 @@ impl SimRobot {
     }
 
     /// The simulator of `world` (seeded with `seed`) with a renderer of the same world on a
-    /// device of its own (texture files relative to `world_dir`): every observation carries the
-    /// robot camera's image.
-    pub fn rendering(world: &World, world_dir: &Path, seed: u64) -> Result<Self, SimRobotError> {
+    /// device of its own (texture files read from `assets`: a folder, or
+    /// [`crate::world::ResolvedWorld::assets`]): every observation carries the robot camera's
+    /// image.
+    pub fn rendering(
+        world: &World,
+        assets: impl Into<Assets>,
+        seed: u64,
+    ) -> Result<Self, SimRobotError> {
         let sim = Simulator::new(world, seed)?;
         let gpu = request_device()?;
-        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, assets)?;
         Ok(Self::with_renderer(sim, renderer))
     }
 

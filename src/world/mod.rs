@@ -8,6 +8,11 @@
 //! - unknown fields are errors;
 //! - angles are written as `*_deg` fields and converted to radians at load.
 //!
+//! `--world` takes a file or a built-in name ([`BUILT_IN_WORLDS`]: `tmaze`, the default,
+//! `tmaze-mirrored`, `empty`, compiled in with anything they reference); [`resolve`] gives the
+//! [`World`], the [`Assets`] its file references are read from and the [`WorldRef`] outputs
+//! record. A file on disk wins when the argument names an existing path.
+//!
 //! A malformed file is refused with a [`WorldError`] that names the file and, for syntax, type,
 //! missing and unknown fields, the line and column; semantic errors name the field path
 //! (`walls[3].end`).
@@ -20,19 +25,23 @@
 //! ```
 
 mod appearance;
+mod builtin;
 mod camera;
 mod fnv;
 mod geometry;
 mod robot_params;
+mod source;
 mod units;
 mod validate;
 
 pub use appearance::{LightChange, Lighting, Marker, Occluder, Surroundings, Texture};
+pub use builtin::{BUILT_IN_WORLDS, BuiltInWorld, built_in};
 pub use camera::{RobotCamera, ZenithCamera};
 pub use geometry::{Goal, Plot, StartPose, Wall, Workspace};
 pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
 };
+pub use source::{Assets, ResolvedWorld, WorldRef, resolve, resolve_built_in};
 pub use validate::InvalidField;
 
 pub(crate) use fnv::fnv1a64;
@@ -41,8 +50,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-/// The default world file, relative to the repository root.
-pub const DEFAULT_WORLD: &str = "worlds/tmaze.ron";
+/// The default `--world`: the built-in T-maze (the shipped `worlds/tmaze.ron`).
+pub const DEFAULT_WORLD: &str = "tmaze";
 
 /// A whole world: what a world file holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,13 +98,26 @@ pub struct World {
 /// Why a world file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
-    /// The file could not be read.
-    #[error("{}: cannot read world file: {source}", path.display())]
+    /// Neither an existing file nor a built-in world's name.
+    #[error(
+        "{}: no such world file (looked in {}) and no built-in world of that name (built-in: {})",
+        path.display(),
+        folder.display(),
+        builtin::built_in_names()
+    )]
+    NotFound {
+        /// The path as given.
+        path: PathBuf,
+        /// The folder it was looked for in: the current folder for a relative path.
+        folder: PathBuf,
+    },
+    /// The file exists but could not be read.
+    #[error("{}: cannot read world file: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (its text is this error's; not a separate cause).
+        error: std::io::Error,
     },
     /// Syntax, type, missing or unknown field: ron's message and position.
     #[error("{}:{line}:{column}: {message}", path.display())]
@@ -122,20 +144,17 @@ pub enum WorldError {
 }
 
 /// The folder a world file's relative file references (texture images) are resolved against:
-/// the file's own folder (`.` for a bare file name).
+/// the file's own folder (`.` for a bare file name). [`ResolvedWorld::assets`] says it for
+/// built-in worlds too.
 pub fn asset_dir(world_file: &Path) -> &Path {
     world_file.parent().unwrap_or(Path::new("."))
 }
 
 impl World {
-    /// Loads and validates a world file.
+    /// Loads and validates a world file, or a built-in world by name (as [`resolve`], which
+    /// also gives the world's assets and its [`WorldRef`]).
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        World::from_ron_str(&text, path)
+        resolve(path).map(|r| r.world)
     }
 
     /// Parses and validates world text; `path` names it in errors.

@@ -57,7 +57,7 @@ impl ZenithSource for DirSource {
                 frames: self.files.len() as u32,
             });
         };
-        let image = image::open(path)
+        let image = crate::image_file::open(path)
             .map_err(|e| ZenithError::File {
                 path: path.clone(),
                 reason: e.to_string(),

@@ -71,6 +71,9 @@ pub enum ZenithError {
     /// The source kind is not available in this build or at this point.
     #[error("{0}")]
     Unavailable(String),
+    /// The world of the `sim` source was refused.
+    #[error(transparent)]
+    World(#[from] crate::world::WorldError),
 }
 
 /// A source of zenith frames.

@@ -2,11 +2,9 @@
 //! robot stands at its (perturbed) start pose; each frame advances simulated time by one camera
 //! frame (1/30 s), so the gait's sway, the light schedule and the occluders move as in a run.
 
-use std::path::Path;
-
 use super::{ZenithError, ZenithFrame, ZenithSource};
 use crate::sim_robot::SimRobot;
-use crate::world::World;
+use crate::world::{Assets, World};
 
 /// The renderer's zenith view of a standing robot.
 pub struct SimZenith {
@@ -26,11 +24,10 @@ fn unavailable(e: impl std::fmt::Display) -> ZenithError {
 }
 
 impl SimZenith {
-    /// Builds the simulator and the renderer for `world` (texture files relative to
-    /// `world_dir`).
-    pub fn open(world: &World, world_dir: &Path, seed: u64) -> Result<Self, ZenithError> {
+    /// Builds the simulator and the renderer for `world` (texture files read from `assets`).
+    pub fn open(world: &World, assets: impl Into<Assets>, seed: u64) -> Result<Self, ZenithError> {
         Ok(Self {
-            robot: SimRobot::rendering(world, world_dir, seed).map_err(unavailable)?,
+            robot: SimRobot::rendering(world, assets, seed).map_err(unavailable)?,
             started: false,
         })
     }

@@ -44,7 +44,7 @@ pub enum LinkError {
         error: DecodeError,
     },
     /// A value could not be encoded.
-    #[error("{0}")]
+    #[error(transparent)]
     Encode(#[from] EncodeError),
     /// An answer did not come in time.
     #[error("{server} server: no {what} within {waited:?}")]

@@ -184,9 +184,14 @@ impl TextureImage {
         }
     }
 
-    /// Loads an image file (PNG, JPEG, …; taken as sRGB) with its mip chain.
-    pub(crate) fn load(path: &Path, max_dimension: u32) -> Result<TextureImage, RenderError> {
-        let image = image::open(path).map_err(|e| RenderError::TextureFile {
+    /// Decodes an image file's bytes (PNG, JPEG, …; taken as sRGB) with its mip chain; `path`
+    /// names it in errors.
+    pub(crate) fn decode(
+        path: &Path,
+        bytes: &[u8],
+        max_dimension: u32,
+    ) -> Result<TextureImage, RenderError> {
+        let image = crate::image_file::decode(bytes).map_err(|e| RenderError::TextureFile {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
