@@ -56,7 +56,9 @@ fn every_command_runs_outside_the_repository_with_the_built_in_worlds() {
         assert!(s["outcome"].is_string(), "{s}");
 
         let png = format!("{world}.png");
-        let mut args = vec!["render", "--camera", "zenith", "--out", &png];
+        let mut args = vec![
+            "render", "--pose", "-1.2,0,0", "--camera", "zenith", "--out", &png,
+        ];
         args.extend(extra);
         run_in(here, &args);
         let image = image::open(here.join(&png)).unwrap();
