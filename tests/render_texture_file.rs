@@ -1,6 +1,7 @@
 //! Guards `Texture::File`: an image next to the world file is loaded (as sRGB), stretched over
-//! a wall face so that it reads left to right from in front, and a missing file is refused with
-//! an error naming it.
+//! a wall face so that it reads left to right from in front; a missing file is refused with an
+//! error naming it, an image over the decoder's memory limit with the size it claims and the
+//! limit.
 
 mod common;
 
@@ -61,6 +62,24 @@ fn a_missing_wall_image_is_refused_with_its_path() {
                     .contains(&dir.path().join("missing.png").display().to_string()),
                 "{e}"
             );
+        }
+        other => panic!("expected a texture-file error, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_wall_image_over_the_decoders_memory_limit_names_its_size_and_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    // A PNM header claiming 20000 × 20000 RGB pixels (1.1 GiB decoded), no pixels.
+    std::fs::write(dir.path().join("huge.ppm"), b"P6\n20000 20000\n255\n").unwrap();
+    let world = world_with_wall_texture(dir.path(), "huge.ppm");
+    let g = common::render::gpu();
+    match Renderer::new(&g.device, &g.queue, &world, dir.path()) {
+        Err(e @ RenderError::TextureFile { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("huge.ppm"), "{text}");
+            assert!(text.contains("20000×20000"), "{text}");
+            assert!(text.contains("memory limit of 512 MiB"), "{text}");
         }
         other => panic!("expected a texture-file error, got {other:?}"),
     }
