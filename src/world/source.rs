@@ -256,6 +256,19 @@ mod tests {
     }
 
     #[test]
+    fn built_in_assets_are_named_after_their_world_and_refuse_unknown_files() {
+        let assets = Assets::BuiltIn(&super::super::BUILT_IN_WORLDS[0]);
+        let poster = Path::new("poster.png");
+        assert_eq!(
+            assets.locate(poster),
+            Path::new("built-in:tmaze/poster.png")
+        );
+        let err = assets.read(poster).unwrap_err();
+        assert_eq!(err.kind(), std::io::ErrorKind::NotFound);
+        assert!(err.to_string().contains("\"tmaze\""), "{err}");
+    }
+
+    #[test]
     fn world_refs_serialise_as_the_summary_keys() {
         let r = resolve("tmaze").unwrap().world_ref;
         let json = serde_json::to_value(&r).unwrap();
