@@ -46,7 +46,7 @@ pub enum LinkError {
         error: DecodeError,
     },
     /// A value could not be encoded.
-    #[error("{0}")]
+    #[error(transparent)]
     Encode(#[from] EncodeError),
     /// An answer did not come in time.
     #[error("{server} server: no {what} within {}", secs(.waited))]
