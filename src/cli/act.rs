@@ -106,7 +106,7 @@ fn extent_text(action: Action, given: Option<f64>) -> String {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let extent = extent(args.action, args.extent)?;
     let resolved = world::resolve(&args.world)?;
-    let world = if args.no_noise {
+    let mut world = if args.no_noise {
         resolved.world.clone().without_noise()
     } else {
         resolved.world.clone()
