@@ -14,7 +14,8 @@
 //!
 //! Layering (see `ARCHITECTURE.md`): [`robot`] at the bottom; [`world`] → [`sim`] and [`render`]
 //! beside each other; [`sim_robot`] joins them behind the [`robot::Robot`] interface; [`vision`]
-//! and [`control`] depend only on [`robot`] types; [`cli`] and [`experiments`] sit on top.
+//! and [`control`] depend only on [`robot`] types; the zenith [`tracking`] and the [`reward`] on
+//! [`world`] and images only; [`cli`] and [`experiments`] sit on top.
 #![warn(missing_docs)]
 
 pub mod aibo_robot;
@@ -24,9 +25,11 @@ pub mod experiments;
 pub mod fake_aibo;
 pub mod recording;
 pub mod render;
+pub mod reward;
 pub mod robot;
 pub mod sim;
 pub mod sim_robot;
+pub mod tracking;
 pub mod vision;
 pub mod world;
 pub mod zenith;

@@ -30,11 +30,7 @@ use super::error::RenderError;
 use super::texture::{Canvas, Pattern, TextureImage, material_rng, paint};
 use crate::world::{Occluder, RobotBody, Texture, World};
 
-/// Height of the top of the robot's trunk box in the body frame (metres): the marker lies on it.
-pub const TRUNK_TOP_IN_BODY_M: f64 = 0.04;
-
-/// Height of the goal landmark's patches above the plot (metres), clear of the grass.
-pub const GOAL_HEIGHT_M: f64 = 0.002;
+pub use crate::world::{GOAL_HEIGHT_M, TRUNK_TOP_IN_BODY_M};
 
 /// The marker's red patch (linear RGB).
 pub const MARKER_RED: [f32; 3] = [1.0, 0.0, 0.0];
@@ -60,13 +56,11 @@ const LAB_FLOOR_TEXELS: usize = 512;
 const LAB_CEILING_PERIOD_M: f64 = 2.4;
 const LAB_CEILING_TEXELS: usize = 256;
 
-/// The centres of the marker's red (rear) and blue (front) patches in the body frame.
+/// The centres of the marker's red (rear) and blue (front) patches in the body frame (the one
+/// definition is `world::marker_centres_in_body`, which the tracker measures against).
 pub fn marker_centres_in_body(body: &RobotBody) -> (Point3<f64>, Point3<f64>) {
-    let z = TRUNK_TOP_IN_BODY_M + 0.001;
-    (
-        Point3::new(-body.marker.red_offset_m, 0.0, z),
-        Point3::new(body.marker.blue_offset_m, 0.0, z),
-    )
+    let (red, blue) = crate::world::marker_centres_in_body(body);
+    (Point3::from(red), Point3::from(blue))
 }
 
 /// A flat square drawn in both cameras: a calibration target (and the geometry tests' marker).

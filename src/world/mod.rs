@@ -3,7 +3,7 @@
 //! A world file deserialises straight into [`World`] and the simulator's own parameter structs
 //! (no parallel schema). Rules:
 //! - every top-level section is required (a parameter section may be written `()` to take all its
-//!   defaults);
+//!   defaults), except `tracker` and `reward`, which may be left out;
 //! - fields inside a parameter section take their documented defaults when left out;
 //! - unknown fields are errors;
 //! - angles are written as `*_deg` fields and converted to radians at load.
@@ -24,6 +24,7 @@ mod camera;
 mod fnv;
 mod geometry;
 mod robot_params;
+mod tracking;
 mod units;
 mod validate;
 
@@ -32,6 +33,9 @@ pub use camera::{RobotCamera, ZenithCamera};
 pub use geometry::{Goal, Plot, StartPose, Wall, Workspace};
 pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
+};
+pub use tracking::{
+    GOAL_HEIGHT_M, RewardParams, TRUNK_TOP_IN_BODY_M, TrackerParams, marker_centres_in_body,
 };
 pub use validate::InvalidField;
 
@@ -84,6 +88,12 @@ pub struct World {
     pub sensors: SensorParams,
     /// Fixed-step physics.
     pub physics: PhysicsParams,
+    /// The zenith tracker (optional section; default: [`TrackerParams::default`]).
+    #[serde(default)]
+    pub tracker: TrackerParams,
+    /// The reward's radius and weights (optional section; default: [`RewardParams::default`]).
+    #[serde(default)]
+    pub reward: RewardParams,
 }
 
 /// Why a world file was refused.

@@ -52,6 +52,8 @@ pub(super) fn validate(w: &World) -> Check {
     head(w)?;
     sensors(w)?;
     physics(w)?;
+    tracker(w)?;
+    reward(w)?;
     Ok(())
 }
 
@@ -530,6 +532,51 @@ fn physics(w: &World) -> Check {
 }
 
 // --- helpers --------------------------------------------------------------------------------
+
+fn tracker(w: &World) -> Check {
+    let t = &w.tracker;
+    unit_interval("tracker.value_min", t.value_min)?;
+    unit_interval("tracker.saturation_min", t.saturation_min)?;
+    for (name, (a, b)) in [
+        ("tracker.red_hue_deg", t.red_hue_rad),
+        ("tracker.blue_hue_deg", t.blue_hue_rad),
+    ] {
+        angle_within(name, a, 360.0)?;
+        angle_within(name, b, 360.0)?;
+    }
+    let (lo, hi) = t.area_ratio;
+    positive("tracker.area_ratio", lo)?;
+    if !(hi.is_finite() && hi > lo) {
+        return fail(
+            "tracker.area_ratio",
+            format!("must be an increasing pair, got ({lo}, {hi})"),
+        );
+    }
+    positive("tracker.spacing_tolerance", t.spacing_tolerance)?;
+    at_most("tracker.spacing_tolerance", t.spacing_tolerance, 0.9)?;
+    pixels("tracker.roi_width_px", t.roi_width_px)?;
+    pixels("tracker.roi_height_px", t.roi_height_px)?;
+    positive("tracker.uncertainty_growth_m", t.uncertainty_growth_m)?;
+    non_negative("tracker.max_uncertainty_m", t.max_uncertainty_m)
+}
+
+fn reward(w: &World) -> Check {
+    let r = &w.reward;
+    positive("reward.goal_radius_m", r.goal_radius_m)?;
+    non_negative("reward.distance_weight_per_m", r.distance_weight_per_m)?;
+    non_negative("reward.heading_weight", r.heading_weight)?;
+    non_negative("reward.distance_cap_m", r.distance_cap_m)?;
+    let most = r.distance_weight_per_m * r.distance_cap_m + r.heading_weight;
+    if most > 1.0 + 1e-9 {
+        return fail(
+            "reward",
+            format!(
+                "distance_weight_per_m × distance_cap_m + heading_weight must be at most 1 (so that every reward lies in [−1, 1]), got {most}"
+            ),
+        );
+    }
+    Ok(())
+}
 
 fn fail(field: &str, message: impl Into<String>) -> Check {
     Err(InvalidField {

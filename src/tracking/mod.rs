@@ -1,0 +1,412 @@
+//! The zenith tracker (thesis §2.5, §3.4, Figure 3.10): where the robot and the goal are in the
+//! overhead camera's image, for the reward.
+//!
+//! It takes any RGB frame of the world's zenith camera size (480×360), rendered or from a
+//! webcam, so the same code runs in the lab on the real overhead camera. The learning's reward
+//! comes from it, never from the simulator's ground truth (which only scores it).
+//!
+//! ```text
+//!   frame ─▶ search window: the 120×120 ROI around the last robot position, else the whole frame
+//!         ─▶ segment: HSV, importance image, red/blue hue bands, connected components, regions
+//!         ─▶ markers: area filter, distance filter ─▶ robot pair (red rear, blue head) | goal square
+//!         ─▶ anti-error layer: pair ─▶ found | biggest red + blue near the last ─▶ recovered
+//!                               | the last position while the uncertainty grows ─▶ held | lost
+//!         ─▶ Track: body origin (each patch back-projected at its own height), heading, goal,
+//!                   distance, ϕ ∈ [0, π], inside the workspace, status
+//! ```
+//!
+//! Departures from the thesis: the outputs correct the perspective (§3.4 judged it "not enough
+//! severe"; at the plot's edge a floor-plane projection is off by about 9 cm); the anti-error
+//! layer's fallback must still find a red and a blue region at roughly the marker's spacing
+//! (one colour alone gives no heading); a frame in which neither the ROI nor the whole image
+//! shows a pair holds the last position for at most `max_uncertainty_m / uncertainty_growth_m`
+//! frames. The goal is searched on whole frames until found, then kept for the episode.
+//!
+//! This module depends on `world` and images only.
+
+mod annotate;
+mod geometry;
+mod markers;
+mod segment;
+
+pub use annotate::annotate;
+pub use geometry::{PlotPoint, ZenithGeometry};
+pub use markers::{GoalFix, MarkerPair, find_goal, find_marker, recover_marker};
+pub use segment::{MarkerColour, Region, Segmenter, Window};
+
+pub use crate::world::TrackerParams;
+
+use crate::world::{Workspace, World};
+
+/// What the tracker made of a frame (thesis §3.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum TrackStatus {
+    /// The marker's red–blue pair was found (a detection).
+    Found,
+    /// The pair was not found, but the biggest red and blue regions near the last position were
+    /// taken for it (the anti-error layer; a detection).
+    Recovered,
+    /// Nothing usable was seen: the last detection is repeated while its uncertainty grows (not
+    /// a detection).
+    Held,
+    /// The robot is not in the image (or the frame was unusable): no position at all, never a
+    /// guess.
+    Lost,
+}
+
+impl TrackStatus {
+    /// `"found"`, `"recovered"`, `"held"` or `"lost"` (the JSON's and the logs' spelling).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            TrackStatus::Found => "found",
+            TrackStatus::Recovered => "recovered",
+            TrackStatus::Held => "held",
+            TrackStatus::Lost => "lost",
+        }
+    }
+
+    /// Whether the status is a detection (`found` or `recovered`).
+    pub fn is_detection(&self) -> bool {
+        matches!(self, TrackStatus::Found | TrackStatus::Recovered)
+    }
+}
+
+impl std::fmt::Display for TrackStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The robot as tracked: its body origin (Tekkotsu's base frame, as `trajectory.csv`'s
+/// `x_m, y_m`) in the image and on the plot, and its heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotTrack {
+    /// The body origin's image position u (pixels): the origin, at its height above the plot,
+    /// projected through the zenith camera.
+    pub x_px: f64,
+    /// The body origin's image position v (pixels).
+    pub y_px: f64,
+    /// The body origin's world x (metres).
+    pub x_m: f64,
+    /// The body origin's world y (metres).
+    pub y_m: f64,
+    /// Heading, counter-clockwise from +x (radians, in (−π, π]).
+    pub heading_rad: f64,
+}
+
+/// The goal landmark as tracked: its centre in the image and on the plot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalTrack {
+    /// Centre u (pixels).
+    pub x_px: f64,
+    /// Centre v (pixels).
+    pub y_px: f64,
+    /// Centre world x (metres).
+    pub x_m: f64,
+    /// Centre world y (metres).
+    pub y_m: f64,
+}
+
+/// The tracker's output for one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track {
+    /// What the tracker made of the frame.
+    pub status: TrackStatus,
+    /// The robot (`None` when lost).
+    pub robot: Option<RobotTrack>,
+    /// The goal (`None` until found in an episode).
+    pub goal: Option<GoalTrack>,
+    /// Distance from the body origin to the goal's centre (metres), with both known.
+    pub distance_m: Option<f64>,
+    /// The angle ϕ ∈ [0, π] between the heading and the line from the robot to the goal
+    /// (thesis Figure 3.10), with both known.
+    pub phi_rad: Option<f64>,
+    /// Whether the body origin lies inside the world's workspace, with the robot known.
+    pub in_workspace: Option<bool>,
+}
+
+impl Track {
+    /// A track with the robot lost and the goal as given.
+    pub fn lost(goal: Option<GoalTrack>) -> Track {
+        Track {
+            status: TrackStatus::Lost,
+            robot: None,
+            goal,
+            distance_m: None,
+            phi_rad: None,
+            in_workspace: None,
+        }
+    }
+
+    /// A track of `robot` (with `status`) and `goal`, its derived fields computed.
+    pub fn of(
+        status: TrackStatus,
+        robot: RobotTrack,
+        goal: Option<GoalTrack>,
+        workspace: &Workspace,
+    ) -> Track {
+        let (distance_m, phi_rad) = match goal {
+            Some(g) => {
+                let (dx, dy) = (g.x_m - robot.x_m, g.y_m - robot.y_m);
+                let bearing = libm::atan2(dy, dx);
+                (
+                    Some((dx * dx + dy * dy).sqrt()),
+                    Some(wrap_angle(bearing - robot.heading_rad).abs()),
+                )
+            }
+            None => (None, None),
+        };
+        Track {
+            status,
+            robot: Some(robot),
+            goal,
+            distance_m,
+            phi_rad,
+            in_workspace: Some(workspace.contains(robot.x_m, robot.y_m)),
+        }
+    }
+
+    /// The JSON of `aibo-nav track`: `robot` (`{x_px, y_px, x_m, y_m, heading_deg}` or `null`),
+    /// `goal` (`{x_px, y_px, x_m, y_m}` or `null`), `distance_m`, `phi_deg`, `in_workspace`,
+    /// `status`. Pixels rounded to 0.01, metres to 0.1 mm, degrees to 0.01.
+    pub fn to_json(&self) -> serde_json::Value {
+        let r = |v: f64, step: f64| (v / step).round() * step;
+        let px = |v: f64| r(v, 0.01);
+        let m = |v: f64| r(v, 0.0001);
+        let deg = |v: f64| r(v.to_degrees(), 0.01);
+        serde_json::json!({
+            "robot": self.robot.map(|t| serde_json::json!({
+                "x_px": px(t.x_px), "y_px": px(t.y_px), "x_m": m(t.x_m), "y_m": m(t.y_m),
+                "heading_deg": deg(t.heading_rad),
+            })),
+            "goal": self.goal.map(|g| serde_json::json!({
+                "x_px": px(g.x_px), "y_px": px(g.y_px), "x_m": m(g.x_m), "y_m": m(g.y_m),
+            })),
+            "distance_m": self.distance_m.map(m),
+            "phi_deg": self.phi_rad.map(deg),
+            "in_workspace": self.in_workspace,
+            "status": self.status.as_str(),
+        })
+    }
+}
+
+/// An angle wrapped to (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    let w = a.rem_euclid(std::f64::consts::TAU);
+    if w > std::f64::consts::PI {
+        w - std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
+/// Why the tracker cannot be built, or cannot use a frame.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackerError {
+    /// A parameter is unusable.
+    #[error("tracker.{field}: {message}")]
+    Invalid {
+        /// The field of the world's `tracker` (or `zenith_camera`) section.
+        field: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+    /// The frame is not of the zenith camera's size.
+    #[error("a {found_width}×{found_height} frame, but the zenith camera is {width}×{height}")]
+    FrameSize {
+        /// The camera's width.
+        width: u32,
+        /// The camera's height.
+        height: u32,
+        /// The frame's width.
+        found_width: u32,
+        /// The frame's height.
+        found_height: u32,
+    },
+}
+
+/// The zenith tracker of one world: its parameters, the camera model, and what it remembers
+/// within an episode (the goal, the last detection, the uncertainty).
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    params: TrackerParams,
+    geometry: ZenithGeometry,
+    workspace: Workspace,
+    segmenter: Segmenter,
+    goal: Option<GoalTrack>,
+    /// The last detection and where it was.
+    last: Option<RobotTrack>,
+    uncertainty_m: f64,
+    /// The window searched first in the last frame (the ROI), if any.
+    roi: Option<Window>,
+}
+
+impl Tracker {
+    /// The tracker of `world` (its `tracker` section, zenith camera, robot marker, goal pattern
+    /// and workspace).
+    pub fn new(world: &World) -> Result<Tracker, TrackerError> {
+        let p = &world.tracker;
+        let invalid = |field, message: &str| TrackerError::Invalid {
+            field,
+            message: message.to_string(),
+        };
+        if world.zenith_camera.width == 0 || world.zenith_camera.height == 0 {
+            return Err(invalid("zenith_camera", "the image has no pixels"));
+        }
+        if p.roi_width_px == 0 || p.roi_height_px == 0 {
+            return Err(invalid("roi_width_px", "the region of interest has no pixels"));
+        }
+        if !(p.uncertainty_growth_m > 0.0) {
+            return Err(invalid("uncertainty_growth_m", "must be positive"));
+        }
+        if !(p.area_ratio.0 > 0.0 && p.area_ratio.1 > p.area_ratio.0) {
+            return Err(invalid("area_ratio", "must be an increasing pair of positive fractions"));
+        }
+        Ok(Tracker {
+            params: p.clone(),
+            geometry: ZenithGeometry::new(world),
+            workspace: world.workspace.clone(),
+            segmenter: Segmenter::new(p),
+            goal: None,
+            last: None,
+            uncertainty_m: 0.0,
+            roi: None,
+        })
+    }
+
+    /// A new episode: forgets the ROI, the goal and the last detection.
+    pub fn reset(&mut self) {
+        self.goal = None;
+        self.last = None;
+        self.uncertainty_m = 0.0;
+        self.roi = None;
+    }
+
+    /// Tracks one frame; a frame of the wrong size gives a `lost` track (and changes nothing).
+    pub fn track(&mut self, frame: &image::RgbImage) -> Track {
+        self.try_track(frame)
+            .unwrap_or_else(|_| Track::lost(self.goal))
+    }
+
+    /// Tracks one frame, or says why it cannot be used.
+    pub fn try_track(&mut self, frame: &image::RgbImage) -> Result<Track, TrackerError> {
+        let g = &self.geometry;
+        if frame.dimensions() != (g.width, g.height) {
+            return Err(TrackerError::FrameSize {
+                width: g.width,
+                height: g.height,
+                found_width: frame.width(),
+                found_height: frame.height(),
+            });
+        }
+        Ok(self.track_frame(frame))
+    }
+
+    fn track_frame(&mut self, frame: &image::RgbImage) -> Track {
+        let (w, h) = (self.geometry.width, self.geometry.height);
+        let p = &self.params;
+        let last_origin = self.last.map(|t| PlotPoint {
+            x_m: t.x_m,
+            y_m: t.y_m,
+        });
+        let reach_m = (p.roi_width_px.min(p.roi_height_px) as f64 / 2.0)
+            / self.geometry.pixels_per_m(self.geometry.body_height_m);
+        // 1. The region of interest around the last detection (once the goal is known: until
+        //    then every frame is searched whole for it).
+        self.roi = match (p.use_roi, self.last, self.goal) {
+            (true, Some(t), Some(_)) => Some(Window::centred(
+                t.x_px,
+                t.y_px,
+                p.roi_width_px,
+                p.roi_height_px,
+                w,
+                h,
+            )),
+            _ => None,
+        };
+        let mut result: Option<(TrackStatus, MarkerPair)> = None;
+        if let Some(roi) = self.roi {
+            let regions = self.segmenter.regions(frame, roi);
+            result = find_marker(p, &self.geometry, &regions, last_origin)
+                .map(|m| (TrackStatus::Found, m))
+                .or_else(|| {
+                    let last = last_origin?;
+                    recover_marker(p, &self.geometry, &regions, last, reach_m)
+                        .map(|m| (TrackStatus::Recovered, m))
+                });
+        }
+        // 2. The whole frame: the first frames, the goal's search, and the fallback.
+        if result.is_none() {
+            let regions = self.segmenter.regions(frame, Window::full(w, h));
+            if self.goal.is_none() {
+                self.goal = find_goal(p, &self.geometry, &regions).map(|f| GoalTrack {
+                    x_px: f.u,
+                    y_px: f.v,
+                    x_m: f.centre.x_m,
+                    y_m: f.centre.y_m,
+                });
+            }
+            result = find_marker(p, &self.geometry, &regions, last_origin)
+                .map(|m| (TrackStatus::Found, m))
+                .or_else(|| {
+                    // The ROI already had its chance to recover.
+                    if self.roi.is_some() {
+                        return None;
+                    }
+                    let last = last_origin?;
+                    recover_marker(p, &self.geometry, &regions, last, reach_m)
+                        .map(|m| (TrackStatus::Recovered, m))
+                });
+        }
+        // 3. The anti-error layer's last resort: hold, then lose.
+        match result {
+            Some((status, m)) => {
+                let (x_px, y_px) =
+                    self.geometry
+                        .project(m.origin.x_m, m.origin.y_m, self.geometry.body_height_m);
+                let robot = RobotTrack {
+                    x_px,
+                    y_px,
+                    x_m: m.origin.x_m,
+                    y_m: m.origin.y_m,
+                    heading_rad: m.heading_rad,
+                };
+                self.last = Some(robot);
+                self.uncertainty_m = 0.0;
+                Track::of(status, robot, self.goal, &self.workspace)
+            }
+            None => match self.last {
+                Some(robot) if self.uncertainty_m + p.uncertainty_growth_m <= p.max_uncertainty_m + 1e-12 => {
+                    self.uncertainty_m += p.uncertainty_growth_m;
+                    Track::of(TrackStatus::Held, robot, self.goal, &self.workspace)
+                }
+                _ => {
+                    self.last = None;
+                    self.uncertainty_m = 0.0;
+                    Track::lost(self.goal)
+                }
+            },
+        }
+    }
+
+    /// The window searched first in the last frame (the ROI around the last detection), or
+    /// `None` where the whole frame was searched first.
+    pub fn roi(&self) -> Option<Window> {
+        self.roi
+    }
+
+    /// The uncertainty of a held position (metres; 0 after a detection).
+    pub fn uncertainty_m(&self) -> f64 {
+        self.uncertainty_m
+    }
+
+    /// The camera model and marker geometry the tracker measures with.
+    pub fn geometry(&self) -> &ZenithGeometry {
+        &self.geometry
+    }
+
+    /// The tracker's parameters.
+    pub fn params(&self) -> &TrackerParams {
+        &self.params
+    }
+}
