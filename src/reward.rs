@@ -56,10 +56,7 @@ pub struct Reward {
 /// Whether the track shows the goal reached: the robot's body origin within `goal_radius_m` of
 /// the goal's centre (the robot not lost).
 pub fn goal_reached(params: &RewardParams, track: &Track) -> bool {
-    track.status != TrackStatus::Lost
-        && track
-            .distance_m
-            .is_some_and(|d| d <= params.goal_radius_m)
+    track.status != TrackStatus::Lost && track.distance_m.is_some_and(|d| d <= params.goal_radius_m)
 }
 
 /// Whether the track shows the robot outside the workspace (the robot not lost).
@@ -81,8 +78,10 @@ pub fn potential(params: &RewardParams, track: &Track) -> f64 {
         return 0.0;
     }
     match (track.distance_m, track.phi_rad) {
-        (Some(d), Some(phi)) => -(params.distance_weight_per_m * d.min(params.distance_cap_m)
-            + params.heading_weight * phi / std::f64::consts::PI),
+        (Some(d), Some(phi)) => {
+            -(params.distance_weight_per_m * d.min(params.distance_cap_m)
+                + params.heading_weight * phi / std::f64::consts::PI)
+        }
         _ => 0.0,
     }
 }

@@ -13,6 +13,7 @@ mod fake_aibo;
 mod features;
 mod gray_image;
 pub mod render;
+mod track;
 mod vision;
 mod zenith_grab;
 
@@ -50,6 +51,9 @@ pub enum Command {
     ZenithGrab(zenith_grab::Args),
     /// Render one frame of the robot camera or the zenith camera at a given pose.
     Render(render::Args),
+    /// Track the robot and the goal in an overhead image, or in a stream of them (the zenith
+    /// tracker of the reward).
+    Track(track::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -65,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::FakeAibo(args) => fake_aibo::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
         Command::Render(args) => render::run(args),
+        Command::Track(args) => track::run(args),
     };
     match result {
         Ok(code) => code,

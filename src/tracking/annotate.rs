@@ -63,7 +63,12 @@ pub fn annotate(frame: &RgbImage, track: &Track, roi: Option<Window>) -> RgbImag
             // Barbs at ±150° from the arrow's direction.
             let (c, s) = (150f32.to_radians().cos(), side * 150f32.to_radians().sin());
             let (bu, bv) = (du * c - dv * s, du * s + dv * c);
-            thick_line(&mut image, tip, (tip.0 + 8.0 * bu, tip.1 + 8.0 * bv), YELLOW);
+            thick_line(
+                &mut image,
+                tip,
+                (tip.0 + 8.0 * bu, tip.1 + 8.0 * bv),
+                YELLOW,
+            );
         }
         cross(&mut image, r.x_px, r.y_px);
     }

@@ -139,7 +139,11 @@ impl ZenithGeometry {
     /// The body pose (origin on the plot, heading in radians) from the image centroids of the
     /// red and blue patches, each back-projected at its own height. `None` when the two
     /// coincide.
-    pub fn body_from_patches(&self, red_px: (f64, f64), blue_px: (f64, f64)) -> Option<(PlotPoint, f64)> {
+    pub fn body_from_patches(
+        &self,
+        red_px: (f64, f64),
+        blue_px: (f64, f64),
+    ) -> Option<(PlotPoint, f64)> {
         let r = self.back_project(red_px.0, red_px.1, self.red_height_m);
         let b = self.back_project(blue_px.0, blue_px.1, self.blue_height_m);
         let (dx, dy) = (b.x_m - r.x_m, b.y_m - r.y_m);
@@ -177,9 +181,15 @@ mod tests {
 
     #[test]
     fn the_red_patch_rides_higher_than_the_blue_one_on_the_pitched_trunk() {
-        let g = ZenithGeometry::new(&World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap());
+        let g = ZenithGeometry::new(
+            &World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap(),
+        );
         assert!((g.red_height_m - 0.1597).abs() < 1e-3, "{}", g.red_height_m);
-        assert!((g.blue_height_m - 0.1285).abs() < 1e-3, "{}", g.blue_height_m);
+        assert!(
+            (g.blue_height_m - 0.1285).abs() < 1e-3,
+            "{}",
+            g.blue_height_m
+        );
         assert!((g.marker_spacing_m() - 0.1467).abs() < 1e-3);
         // About 7.4 mm a pixel on the trunk's top.
         assert!((1.0 / g.pixels_per_m(0.16) - 0.0074).abs() < 2e-4);
@@ -187,7 +197,9 @@ mod tests {
 
     #[test]
     fn patches_of_a_body_back_project_to_that_body() {
-        let g = ZenithGeometry::new(&World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap());
+        let g = ZenithGeometry::new(
+            &World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap(),
+        );
         for (x, y, yaw) in [(0.0, 0.0, 0.0), (1.6, 1.1, 2.0), (-1.6, -1.15, -2.5)] {
             let (r, b) = g.patches_of_body(x, y, yaw);
             let (p, h) = g.body_from_patches(r, b).unwrap();
@@ -198,7 +210,9 @@ mod tests {
 
     #[test]
     fn a_floor_plane_projection_would_be_off_by_centimetres_at_the_plot_edge() {
-        let g = ZenithGeometry::new(&World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap());
+        let g = ZenithGeometry::new(
+            &World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/tmaze.ron")).unwrap(),
+        );
         let (r, b) = g.patches_of_body(1.6, 1.15, 0.0);
         let mid = ((r.0 + b.0) / 2.0, (r.1 + b.1) / 2.0);
         let floor = g.back_project(mid.0, mid.1, 0.0);

@@ -219,9 +219,11 @@ pub fn find_goal(
             continue;
         }
         let diagonal_everywhere = members.iter().all(|&a| {
-            members
-                .iter()
-                .any(|&b| b != a && cells[b].0.colour == cells[a].0.colour && apart(a, b, std::f64::consts::SQRT_2))
+            members.iter().any(|&b| {
+                b != a
+                    && cells[b].0.colour == cells[a].0.colour
+                    && apart(a, b, std::f64::consts::SQRT_2)
+            })
         });
         if !diagonal_everywhere {
             continue;

@@ -170,10 +170,12 @@ impl Track {
     /// `goal` (`{x_px, y_px, x_m, y_m}` or `null`), `distance_m`, `phi_deg`, `in_workspace`,
     /// `status`. Pixels rounded to 0.01, metres to 0.1 mm, degrees to 0.01.
     pub fn to_json(&self) -> serde_json::Value {
-        let r = |v: f64, step: f64| (v / step).round() * step;
-        let px = |v: f64| r(v, 0.01);
-        let m = |v: f64| r(v, 0.0001);
-        let deg = |v: f64| r(v.to_degrees(), 0.01);
+        // Dividing by the power of ten (not multiplying by its inverse) keeps the shortest
+        // decimal form: 1.1984, not 1.1984000000000001.
+        let r = |v: f64, per_unit: f64| (v * per_unit).round() / per_unit;
+        let px = |v: f64| r(v, 100.0);
+        let m = |v: f64| r(v, 10_000.0);
+        let deg = |v: f64| r(v.to_degrees(), 100.0);
         serde_json::json!({
             "robot": self.robot.map(|t| serde_json::json!({
                 "x_px": px(t.x_px), "y_px": px(t.y_px), "x_m": m(t.x_m), "y_m": m(t.y_m),
@@ -254,13 +256,19 @@ impl Tracker {
             return Err(invalid("zenith_camera", "the image has no pixels"));
         }
         if p.roi_width_px == 0 || p.roi_height_px == 0 {
-            return Err(invalid("roi_width_px", "the region of interest has no pixels"));
+            return Err(invalid(
+                "roi_width_px",
+                "the region of interest has no pixels",
+            ));
         }
         if !(p.uncertainty_growth_m > 0.0) {
             return Err(invalid("uncertainty_growth_m", "must be positive"));
         }
         if !(p.area_ratio.0 > 0.0 && p.area_ratio.1 > p.area_ratio.0) {
-            return Err(invalid("area_ratio", "must be an increasing pair of positive fractions"));
+            return Err(invalid(
+                "area_ratio",
+                "must be an increasing pair of positive fractions",
+            ));
         }
         Ok(Tracker {
             params: p.clone(),
@@ -376,7 +384,10 @@ impl Tracker {
                 Track::of(status, robot, self.goal, &self.workspace)
             }
             None => match self.last {
-                Some(robot) if self.uncertainty_m + p.uncertainty_growth_m <= p.max_uncertainty_m + 1e-12 => {
+                Some(robot)
+                    if self.uncertainty_m + p.uncertainty_growth_m
+                        <= p.max_uncertainty_m + 1e-12 =>
+                {
                     self.uncertainty_m += p.uncertainty_growth_m;
                     Track::of(TrackStatus::Held, robot, self.goal, &self.workspace)
                 }

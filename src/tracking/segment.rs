@@ -70,7 +70,14 @@ impl Window {
 
     /// A `width` × `height` window centred on (u, v), shifted to lie inside a `image_width` ×
     /// `image_height` image (and cut to it when larger).
-    pub fn centred(u: f64, v: f64, width: u32, height: u32, image_width: u32, image_height: u32) -> Window {
+    pub fn centred(
+        u: f64,
+        v: f64,
+        width: u32,
+        height: u32,
+        image_width: u32,
+        image_height: u32,
+    ) -> Window {
         let (w, h) = (width.min(image_width), height.min(image_height));
         let place = |c: f64, size: u32, limit: u32| -> u32 {
             let start = (c - size as f64 / 2.0).round();
@@ -102,7 +109,8 @@ struct HueBand {
 
 impl HueBand {
     fn from_rad((first, last): (f64, f64)) -> HueBand {
-        let sextant = |rad: f64| (rad.rem_euclid(std::f64::consts::TAU) * 3.0 / std::f64::consts::PI) as f32;
+        let sextant =
+            |rad: f64| (rad.rem_euclid(std::f64::consts::TAU) * 3.0 / std::f64::consts::PI) as f32;
         HueBand {
             first: sextant(first),
             last: sextant(last),
@@ -118,30 +126,17 @@ impl HueBand {
     }
 }
 
-/// The segmentation's thresholds, in the integer and sextant forms a pixel is tested in, and its
-/// buffers (kept between frames).
-#[derive(Debug, Clone)]
-pub struct Segmenter {
+/// The segmentation's thresholds, in the integer and sextant forms a pixel is tested in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Thresholds {
     value_min: u8,
     /// Saturation threshold × 256.
     saturation_min_256: u32,
     red: HueBand,
     blue: HueBand,
-    classes: GrayImage,
 }
 
-impl Segmenter {
-    /// The segmenter of the tracker's parameters.
-    pub fn new(params: &TrackerParams) -> Segmenter {
-        Segmenter {
-            value_min: (params.value_min * 255.0).round().clamp(0.0, 255.0) as u8,
-            saturation_min_256: (params.saturation_min * 256.0).round().clamp(0.0, 256.0) as u32,
-            red: HueBand::from_rad(params.red_hue_rad),
-            blue: HueBand::from_rad(params.blue_hue_rad),
-            classes: GrayImage::new(0, 0),
-        }
-    }
-
+impl Thresholds {
     /// The class of one sRGB pixel: none (not important, or neither hue), red or blue.
     #[inline]
     fn classify(&self, [r, g, b]: [u8; 3]) -> u8 {
@@ -170,6 +165,35 @@ impl Segmenter {
             NONE
         }
     }
+}
+
+/// The segmentation of the tracker's parameters, and its class image (kept between frames).
+#[derive(Debug, Clone)]
+pub struct Segmenter {
+    thresholds: Thresholds,
+    classes: GrayImage,
+}
+
+impl Segmenter {
+    /// The segmenter of the tracker's parameters.
+    pub fn new(params: &TrackerParams) -> Segmenter {
+        Segmenter {
+            thresholds: Thresholds {
+                value_min: (params.value_min * 255.0).round().clamp(0.0, 255.0) as u8,
+                saturation_min_256: (params.saturation_min * 256.0).round().clamp(0.0, 256.0)
+                    as u32,
+                red: HueBand::from_rad(params.red_hue_rad),
+                blue: HueBand::from_rad(params.blue_hue_rad),
+            },
+            classes: GrayImage::new(0, 0),
+        }
+    }
+
+    /// The class of one sRGB pixel (see [`Thresholds::classify`]).
+    #[cfg(test)]
+    fn classify(&self, rgb: [u8; 3]) -> u8 {
+        self.thresholds.classify(rgb)
+    }
 
     /// The red and blue regions of `window` in `image`, in the labelling's raster order.
     pub fn regions(&mut self, image: &RgbImage, window: Window) -> Vec<Region> {
@@ -178,6 +202,7 @@ impl Segmenter {
         }
         let stride = image.width() as usize * 3;
         let raw = image.as_raw();
+        let t = self.thresholds;
         let mut any = false;
         for j in 0..window.height {
             let row = (window.y0 + j) as usize * stride + window.x0 as usize * 3;
@@ -185,7 +210,7 @@ impl Segmenter {
             let out_start = j as usize * window.width as usize;
             let out = &mut self.classes.as_mut()[out_start..out_start + window.width as usize];
             for (o, p) in out.iter_mut().zip(src.chunks_exact(3)) {
-                *o = self.classify([p[0], p[1], p[2]]);
+                *o = t.classify([p[0], p[1], p[2]]);
                 any |= *o != NONE;
             }
         }
@@ -231,13 +256,15 @@ impl Segmenter {
     /// The class image of the last call to [`Segmenter::regions`] as an RGB picture (red, blue,
     /// black), for figures like the thesis's Figure 3.8.
     pub fn class_picture(&self) -> RgbImage {
-        RgbImage::from_fn(self.classes.width(), self.classes.height(), |i, j| {
-            match self.classes.get_pixel(i, j)[0] {
+        RgbImage::from_fn(
+            self.classes.width(),
+            self.classes.height(),
+            |i, j| match self.classes.get_pixel(i, j)[0] {
                 RED => image::Rgb([255, 0, 0]),
                 BLUE => image::Rgb([0, 0, 255]),
                 _ => image::Rgb([0, 0, 0]),
-            }
-        })
+            },
+        )
     }
 }
 
@@ -253,15 +280,27 @@ mod tests {
     fn saturated_red_and_blue_are_classified_and_grey_black_and_green_are_not() {
         let s = segmenter();
         assert_eq!(s.classify([255, 0, 0]), RED);
-        assert_eq!(s.classify([120, 10, 30]), RED, "a dark, slightly purple red");
+        assert_eq!(
+            s.classify([120, 10, 30]),
+            RED,
+            "a dark, slightly purple red"
+        );
         assert_eq!(s.classify([0, 0, 255]), BLUE);
         assert_eq!(s.classify([20, 60, 200]), BLUE);
         assert_eq!(s.classify([128, 128, 128]), NONE, "grey: no saturation");
-        assert_eq!(s.classify([200, 150, 150]), NONE, "pink: too little saturation");
+        assert_eq!(
+            s.classify([200, 150, 150]),
+            NONE,
+            "pink: too little saturation"
+        );
         assert_eq!(s.classify([20, 0, 0]), NONE, "black: too little value");
         assert_eq!(s.classify([40, 160, 30]), NONE, "grass");
         assert_eq!(s.classify([200, 200, 0]), NONE, "yellow");
-        assert_eq!(s.classify([255, 0, 255]), NONE, "magenta lies between the bands");
+        assert_eq!(
+            s.classify([255, 0, 255]),
+            NONE,
+            "magenta lies between the bands"
+        );
     }
 
     #[test]
@@ -274,7 +313,12 @@ mod tests {
                 img.put_pixel(i, j, image::Rgb([230, 10, 10]));
             }
         }
-        for (ci, cj, colour) in [(0, 0, [250, 0, 0]), (1, 1, [250, 0, 0]), (1, 0, [0, 0, 250]), (0, 1, [0, 0, 250])] {
+        for (ci, cj, colour) in [
+            (0, 0, [250, 0, 0]),
+            (1, 1, [250, 0, 0]),
+            (1, 0, [0, 0, 250]),
+            (0, 1, [0, 0, 250]),
+        ] {
             for i in 0..5 {
                 for j in 0..5 {
                     img.put_pixel(20 + ci * 5 + i, 10 + cj * 5 + j, image::Rgb(colour));
@@ -289,7 +333,12 @@ mod tests {
         assert!((block.u - 4.0).abs() < 1e-12 && (block.v - 6.5).abs() < 1e-12);
         assert!(regions[1..].iter().all(|r| r.area == 25));
         // The same through a window: full-image coordinates, only what lies inside.
-        let w = Window { x0: 1, y0: 4, width: 10, height: 10 };
+        let w = Window {
+            x0: 1,
+            y0: 4,
+            width: 10,
+            height: 10,
+        };
         let inside = s.regions(&img, w);
         assert_eq!(inside.len(), 1);
         assert!((inside[0].u - 4.0).abs() < 1e-12 && (inside[0].v - 6.5).abs() < 1e-12);
