@@ -14,6 +14,7 @@
 //!   correspondences (Table 4.1) · forward_matching (Table 4.2) · turn_matching (Table 4.4)
 //!   episode:      one action (control::ActionRunner) from the start pose ─▶ its true path
 //!   forward_control (Table 4.3) · turn_control (Table 4.5), closed vs open loop; paths, stats
+//!   tracking (Table 4.9): the zenith tracker, ROI vs full frame, clear vs occluded drives
 //! ```
 //!
 //! Everything but the `timing` key is a function of the world, the seed, `--quick` and
@@ -27,6 +28,7 @@ pub mod ground_truth;
 mod paths;
 pub mod sim_run;
 mod stats;
+mod tracking;
 pub mod turn_control;
 mod turn_matching;
 
@@ -116,6 +118,9 @@ pub enum ExperimentError {
     /// Encoding JSON.
     #[error(transparent)]
     Json(#[from] serde_json::Error),
+    /// The zenith tracker.
+    #[error(transparent)]
+    Tracker(#[from] crate::tracking::TrackerError),
 }
 
 /// An experiment of the registry.
@@ -155,6 +160,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         name: "turn-control",
         about: "Table 4.5: turns of ±20, ±45, ±90° in place, closed loop (head leads) and open loop",
         run: turn_control::run_experiment,
+    },
+    Experiment {
+        name: "tracking",
+        about: "Table 4.9: the zenith tracker with and without its ROI, clear and occluded drives",
+        run: tracking::run,
     },
 ];
 
