@@ -40,15 +40,11 @@ fn markers_are_found_where_the_renderer_put_them_from_the_centre_to_the_corners(
             .robot
             .unwrap_or_else(|| panic!("no robot at ({x}, {y}, {yaw_deg}°): {track:?}"));
         assert_eq!(track.status, TrackStatus::Found, "{track:?}");
-        let (u, v) = world
-            .zenith_camera
-            .project(x, y, world.robot.body_height_m);
+        let (u, v) = world.zenith_camera.project(x, y, world.robot.body_height_m);
         let px = ((robot.x_px - u).powi(2) + (robot.y_px - v).powi(2)).sqrt();
         let cm = ((robot.x_m - x).powi(2) + (robot.y_m - y).powi(2)).sqrt() * 100.0;
         let deg = (robot.heading_rad.to_degrees() - yaw_deg + 540.0).rem_euclid(360.0) - 180.0;
-        report += &format!(
-            "({x}, {y}, {yaw_deg}°): {px:.2} px, {cm:.2} cm, {deg:+.2}°\n"
-        );
+        report += &format!("({x}, {y}, {yaw_deg}°): {px:.2} px, {cm:.2} cm, {deg:+.2}°\n");
         worst_px = worst_px.max(px);
         worst_cm = worst_cm.max(cm);
         worst_deg = worst_deg.max(deg.abs());
@@ -71,10 +67,14 @@ fn the_goal_is_found_at_its_centre() {
         .unwrap();
     let track = Tracker::new(&world).unwrap().track(&frame);
     let goal = track.goal.expect("the goal is found");
-    let cm = ((goal.x_m - world.goal.x_m).powi(2) + (goal.y_m - world.goal.y_m).powi(2)).sqrt() * 100.0;
+    let cm =
+        ((goal.x_m - world.goal.x_m).powi(2) + (goal.y_m - world.goal.y_m).powi(2)).sqrt() * 100.0;
     assert!(cm < 1.0, "{cm:.2} cm: {goal:?}");
     let d = track.distance_m.unwrap();
-    assert!((d - (2.2f64.powi(2) + 0.85f64.powi(2)).sqrt()).abs() < 0.01, "{d}");
+    assert!(
+        (d - (2.2f64.powi(2) + 0.85f64.powi(2)).sqrt()).abs() < 0.01,
+        "{d}"
+    );
     // Facing +x, the goal lies atan(0.85 / 2.2) to the left.
     assert!((track.phi_rad.unwrap().to_degrees() - 21.1).abs() < 1.0);
     assert_eq!(track.in_workspace, Some(true));

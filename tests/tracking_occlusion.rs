@@ -23,8 +23,7 @@ fn an_occluder_over_the_robot_gives_held_then_lost_and_never_a_wrong_place() {
         path: vec![(1.0, x, -1.2), (7.0, x, 1.2)],
     });
     let g = common::render::gpu();
-    let mut renderer =
-        Renderer::new(&g.device, &g.queue, &world, common::render::repo()).unwrap();
+    let mut renderer = Renderer::new(&g.device, &g.queue, &world, common::render::repo()).unwrap();
     let mut tracker = Tracker::new(&world).unwrap();
     let body = common::render::body_at(&world, -0.5, 0.0, 20.0);
     let mut statuses = Vec::new();
@@ -97,10 +96,22 @@ fn a_frame_without_the_robot_is_lost_not_a_detection() {
         .unwrap();
     assert_eq!(tracker.track(&seen).status, TrackStatus::Found);
     let statuses: Vec<TrackStatus> = (0..15).map(|_| tracker.track(&frame).status).collect();
-    assert!(statuses[..10].iter().all(|s| *s == TrackStatus::Held), "{statuses:?}");
-    assert!(statuses[10..].iter().all(|s| *s == TrackStatus::Lost), "{statuses:?}");
+    assert!(
+        statuses[..10].iter().all(|s| *s == TrackStatus::Held),
+        "{statuses:?}"
+    );
+    assert!(
+        statuses[10..].iter().all(|s| *s == TrackStatus::Lost),
+        "{statuses:?}"
+    );
     // A frame of the wrong size is lost too, and says why through try_track.
     let small = image::RgbImage::new(240, 180);
     assert_eq!(tracker.track(&small).status, TrackStatus::Lost);
-    assert!(tracker.try_track(&small).unwrap_err().to_string().contains("240×180"));
+    assert!(
+        tracker
+            .try_track(&small)
+            .unwrap_err()
+            .to_string()
+            .contains("240×180")
+    );
 }

@@ -47,7 +47,10 @@ fn the_potential_is_higher_nearer_the_goal_and_facing_it() {
     assert!(reward(&p, &facing(-0.7, 0.85), &facing(-1.0, 0.85), 0.99).value < 0.0);
     assert!(reward(&p, &away, &facing_it, 0.99).value > 0.0);
     let r = reward(&p, &facing(-1.0, 0.85), &facing(-0.7, 0.85), 0.99);
-    assert!((r.value - 0.1).abs() < 0.02, "0.3 m straight at the goal: {r:?}");
+    assert!(
+        (r.value - 0.1).abs() < 0.02,
+        "0.3 m straight at the goal: {r:?}"
+    );
 }
 
 #[test]
@@ -74,7 +77,10 @@ fn the_workspace_penalty_fires_at_its_edge() {
     assert!(!r.left_workspace && r.value > -1.0, "{r:?}");
     let r = reward(&p, &before, &outside, 0.99);
     assert!(r.left_workspace && r.value == -1.0, "{r:?}");
-    assert!(r.shaping > 0.0, "the terminal shaping term is −Φ(s) ≥ 0: {r:?}");
+    assert!(
+        r.shaping > 0.0,
+        "the terminal shaping term is −Φ(s) ≥ 0: {r:?}"
+    );
 }
 
 #[test]

@@ -32,9 +32,13 @@ fn the_sections_are_read_when_given_and_checked() {
     assert_eq!(world.tracker.roi_height_px, 120, "the rest default");
     assert_eq!(world.reward.goal_radius_m, 0.25);
     let bad = with.replace("goal_radius_m: 0.25", "goal_radius_m: -1.0");
-    let err = World::from_ron_str(&bad, Path::new("w.ron")).unwrap_err().to_string();
+    let err = World::from_ron_str(&bad, Path::new("w.ron"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("reward.goal_radius_m"), "{err}");
     let unknown = with.replace("use_roi: false", "roi: false");
-    let err = World::from_ron_str(&unknown, Path::new("w.ron")).unwrap_err().to_string();
+    let err = World::from_ron_str(&unknown, Path::new("w.ron"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("w.ron:"), "{err}");
 }

@@ -22,7 +22,9 @@ use std::time::Instant;
 
 use serde_json::{Value, json};
 
-use super::{ExperimentError, ExperimentOptions, ExperimentReport, load_world, median, quantile, table};
+use super::{
+    ExperimentError, ExperimentOptions, ExperimentReport, load_world, median, quantile, table,
+};
 use crate::render::{Renderer, SceneState, request_device};
 use crate::robot::{GroundTruth, WalkCommand};
 use crate::sim::{Simulator, wrap_angle};
@@ -105,10 +107,16 @@ fn occluded_world(world: &World) -> World {
             path: vec![(16.0, hx0, hy_right), (19.0, hx1, hy_right)],
         },
     ]);
-    w.lighting.schedule = [(3.0, 0.6), (8.0, 0.35), (11.0, 1.25), (15.0, 0.5), (19.0, 1.0)]
-        .into_iter()
-        .map(|(t_s, scale)| LightChange { t_s, scale })
-        .collect();
+    w.lighting.schedule = [
+        (3.0, 0.6),
+        (8.0, 0.35),
+        (11.0, 1.25),
+        (15.0, 0.5),
+        (19.0, 1.0),
+    ]
+    .into_iter()
+    .map(|(t_s, scale)| LightChange { t_s, scale })
+    .collect();
     w
 }
 
@@ -163,7 +171,11 @@ impl Score {
     }
 
     fn heading_deg_median(&self) -> Option<f64> {
-        let v: Vec<f64> = self.heading_errors_rad.iter().map(|e| e.to_degrees()).collect();
+        let v: Vec<f64> = self
+            .heading_errors_rad
+            .iter()
+            .map(|e| e.to_degrees())
+            .collect();
         median(&v).map(|e| round(e, 100.0))
     }
 }
@@ -196,7 +208,8 @@ fn run_drive(
     for (seconds, cmd) in &drive.legs {
         commands.extend(std::iter::repeat_n(*cmd, (seconds * 30.0).round() as usize));
     }
-    let picture_frame = picture_at.map(|f| ((commands.len() as f64 * f) as usize / stride) * stride);
+    let picture_frame =
+        picture_at.map(|f| ((commands.len() as f64 * f) as usize / stride) * stride);
     for t in trackers.iter_mut() {
         t.reset();
     }
@@ -219,7 +232,8 @@ fn run_drive(
                 result.scores[i].add(&track, &truth, seconds);
                 if let (None, Some(g)) = (result.goal_errors_m[i], track.goal) {
                     result.goal_errors_m[i] = Some(
-                        ((g.x_m - world.goal.x_m).powi(2) + (g.y_m - world.goal.y_m).powi(2)).sqrt(),
+                        ((g.x_m - world.goal.x_m).powi(2) + (g.y_m - world.goal.y_m).powi(2))
+                            .sqrt(),
                     );
                 }
                 if i == 0 && picture_frame == Some(k) {
@@ -262,7 +276,15 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         for (d, drive) in drives.iter().enumerate() {
             let t0 = Instant::now();
             let want_picture = (kind == 0 && d == 0).then_some(0.8);
-            let r = run_drive(w, &mut renderer, &mut trackers, drive, options.seed, stride, want_picture)?;
+            let r = run_drive(
+                w,
+                &mut renderer,
+                &mut trackers,
+                drive,
+                options.seed,
+                stride,
+                want_picture,
+            )?;
             render_s += t0.elapsed().as_secs_f64();
             for mode in 0..2 {
                 let s = &mut scores[mode][kind];
@@ -298,7 +320,10 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         })
     };
     let speedup = |kind: usize| {
-        let (r, f) = (scores[0][kind].ms_per_frame(), scores[1][kind].ms_per_frame());
+        let (r, f) = (
+            scores[0][kind].ms_per_frame(),
+            scores[1][kind].ms_per_frame(),
+        );
         if r > 0.0 { round(f / r, 100.0) } else { 0.0 }
     };
     let goal_error_cm = goal_errors_m

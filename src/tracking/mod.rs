@@ -421,3 +421,140 @@ impl Tracker {
         &self.params
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world() -> World {
+        World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/empty.ron")).unwrap()
+    }
+
+    /// Paints a square of `side_px` turned by `yaw_rad` (on screen: counter-clockwise) centred on
+    /// (u, v): the pixels whose centres lie inside.
+    fn square(
+        img: &mut image::RgbImage,
+        (u, v): (f64, f64),
+        side_px: f64,
+        yaw_rad: f64,
+        rgb: [u8; 3],
+    ) {
+        let (c, s) = (yaw_rad.cos(), yaw_rad.sin());
+        let h = side_px / 2.0;
+        for j in 0..img.height() {
+            for i in 0..img.width() {
+                let (du, dv) = (i as f64 + 0.5 - u, j as f64 + 0.5 - v);
+                // Into the square's frame (v down, so the screen angle flips).
+                let (a, b) = (c * du - s * dv, s * du + c * dv);
+                if a.abs() <= h && b.abs() <= h {
+                    img.put_pixel(i, j, image::Rgb(rgb));
+                }
+            }
+        }
+    }
+
+    /// A grey frame with the marker of a robot at (x, y, yaw) painted where the geometry puts it.
+    fn synthetic(g: &ZenithGeometry, x: f64, y: f64, yaw: f64) -> image::RgbImage {
+        let mut img = image::RgbImage::from_pixel(g.width, g.height, image::Rgb([90, 110, 80]));
+        let (red, blue) = g.patches_of_body(x, y, yaw);
+        square(&mut img, red, g.red_area_px.sqrt(), yaw, [220, 20, 20]);
+        square(&mut img, blue, g.blue_area_px.sqrt(), yaw, [20, 30, 220]);
+        img
+    }
+
+    #[test]
+    fn painted_markers_are_found_within_a_pixel_and_three_degrees() {
+        let w = world();
+        let mut tracker = Tracker::new(&w).unwrap();
+        let g = tracker.geometry().clone();
+        for (x, y, yaw) in [
+            (0.0, 0.0, 0.3),
+            (1.5, -1.1, -2.0),
+            (-1.4, 1.0, 2.9),
+            (0.4, 0.2, -0.7),
+        ] {
+            tracker.reset();
+            let track = tracker.track(&synthetic(&g, x, y, yaw));
+            assert_eq!(track.status, TrackStatus::Found);
+            let r = track.robot.unwrap();
+            let (u, v) = g.project(x, y, g.body_height_m);
+            assert!(
+                ((r.x_px - u).powi(2) + (r.y_px - v).powi(2)).sqrt() < 1.0,
+                "{r:?}"
+            );
+            assert!(
+                wrap_angle(r.heading_rad - yaw).abs() < 3f64.to_radians(),
+                "{r:?}"
+            );
+            assert!(track.goal.is_none(), "no goal painted");
+        }
+    }
+
+    #[test]
+    fn the_roi_follows_the_robot_and_ignores_a_second_marker_elsewhere() {
+        let w = world();
+        let mut tracker = Tracker::new(&w).unwrap();
+        let g = tracker.geometry().clone();
+        // Paint the goal too, so the tracker moves on to its ROI after the first frame.
+        let mut first = synthetic(&g, -1.0, 0.0, 0.0);
+        let cell = (g.goal_cell_area_px).sqrt();
+        let (gu, gv) = g.project(w.goal.x_m, w.goal.y_m, crate::world::GOAL_HEIGHT_M);
+        for (ci, cj, rgb) in [
+            (0, 0, [230, 10, 10]),
+            (1, 1, [230, 10, 10]),
+            (1, 0, [10, 10, 230]),
+            (0, 1, [10, 10, 230]),
+        ] {
+            // Cell (i, j) at −x, −y first: image u grows with x, v shrinks with y.
+            let centre = (gu + (ci as f64 - 0.5) * cell, gv - (cj as f64 - 0.5) * cell);
+            square(&mut first, centre, cell - 0.01, 0.0, rgb);
+        }
+        let t0 = tracker.track(&first);
+        assert!(t0.goal.is_some(), "{t0:?}");
+        assert_eq!(tracker.roi(), None, "the first frame is searched whole");
+        // Next frame: the robot moved 2 cm; a second marker far away does not pull it there.
+        let mut next = synthetic(&g, -0.98, 0.0, 0.0);
+        let (r2, b2) = g.patches_of_body(1.0, -0.8, 1.0);
+        square(&mut next, r2, g.red_area_px.sqrt(), 1.0, [220, 20, 20]);
+        square(&mut next, b2, g.blue_area_px.sqrt(), 1.0, [20, 30, 220]);
+        let t1 = tracker.track(&next);
+        let roi = tracker.roi().expect("an ROI after a detection");
+        assert_eq!((roi.width, roi.height), (120, 120));
+        assert_eq!(t1.status, TrackStatus::Found);
+        assert!((t1.robot.unwrap().x_m + 0.98).abs() < 0.01, "{t1:?}");
+        assert!(t1.goal.is_some(), "the goal is kept");
+    }
+
+    #[test]
+    fn a_half_hidden_patch_is_recovered_and_nothing_at_all_is_held_then_lost() {
+        let w = world();
+        let mut tracker = Tracker::new(&w).unwrap();
+        let g = tracker.geometry().clone();
+        assert_eq!(
+            tracker.track(&synthetic(&g, 0.0, 0.0, 0.0)).status,
+            TrackStatus::Found
+        );
+        // Grey over the red patch's rear 70 %: too small for the area filter.
+        let mut img = synthetic(&g, 0.0, 0.0, 0.0);
+        let (red, _) = g.patches_of_body(0.0, 0.0, 0.0);
+        let side = g.red_area_px.sqrt();
+        square(
+            &mut img,
+            (red.0 - side / 4.0, red.1),
+            side * 0.9,
+            0.0,
+            [90, 90, 90],
+        );
+        let t = tracker.track(&img);
+        assert_eq!(t.status, TrackStatus::Recovered, "{t:?}");
+        assert!(t.robot.unwrap().x_m.abs() < 0.03);
+        let empty = image::RgbImage::from_pixel(g.width, g.height, image::Rgb([90, 110, 80]));
+        let statuses: Vec<TrackStatus> = (0..12).map(|_| tracker.track(&empty).status).collect();
+        assert!(
+            statuses[..10].iter().all(|s| *s == TrackStatus::Held),
+            "{statuses:?}"
+        );
+        assert_eq!(statuses[10], TrackStatus::Lost);
+        assert!((tracker.uncertainty_m()).abs() < 1e-12);
+    }
+}
