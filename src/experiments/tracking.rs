@@ -286,9 +286,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 want_picture,
             )?;
             render_s += t0.elapsed().as_secs_f64();
-            for mode in 0..2 {
-                let s = &mut scores[mode][kind];
-                let add = &r.scores[mode];
+            for (mode, (mode_scores, add)) in scores.iter_mut().zip(&r.scores).enumerate() {
+                let s = &mut mode_scores[kind];
                 s.frames += add.frames;
                 s.detections += add.detections;
                 s.false_detections += add.false_detections;

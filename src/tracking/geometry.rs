@@ -148,7 +148,8 @@ impl ZenithGeometry {
         let b = self.back_project(blue_px.0, blue_px.1, self.blue_height_m);
         let (dx, dy) = (b.x_m - r.x_m, b.y_m - r.y_m);
         let d = (dx * dx + dy * dy).sqrt();
-        if !(d > 1e-9) {
+        // Also refuses NaN.
+        if d.is_nan() || d <= 1e-9 {
             return None;
         }
         let (ex, ey) = (dx / d, dy / d);

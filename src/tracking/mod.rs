@@ -261,7 +261,7 @@ impl Tracker {
                 "the region of interest has no pixels",
             ));
         }
-        if !(p.uncertainty_growth_m > 0.0) {
+        if p.uncertainty_growth_m.is_nan() || p.uncertainty_growth_m <= 0.0 {
             return Err(invalid("uncertainty_growth_m", "must be positive"));
         }
         if !(p.area_ratio.0 > 0.0 && p.area_ratio.1 > p.area_ratio.0) {
