@@ -11,7 +11,7 @@
 //! The drives: down the stem, a quarter turn and up the left arm past the goal (`to_goal`), and
 //! the same into the right arm (`right_arm`; not in `--quick`). The occluded world adds to the
 //! shipped world two occluders that cross the robot's path (a person 1.6 m above the plot who
-//! hides it whole for about two seconds, a hand 1.2 m up that drifts over it) and a light
+//! hides it whole for about half a second, a hand 1.2 m up that drifts over it) and a light
 //! schedule that dims to 0.35 and brightens to 1.25. Both trackers see the same frames.
 //!
 //! A detection is `found` or `recovered`; a false detection is one more than 10 cm from the
