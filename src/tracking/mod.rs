@@ -557,4 +557,44 @@ mod tests {
         assert_eq!(statuses[10], TrackStatus::Lost);
         assert!((tracker.uncertainty_m()).abs() < 1e-12);
     }
+
+    #[test]
+    fn the_same_frames_give_the_same_tracks_bit_for_bit() {
+        let w = world();
+        let g = ZenithGeometry::new(&w);
+        let frames: Vec<image::RgbImage> = (0..5)
+            .map(|k| synthetic(&g, -0.5 + 0.013 * k as f64, 0.1, 0.2 * k as f64))
+            .collect();
+        let run = || {
+            let mut t = Tracker::new(&w).unwrap();
+            frames
+                .iter()
+                .map(|f| t.track(f).to_json().to_string())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(), run());
+        let json = Tracker::new(&w).unwrap().track(&frames[0]).to_json();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                "distance_m",
+                "goal",
+                "in_workspace",
+                "phi_deg",
+                "robot",
+                "status"
+            ]
+        );
+        assert_eq!(json["status"], "found");
+        assert!(json["goal"].is_null() && json["distance_m"].is_null());
+        for key in ["x_px", "y_px", "x_m", "y_m", "heading_deg"] {
+            assert!(json["robot"][key].is_f64(), "{key}: {json}");
+        }
+    }
 }
