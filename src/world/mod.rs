@@ -3,7 +3,7 @@
 //! A world file deserialises straight into [`World`] and the simulator's own parameter structs
 //! (no parallel schema). Rules:
 //! - every top-level section is required (a parameter section may be written `()` to take all its
-//!   defaults);
+//!   defaults), except `tracker` and `reward`, which may be left out;
 //! - fields inside a parameter section take their documented defaults when left out;
 //! - unknown fields are errors;
 //! - angles are written as `*_deg` fields and converted to radians at load.
@@ -31,6 +31,7 @@ mod fnv;
 mod geometry;
 mod robot_params;
 mod source;
+mod tracking;
 mod units;
 mod validate;
 
@@ -42,6 +43,9 @@ pub use robot_params::{
     HeadParams, IrSensor, PhysicsParams, RobotBody, SensorParams, WalkNoise, WalkParams,
 };
 pub use source::{Assets, ResolvedWorld, WorldRef, resolve, resolve_built_in};
+pub use tracking::{
+    GOAL_HEIGHT_M, RewardParams, TRUNK_TOP_IN_BODY_M, TrackerParams, marker_centres_in_body,
+};
 pub use validate::InvalidField;
 
 pub(crate) use fnv::fnv1a64;
@@ -93,6 +97,12 @@ pub struct World {
     pub sensors: SensorParams,
     /// Fixed-step physics.
     pub physics: PhysicsParams,
+    /// The zenith tracker (optional section; default: [`TrackerParams::default`]).
+    #[serde(default)]
+    pub tracker: TrackerParams,
+    /// The reward's radius and weights (optional section; default: [`RewardParams::default`]).
+    #[serde(default)]
+    pub reward: RewardParams,
 }
 
 /// Why a world file was refused.
