@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod aibo_robot;
+pub mod bovw;
 pub mod cli;
 pub mod control;
 pub mod experiments;

@@ -1,4 +1,5 @@
-//! `aibo-nav experiment NAME [--quick] [--runs N] [--seed S] [--out DIR]`: one of the thesis's
+//! `aibo-nav experiment NAME [--quick] [--runs N] [--seed S] [--out DIR] [--world W]
+//! [--world-dictionary W2] [--dictionary-seed S]`: one of the thesis's
 //! chapter-4 experiments in simulation, with ground truth. Prints a markdown table beside the
 //! thesis's figures (or, with `--json`, the JSON) and writes `DIR/NAME.json` with
 //! `{"ours", "thesis", "criterion", "timing"}` (the control experiments: the layout their issue
@@ -47,6 +48,13 @@ pub struct Args {
     /// The world file (RON).
     #[arg(long, default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
+    /// retrieval: build the dictionaries from this world's views instead (a dictionary carried
+    /// over between mazes).
+    #[arg(long, value_name = "W2")]
+    pub world_dictionary: Option<PathBuf>,
+    /// retrieval: the dictionaries' own seed (their views and k-means++ seeding).
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub dictionary_seed: u64,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
     pub json: bool,
@@ -60,6 +68,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         quick: args.quick,
         runs: args.runs,
+        world_dictionary: args.world_dictionary.clone(),
+        dictionary_seed: args.dictionary_seed,
     };
     let started = Instant::now();
     let report =

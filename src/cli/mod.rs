@@ -7,12 +7,14 @@ use clap::{Parser, Subcommand};
 mod act;
 mod backend;
 mod check_world;
+mod dictionary;
 mod drive;
 mod experiment;
 mod fake_aibo;
 mod features;
 mod gray_image;
 pub mod render;
+mod retrieve;
 mod vision;
 mod zenith_grab;
 
@@ -50,6 +52,11 @@ pub enum Command {
     ZenithGrab(zenith_grab::Args),
     /// Render one frame of the robot camera or the zenith camera at a given pose.
     Render(render::Args),
+    /// Build a Bag-of-Visual-Words dictionary from rendered views of a world (thesis §3.3).
+    Dictionary(dictionary::Args),
+    /// The images of a folder most similar to a query image (Bag-of-Visual-Words histograms,
+    /// cosine similarity; thesis Table 4.7).
+    Retrieve(retrieve::Args),
 }
 
 /// Parses the command line, runs the command, reports an error once.
@@ -65,6 +72,8 @@ pub fn main() -> ExitCode {
         Command::FakeAibo(args) => fake_aibo::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
         Command::Render(args) => render::run(args),
+        Command::Dictionary(args) => dictionary::run(args),
+        Command::Retrieve(args) => retrieve::run(args),
     };
     match result {
         Ok(code) => code,

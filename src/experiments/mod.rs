@@ -20,16 +20,20 @@
 //! `--runs`.
 
 mod correspondences;
+pub mod dictionary;
 mod episode;
 pub mod forward_control;
 mod forward_matching;
 pub mod ground_truth;
 mod paths;
+mod retrieval;
 pub mod sim_run;
 mod stats;
 pub mod turn_control;
 mod turn_matching;
+pub mod views;
 
+pub use dictionary::resolve_dictionary;
 pub use episode::{
     ControlConfig, Episode, EpisodeSpec, Prepared, action_params_for_world, prepare, run_episode,
 };
@@ -40,6 +44,7 @@ use std::path::PathBuf;
 
 use serde_json::Value;
 
+use crate::bovw::{BovwError, DictionaryError};
 use crate::recording::DriveError;
 use crate::render::RenderError;
 use crate::robot::RobotError;
@@ -59,6 +64,10 @@ pub struct ExperimentOptions {
     /// Runs (the control experiments: per mode, or per angle and mode); `None`: the
     /// experiment's default for `quick`.
     pub runs: Option<usize>,
+    /// The world whose views the dictionaries are built from (`retrieval`); `None`: `world`.
+    pub world_dictionary: Option<PathBuf>,
+    /// The dictionaries' own seed (`retrieval`; default 0).
+    pub dictionary_seed: u64,
 }
 
 /// An experiment's outcome.
@@ -116,6 +125,28 @@ pub enum ExperimentError {
     /// Encoding JSON.
     #[error(transparent)]
     Json(#[from] serde_json::Error),
+    /// A dictionary file.
+    #[error(transparent)]
+    Dictionary(#[from] DictionaryError),
+    /// The state encoder.
+    #[error(transparent)]
+    Bovw(#[from] BovwError),
+    /// A file the experiment reads (a world's texture, say) or a folder it makes.
+    #[error("{}: {source}", path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Neither `XDG_CACHE_HOME` nor `HOME` says where the dictionary cache is.
+    #[error(
+        "no cache folder for the default dictionary: set XDG_CACHE_HOME or HOME, or pass --dictionary FILE"
+    )]
+    NoCacheDir,
+    /// The world leaves no room for the views asked for.
+    #[error("{0}")]
+    Poses(String),
 }
 
 /// An experiment of the registry.
@@ -156,6 +187,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         about: "Table 4.5: turns of ±20, ±45, ±90° in place, closed loop (head leads) and open loop",
         run: turn_control::run_experiment,
     },
+    Experiment {
+        name: "retrieval",
+        about: "Tables 4.6–4.8: image retrieval with Bag-of-Visual-Words dictionaries of 25–200 words",
+        run: retrieval::run,
+    },
 ];
 
 /// The experiment of this name.
@@ -177,10 +213,15 @@ pub fn pct(share: f64) -> f64 {
 /// A progress bar on stderr for long experiments (hidden when stderr is not a terminal):
 /// call it with (runs done, runs in all).
 pub fn progress_bar(name: &str) -> impl FnMut(usize, usize) {
+    progress_bar_with_unit(name, "runs")
+}
+
+/// As [`progress_bar`], counting `unit` (e.g. "views").
+pub fn progress_bar_with_unit(name: &str, unit: &str) -> impl FnMut(usize, usize) {
     let bar = indicatif::ProgressBar::new(0);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{prefix} [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta})",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})"
+    )) {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_prefix(name.to_string());
