@@ -6,7 +6,7 @@
 //! The nearest word is found by exhaustive search with the vision module's dot-product kernels:
 //! at 25–200 words that is faster than the KD-tree (`benches/bovw.rs`, README), and exact.
 
-use crate::vision::nearest_two;
+use crate::vision::nearest_one;
 
 use super::Dictionary;
 
@@ -25,7 +25,7 @@ pub fn assign_words(dictionary: &Dictionary, descriptors: &[f32]) -> Vec<Option<
         "descriptors do not have the dictionary's length {dim}"
     );
     let max = dictionary.max_distance();
-    nearest_two(descriptors, dictionary.centroids(), dim)
+    nearest_one(descriptors, dictionary.centroids(), dim)
         .iter()
         .map(|n| {
             let w = n.best as usize;

@@ -20,7 +20,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::vision::{NearestTwo, nearest_two};
+use crate::vision::{NearestTwo, nearest_one};
 
 /// Parameters of the clustering.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,7 +57,7 @@ pub struct Clustering {
 pub(crate) fn assign(data: &[f32], centroids: &[f32], dim: usize) -> Vec<NearestTwo> {
     const CHUNK: usize = 256;
     data.par_chunks(CHUNK * dim)
-        .flat_map_iter(|chunk| nearest_two(chunk, centroids, dim))
+        .flat_map_iter(|chunk| nearest_one(chunk, centroids, dim))
         .collect()
 }
 

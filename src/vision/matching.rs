@@ -165,6 +165,67 @@ impl KernelTask for BothWays<'_> {
     }
 }
 
+/// The nearest train descriptor of every query (one way), by exhaustive search: the same
+/// distances, hence the same neighbours, as [`nearest_two`]'s best (`second_dist2` is left
+/// infinite), without the reverse direction's bookkeeping. For many queries against a few
+/// train rows (words of a dictionary, k-means centres), the train norms are computed once.
+pub fn nearest_one(queries: &[f32], train: &[f32], dim: usize) -> Vec<NearestTwo> {
+    assert!(dim > 0, "descriptor length must be positive");
+    with_best_kernel(OneWay {
+        queries,
+        train,
+        dim,
+    })
+}
+
+struct OneWay<'a> {
+    queries: &'a [f32],
+    train: &'a [f32],
+    dim: usize,
+}
+
+impl KernelTask for OneWay<'_> {
+    type Output = Vec<NearestTwo>;
+
+    #[inline(always)]
+    fn run<K: DotKernel>(self, kernel: K) -> Self::Output {
+        let (queries, train, dim) = (self.queries, self.train, self.dim);
+        let mut norms = Vec::with_capacity(train.len() / dim);
+        for d in train.chunks_exact(dim) {
+            norms.push(kernel.dot(d, d));
+        }
+        let rows: Vec<&[f32]> = train.chunks_exact(dim).collect();
+        let nb = rows.len();
+        let blocks = nb / 4 * 4;
+        let mut out = Vec::with_capacity(queries.len() / dim);
+        for q in queries.chunks_exact(dim) {
+            let nq = kernel.dot(q, q);
+            let mut n = NearestTwo::NONE;
+            let mut j = 0;
+            while j < blocks {
+                let d = kernel.dot_1x4(q, [rows[j], rows[j + 1], rows[j + 2], rows[j + 3]]);
+                for (k, &dk) in d.iter().enumerate() {
+                    let d2 = distance_from_dot(nq, norms[j + k], dk);
+                    if d2 < n.best_dist2 {
+                        n.best_dist2 = d2;
+                        n.best = (j + k) as u32;
+                    }
+                }
+                j += 4;
+            }
+            for (j, row) in rows.iter().enumerate().skip(blocks) {
+                let d2 = distance_from_dot(nq, norms[j], kernel.dot(q, row));
+                if d2 < n.best_dist2 {
+                    n.best_dist2 = d2;
+                    n.best = j as u32;
+                }
+            }
+            out.push(n);
+        }
+        out
+    }
+}
+
 /// A frame's descriptors in groups that are matched only among themselves: by the sign of the
 /// Laplacian (Bay et al. 2008, §4.3, "fast indexing for matching": a dark blob on a light
 /// background never matches a light blob on a dark one, and half the comparisons are saved), or
@@ -241,6 +302,24 @@ pub fn scatter(found: &[NearestTwo], queries: &[u32], train: &[u32], out: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nearest_one_agrees_with_nearest_two() {
+        let q: Vec<f32> = (0..7 * 16)
+            .map(|i| ((i * 37 % 101) as f32 / 101.0) - 0.5)
+            .collect();
+        let t: Vec<f32> = (0..9 * 16)
+            .map(|i| ((i * 53 % 97) as f32 / 97.0) - 0.5)
+            .collect();
+        let one = nearest_one(&q, &t, 16);
+        let two = nearest_two(&q, &t, 16);
+        for (a, b) in one.iter().zip(&two) {
+            assert_eq!(
+                (a.best, a.best_dist2.to_bits()),
+                (b.best, b.best_dist2.to_bits())
+            );
+        }
+    }
 
     #[test]
     fn squared_distance_matches_the_definition_for_any_length() {

@@ -37,7 +37,7 @@ pub use kdtree::{
     nearest_two_both_ways_trees,
 };
 pub use matching::{
-    DescriptorGroup, DescriptorGroups, NearestTwo, nearest_two, nearest_two_both_ways,
+    DescriptorGroup, DescriptorGroups, NearestTwo, nearest_one, nearest_two, nearest_two_both_ways,
     nearest_two_both_ways_grouped, scatter, squared_distance,
 };
 pub use module::{
