@@ -100,8 +100,8 @@ fn a_dictionary_with_the_wrong_descriptor_length_is_refused() {
     let path = dir.path().join("wrong-length.bovw");
     // A 64-value dictionary whose header claims 128 values per word.
     let bytes = build(64, 0).to_bytes();
-    let text = String::from_utf8_lossy(&bytes).into_owned();
-    let at = text.find("\"descriptor_len\":64").unwrap() + "\"descriptor_len\":".len();
+    let key = b"\"descriptor_len\":64";
+    let at = bytes.windows(key.len()).position(|w| w == key).unwrap() + key.len() - 2;
     let mut patched = bytes.clone();
     patched[at..at + 2].copy_from_slice(b"99");
     std::fs::write(&path, &patched).unwrap();
