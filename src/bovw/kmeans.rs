@@ -109,7 +109,10 @@ fn seed_centres(data: &[f32], dim: usize, k: usize, rng: &mut ChaCha8Rng) -> Vec
 ///
 /// When `data` holds fewer descriptors than clusters, or `dim` is 0: the caller checks (a bug).
 pub fn kmeans(data: &[f32], dim: usize, params: &KMeansParams, rng: &mut ChaCha8Rng) -> Clustering {
-    assert!(dim > 0 && data.len() % dim == 0, "bad descriptor layout");
+    assert!(
+        dim > 0 && data.len().is_multiple_of(dim),
+        "bad descriptor layout"
+    );
     let n = data.len() / dim;
     let k = params.clusters;
     assert!(k >= 1 && n >= k, "{n} descriptors cannot make {k} clusters");
