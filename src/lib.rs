@@ -14,7 +14,8 @@
 //!
 //! Layering (see `ARCHITECTURE.md`): [`robot`] at the bottom; [`world`] → [`sim`] and [`render`]
 //! beside each other; [`sim_robot`] joins them behind the [`robot::Robot`] interface; [`vision`]
-//! and [`control`] depend only on [`robot`] types; [`cli`] and [`experiments`] sit on top.
+//! and [`control`] depend only on [`robot`] types; the state ([`bovw`]) on [`vision`] and
+//! [`robot`]; [`cli`] and [`experiments`] sit on top.
 #![warn(missing_docs)]
 
 pub mod aibo_robot;

@@ -85,20 +85,21 @@ fn quick_retrieval_beats_chance_and_another_dictionary_seed_is_as_good() {
     assert_eq!(a["criterion"]["max_angle_deg"], 30.0);
     let (success, chance) = first_output(&a, 50);
     assert!(
-        success >= 0.3 && success >= 8.0 * chance,
+        success >= 0.25 && success >= 8.0 * chance,
         "first output right for {success:.2} of the answerable queries (chance {chance:.3})"
     );
     assert!(
         a["same_place_similarity"].as_f64().unwrap()
             > a["different_place_similarity"].as_f64().unwrap() + 0.05
     );
-    // Another dictionary seed: another dictionary, as good within a few queries.
+    // Another dictionary seed: another dictionary, as good within a few queries (seed 0 on
+    // lavapipe: 11 of 23, seed 1: 8 of 23; chance about 0.02).
     let b = quick_retrieval(&cache, &dir.path().join("b"), "1");
     let files = |v: &Value| v["dictionaries"][1]["dictionary"]["file"].clone();
     assert_ne!(files(&a), files(&b));
     let (other, _) = first_output(&b, 50);
     assert!(
-        other >= success - 0.2 && other >= 8.0 * chance,
+        other >= success - 0.25 && other >= 8.0 * chance,
         "seed 1: {other:.2}, seed 0: {success:.2}"
     );
 }

@@ -14,10 +14,15 @@
 //!   correspondences (Table 4.1) · forward_matching (Table 4.2) · turn_matching (Table 4.4)
 //!   episode:      one action (control::ActionRunner) from the start pose ─▶ its true path
 //!   forward_control (Table 4.3) · turn_control (Table 4.5), closed vs open loop; paths, stats
+//!   views:        free space reachable from the start, poses in it, robot-camera views at them
+//!   dictionary:   a world's Bag-of-Visual-Words dictionary from its views; the cache of the
+//!                 default one and `resolve_dictionary` (the one resolver of `--dictionary`)
+//!   retrieval (Tables 4.6–4.8): `DIR/retrieval.json` and `DIR/retrieval.png`
 //! ```
 //!
 //! Everything but the `timing` key is a function of the world, the seed, `--quick` and
-//! `--runs`.
+//! `--runs` (and, for `retrieval`, the dictionary world and seed, and the graphics adapter the
+//! views are rendered on).
 
 mod correspondences;
 pub mod dictionary;
