@@ -183,6 +183,26 @@ fn dictionary_command_is_deterministic_and_retrieve_ranks_a_folder() {
         results[1]["similarity"].as_f64().unwrap() <= results[0]["similarity"].as_f64().unwrap()
     );
 
+    // Without --dictionary: the world's default, built on first use into the cache, then read
+    // from it.
+    let args = [
+        "retrieve",
+        "--db",
+        db.to_str().unwrap(),
+        "--query",
+        query.to_str().unwrap(),
+        "--json",
+    ];
+    let first: Value = serde_json::from_str(&ok(&aibo_nav(&cache, &args))).unwrap();
+    let again: Value = serde_json::from_str(&ok(&aibo_nav(&cache, &args))).unwrap();
+    let path = first["dictionary"].as_str().unwrap();
+    assert!(
+        path.starts_with(cache.join("aibo-nav").to_str().unwrap()),
+        "{path}"
+    );
+    assert_eq!(first["words"], 50);
+    assert_eq!(first, again);
+
     // A truncated dictionary is refused, naming the file.
     let bytes = read("a.bovw");
     std::fs::write(dir.path().join("bad.bovw"), &bytes[..bytes.len() / 3]).unwrap();

@@ -150,8 +150,13 @@ pub enum ExperimentError {
     )]
     NoCacheDir,
     /// The world leaves no room for the views asked for.
-    #[error("{0}")]
-    Poses(String),
+    #[error("cannot place the {what}: {why}")]
+    Poses {
+        /// Which views ("database views").
+        what: &'static str,
+        /// Why not.
+        why: &'static str,
+    },
 }
 
 /// An experiment of the registry.

@@ -110,7 +110,10 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     let mut database_poses = Vec::with_capacity(DATABASE_VIEWS);
     for _ in 0..DATABASE_VIEWS {
         database_poses.push(free.sample(&world, &mut rng, |_| true).ok_or_else(|| {
-            ExperimentError::Poses("the world has no free space reachable from the start".into())
+            ExperimentError::Poses {
+                what: "database views",
+                why: "the world has no free space reachable from the start",
+            }
         })?);
     }
     let database_cameras: Vec<Isometry3<f64>> = database_poses
@@ -129,8 +132,9 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                     dist >= QUERY_MIN_DISTANCE_M || angle.to_degrees() >= QUERY_MIN_ANGLE_DEG
                 })
             })
-            .ok_or_else(|| {
-                ExperimentError::Poses("no query pose away from every database pose".into())
+            .ok_or_else(|| ExperimentError::Poses {
+                what: "query views",
+                why: "no pose found at least 0.10 m or 10° from every database pose",
             })?;
         query_poses.push(pose);
     }
