@@ -156,6 +156,11 @@ impl StateEncoder {
 
     /// The histogram of a frame's features, divided by its largest count; all zeros without
     /// features.
+    ///
+    /// # Panics
+    ///
+    /// When the features' descriptors are not of the dictionary's length (features from another
+    /// SURF setting than the encoder's: a bug in the caller).
     pub fn histogram(&mut self, features: &Features) -> Vec<f32> {
         if features.is_empty() {
             return vec![0.0; self.dictionary.words()];
