@@ -14,11 +14,13 @@
 //!
 //! Layering (see `ARCHITECTURE.md`): [`robot`] at the bottom; [`world`] → [`sim`] and [`render`]
 //! beside each other; [`sim_robot`] joins them behind the [`robot::Robot`] interface; [`vision`]
-//! and [`control`] depend only on [`robot`] types; the zenith [`tracking`] and the [`reward`] on
-//! [`world`] and images only; [`cli`] and [`experiments`] sit on top.
+//! and [`control`] depend only on [`robot`] types; the state ([`bovw`]) on [`vision`] and
+//! [`robot`]; the zenith [`tracking`] and the [`reward`] on [`world`] and images only; [`cli`] and
+//! [`experiments`] sit on top.
 #![warn(missing_docs)]
 
 pub mod aibo_robot;
+pub mod bovw;
 pub mod cli;
 pub mod control;
 pub mod experiments;

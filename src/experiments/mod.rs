@@ -14,24 +14,33 @@
 //!   correspondences (Table 4.1) · forward_matching (Table 4.2) · turn_matching (Table 4.4)
 //!   episode:      one action (control::ActionRunner) from the start pose ─▶ its true path
 //!   forward_control (Table 4.3) · turn_control (Table 4.5), closed vs open loop; paths, stats
+//!   views:        free space reachable from the start, poses in it, robot-camera views at them
+//!   dictionary:   a world's Bag-of-Visual-Words dictionary from its views; the cache of the
+//!                 default one and `resolve_dictionary` (the one resolver of `--dictionary`)
+//!   retrieval (Tables 4.6–4.8): `DIR/retrieval.json` and `DIR/retrieval.png`
 //!   tracking (Table 4.9): the zenith tracker, ROI vs full frame, clear vs occluded drives
 //! ```
 //!
 //! Everything but the `timing` key is a function of the world, the seed, `--quick` and
-//! `--runs`.
+//! `--runs` (and, for `retrieval`, the dictionary world and seed, and the graphics adapter the
+//! views are rendered on).
 
 mod correspondences;
+pub mod dictionary;
 mod episode;
 pub mod forward_control;
 mod forward_matching;
 pub mod ground_truth;
 mod paths;
+mod retrieval;
 pub mod sim_run;
 mod stats;
 mod tracking;
 pub mod turn_control;
 mod turn_matching;
+pub mod views;
 
+pub use dictionary::resolve_dictionary;
 pub use episode::{
     ControlConfig, Episode, EpisodeSpec, Prepared, action_params_for_world, prepare, run_episode,
 };
@@ -42,6 +51,7 @@ use std::path::PathBuf;
 
 use serde_json::Value;
 
+use crate::bovw::{BovwError, DictionaryError};
 use crate::recording::DriveError;
 use crate::render::RenderError;
 use crate::robot::RobotError;
@@ -61,6 +71,10 @@ pub struct ExperimentOptions {
     /// Runs (the control experiments: per mode, or per angle and mode); `None`: the
     /// experiment's default for `quick`.
     pub runs: Option<usize>,
+    /// The world whose views the dictionaries are built from (`retrieval`); `None`: `world`.
+    pub world_dictionary: Option<PathBuf>,
+    /// The dictionaries' own seed (`retrieval`; default 0).
+    pub dictionary_seed: u64,
 }
 
 /// An experiment's outcome.
@@ -121,6 +135,33 @@ pub enum ExperimentError {
     /// The zenith tracker.
     #[error(transparent)]
     Tracker(#[from] crate::tracking::TrackerError),
+    /// A dictionary file.
+    #[error(transparent)]
+    Dictionary(#[from] DictionaryError),
+    /// The state encoder.
+    #[error(transparent)]
+    Bovw(#[from] BovwError),
+    /// A file the experiment reads (a world's texture, say) or a folder it makes.
+    #[error("{}: {source}", path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Neither `XDG_CACHE_HOME` nor `HOME` says where the dictionary cache is.
+    #[error(
+        "no cache folder for the default dictionary: set XDG_CACHE_HOME or HOME, or pass --dictionary FILE"
+    )]
+    NoCacheDir,
+    /// The world leaves no room for the views asked for.
+    #[error("cannot place the {what}: {why}")]
+    Poses {
+        /// Which views ("database views").
+        what: &'static str,
+        /// Why not.
+        why: &'static str,
+    },
 }
 
 /// An experiment of the registry.
@@ -162,6 +203,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         run: turn_control::run_experiment,
     },
     Experiment {
+        name: "retrieval",
+        about: "Tables 4.6–4.8: image retrieval with Bag-of-Visual-Words dictionaries of 25–200 words",
+        run: retrieval::run,
+    },
+    Experiment {
         name: "tracking",
         about: "Table 4.9: the zenith tracker with and without its ROI, clear and occluded drives",
         run: tracking::run,
@@ -188,10 +234,15 @@ pub fn pct(share: f64) -> f64 {
 /// A progress bar on stderr for long experiments (hidden when stderr is not a terminal):
 /// call it with (runs done, runs in all).
 pub fn progress_bar(name: &str) -> impl FnMut(usize, usize) {
+    progress_bar_with_unit(name, "runs")
+}
+
+/// As [`progress_bar`], counting `unit` (e.g. "views").
+pub fn progress_bar_with_unit(name: &str, unit: &str) -> impl FnMut(usize, usize) {
     let bar = indicatif::ProgressBar::new(0);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{prefix} [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta})",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})"
+    )) {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_prefix(name.to_string());
