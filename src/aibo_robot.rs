@@ -8,6 +8,11 @@
 //!                               (lockstep: the frame and record of one step)
 //!                               Y channel → 8-bit grey; gamma-coded → linear (gamma.rs)
 //!   ground_truth            ◀── the lockstep reply's pose and contacts; None on a real robot
+//!   reset_episode(seed, e)  ──▶ lockstep RSET: the fake robot's body restarts the episode
+//!                               (free running: RobotError::OperatorNeeded, put it at the start)
+//!   zenith_frame            ◀── lockstep ZNTH: the fake robot's zenith view of its body now
+//!   head_button_pressed /   ◀── the newest world-state record's head button (free running:
+//!   wait_for_head_press         the operator's "the robot is at the start")
 //! ```
 //!
 //! Observation fields come straight from the wire: the frame number from the camera header, the
@@ -22,10 +27,11 @@ pub use gamma::{apply as apply_luminance_table, coded_to_linear_table, linear_to
 pub use hw_bridge::client::LinkMode;
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use hw_bridge::Ports;
 use hw_bridge::client::{AiboLink, LinkConfig, LinkObservation, LinkTimeouts};
-use hw_bridge::codec::{CameraImage, ChannelPayload, Truth};
+use hw_bridge::codec::{CameraImage, ChannelPayload, Truth, ZenithImage};
 
 use crate::robot::{
     GrayFrame, GroundTruth, HeadAngles, HeadCommand, IrReadings, Observation, Robot, RobotError,
@@ -152,6 +158,84 @@ impl AiboRobot {
                 eprintln!("warning: aibo link: {dropped} more faults not shown");
             }
         }
+    }
+
+    /// Whether the robot runs in lockstep (the fake robot): [`reset_episode`](Self::reset_episode)
+    /// and [`zenith_frame`](Self::zenith_frame) work only then.
+    pub fn is_lockstep(&self) -> bool {
+        self.link.as_ref().is_some_and(AiboLink::is_lockstep)
+    }
+
+    /// Starts the episode of experiment `experiment` of the run of `seed`. In lockstep the fake
+    /// robot's body restarts exactly as the simulated backend's reset does
+    /// (`Simulator::new(world, sim::experiment_seed(seed, experiment))`, time from 0, the
+    /// renderer reused), and the next observation is that episode's frame 0. A free-running
+    /// robot cannot be put back by the link: [`RobotError::OperatorNeeded`] (the caller asks the
+    /// operator, who answers with Enter or the head button, [`wait_for_head_press`]).
+    ///
+    /// [`wait_for_head_press`]: Self::wait_for_head_press
+    pub fn reset_episode(&mut self, seed: u64, experiment: u32) -> Result<(), RobotError> {
+        if !self.is_lockstep() {
+            self.link()?;
+            return Err(RobotError::OperatorNeeded {
+                what: format!(
+                    "put the robot at the start for experiment {experiment} (a free-running robot cannot be reset over the link), then press Enter or the robot's head button"
+                ),
+            });
+        }
+        self.pending = None;
+        self.truth = None;
+        let result = self.link()?.reset_episode(seed, experiment);
+        self.report_faults();
+        result.map_err(link_lost)
+    }
+
+    /// The fake robot's zenith camera frame of its body now (after the last observation):
+    /// 8-bit sRGB, the world's zenith camera size (480×360 by default), rendered as
+    /// `SimRobot::render_zenith` renders it. Lockstep only (a real Aibo has no overhead view:
+    /// the lab's camera is a `ZenithSource`).
+    pub fn zenith_frame(&mut self) -> Result<image::RgbImage, RobotError> {
+        let result = self.link()?.zenith_frame();
+        self.report_faults();
+        let ZenithImage {
+            width, height, rgb, ..
+        } = result.map_err(link_lost)?;
+        image::RgbImage::from_raw(width, height, rgb).ok_or_else(|| RobotError::Backend {
+            component: "zenith",
+            reason: format!("a {width}×{height} zenith frame of the wrong size"),
+        })
+    }
+
+    /// The head button's value in the newest world-state record (scaled pressure: about 0
+    /// released, 1 pressed firmly), or `None` before the first record.
+    pub fn head_button(&self) -> Option<f32> {
+        let link = self.link.as_ref()?;
+        link.world_states().newest().map(|(_, ws)| ws.head_button())
+    }
+
+    /// Whether the newest world-state record shows the head button pressed
+    /// (`hw_bridge::codec::HEAD_BUTTON_PRESSED` or more).
+    pub fn head_button_pressed(&self) -> bool {
+        self.head_button()
+            .is_some_and(|v| v >= hw_bridge::codec::HEAD_BUTTON_PRESSED)
+    }
+
+    /// Waits up to `timeout` for a press of the head button: a world-state record that arrives
+    /// after this call with the button pressed (a button already held down counts once a new
+    /// record shows it). `Ok(false)` when the time runs out; polling it with a short timeout
+    /// lets a caller watch a terminal too. Free running: records come every 32 ms whether or not
+    /// observations are asked for; in lockstep they come only with steps.
+    pub fn wait_for_head_press(&mut self, timeout: Duration) -> Result<bool, RobotError> {
+        let link = self.link()?;
+        let slot = link.world_states();
+        let after = slot.newest().map_or(0, |(seq, _)| seq);
+        let deadline = Instant::now() + timeout;
+        let got = slot
+            .wait_for(after, deadline.saturating_duration_since(Instant::now()), |ws| {
+                ws.head_button_pressed()
+            })
+            .map_err(link_lost)?;
+        Ok(got.is_some())
     }
 
     /// Stops the walk, engages the e-stop and closes the link.

@@ -7,6 +7,9 @@
 //!     apply_head [t, p, n]   ──▶ SimRobot::send_head(HeadCommand)
 //!     step                   ──▶ SimRobot::next_observation + ground_truth
 //!                                Observation → world-state record + camera frame
+//!     reset (seed, e)        ──▶ SimRobot::new(Simulator::new(world, experiment_seed(seed, e))),
+//!                                the renderer moved over (as the learning's SimBackend does)
+//!     zenith                 ──▶ SimRobot::render_zenith (480×360 sRGB of the live robot)
 //! ```
 //!
 //! The world-state record carries what an [`Observation`] holds, at Tekkotsu's indices (head
@@ -23,12 +26,13 @@ use std::path::Path;
 use hw_bridge::Ports;
 use hw_bridge::codec::{Truth, WorldState, world_state_offsets as ws};
 use hw_bridge::robot_side::{
-    BodyError, BodyFrame, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RobotBody, TekkotsuVersion,
+    BodyError, BodyFrame, FakeAibo, FakeAiboConfig, FakeMode, GrayImage, RgbImage, RobotBody,
+    TekkotsuVersion,
 };
 
 use crate::aibo_robot::{apply_luminance_table, linear_to_coded_table};
 use crate::robot::{HeadCommand, Observation, Robot, WalkCommand};
-use crate::sim::Simulator;
+use crate::sim::{Simulator, experiment_seed};
 use crate::sim_robot::SimRobot;
 use crate::world::World;
 
@@ -121,6 +125,37 @@ impl RobotBody for SimBody {
             world_state: world_state_of(&obs),
             truth,
         })
+    }
+
+    fn can_reset(&self) -> bool {
+        true
+    }
+
+    /// A new episode exactly as the learning's simulated backend starts one: a fresh simulator
+    /// of the same world seeded with [`experiment_seed`], time and frames from 0, the renderer
+    /// reused.
+    fn reset(&mut self, seed: u64, experiment: u32) -> Result<(), BodyError> {
+        let world = self.robot.simulator().world().clone();
+        let sim = Simulator::new(&world, experiment_seed(seed, experiment)).map_err(body_error)?;
+        let renderer = self.robot.take_renderer();
+        self.robot = SimRobot::new(sim);
+        if let Some(r) = renderer {
+            self.robot.attach_renderer(r);
+        }
+        Ok(())
+    }
+
+    fn has_zenith(&self) -> bool {
+        self.robot.renderer().is_some()
+    }
+
+    fn zenith(&mut self) -> Result<Option<RgbImage>, BodyError> {
+        let view = self.robot.render_zenith().map_err(body_error)?;
+        Ok(view.map(|image| RgbImage {
+            width: image.width(),
+            height: image.height(),
+            pixels: image.into_raw(),
+        }))
     }
 }
 

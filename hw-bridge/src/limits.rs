@@ -47,3 +47,14 @@ pub const MAX_CAMERA_MESSAGE_BYTES: usize = {
         image_message
     }
 };
+
+/// Widest zenith frame the lockstep extension's `ZNTH` reply may announce: 1920 pixels (the
+/// worlds' zenith camera is 480 wide; a 1080p webcam's frame is the largest we expect).
+pub const MAX_ZENITH_WIDTH: u32 = 1920;
+
+/// Tallest zenith frame a `ZNTH` reply may announce: 1440 pixels.
+pub const MAX_ZENITH_HEIGHT: u32 = 1440;
+
+/// Largest zenith frame a `ZNTH` reply may carry: `MAX_ZENITH_WIDTH × MAX_ZENITH_HEIGHT` sRGB
+/// pixels of 3 bytes, 8 294 400 bytes (the default 480×360 frame is 518 400).
+pub const MAX_ZENITH_IMAGE_BYTES: usize = MAX_ZENITH_WIDTH as usize * MAX_ZENITH_HEIGHT as usize * 3;

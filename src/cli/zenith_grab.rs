@@ -49,6 +49,10 @@ pub fn open_source(
             let world_dir = crate::world::asset_dir(world);
             Ok(Box::new(SimZenith::open(&world_data, world_dir, seed)?))
         }
+        ZenithSpec::Fake => Err(ZenithError::Unavailable(
+            "--zenith fake: is the lockstep fake robot's view over the robot's own link: it works with --backend aibo against fake-aibo --lockstep, not as a source of its own"
+                .into(),
+        )),
         #[cfg(feature = "v4l2")]
         ZenithSpec::V4l2(device) => Ok(Box::new(crate::zenith::V4l2Source::open(device)?)),
         #[cfg(not(feature = "v4l2"))]

@@ -58,6 +58,13 @@ pub enum RobotError {
         /// What failed, in words (which server, which error).
         reason: String,
     },
+    /// A person must act before the request can be carried out: resetting a free-running
+    /// robot means putting it at the start by hand (the caller prompts the operator).
+    #[error("an operator is needed: {what}")]
+    OperatorNeeded {
+        /// What the operator must do, in words.
+        what: String,
+    },
     /// The backend failed for another reason (a renderer error, a protocol error).
     #[error("{component}: {reason}")]
     Backend {

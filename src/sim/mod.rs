@@ -48,7 +48,7 @@ pub use kinematics::{
     NEAR_IR_IN_NOD_M, NECK_LENGTH_M, TILT_JOINT_IN_BODY_M, body_from_camera, body_from_head,
     head_from_optical, world_from_body,
 };
-pub use noise::NoiseStream;
+pub use noise::{NoiseStream, experiment_seed};
 pub use physics::CONTACT_SKIN_M;
 pub use sensors::{ACCEL_RANGE_M_PER_S2, GRAVITY_M_PER_S2};
 pub use simulator::{SimError, Simulator, wrap_angle};

@@ -10,6 +10,18 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::world::fnv1a64;
 
+/// The episode seed of experiment `experiment` of the run of `seed`: FNV-1a-64 of both,
+/// little-endian (`seed` then `experiment`), so experiments of one run, and runs of
+/// neighbouring seeds, share no episode. The one definition: the learning's simulated backend
+/// (`Simulator::new(world, experiment_seed(seed, e))`) and the fake robot's lockstep reset both
+/// call it, so the two backends start each experiment alike.
+pub fn experiment_seed(seed: u64, experiment: u32) -> u64 {
+    let mut bytes = [0u8; 12];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    bytes[8..].copy_from_slice(&experiment.to_le_bytes());
+    fnv1a64(&bytes)
+}
+
 /// A named, seeded random stream.
 #[derive(Debug, Clone)]
 pub struct NoiseStream {
@@ -55,6 +67,15 @@ impl NoiseStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn experiment_seeds_hash_seed_then_experiment_little_endian() {
+        let mut bytes = 5u64.to_le_bytes().to_vec();
+        bytes.extend_from_slice(&2u32.to_le_bytes());
+        assert_eq!(experiment_seed(5, 2), fnv1a64(&bytes));
+        assert_ne!(experiment_seed(5, 2), experiment_seed(5, 3));
+        assert_ne!(experiment_seed(5, 2), experiment_seed(6, 2));
+    }
 
     #[test]
     fn streams_are_reproducible_and_independent() {

@@ -5,6 +5,9 @@
 //!   --zenith sim            the renderer's zenith view, the robot standing at its start pose
 //!   --zenith dir:PATH       a folder of recorded frames (PNG/JPEG), replayed in name order
 //!   --zenith v4l2:/dev/vN   a V4L2 webcam (cargo feature `v4l2`; its bindings need libclang)
+//!   --zenith fake:          the lockstep fake robot's zenith view of its live body, over the
+//!                           robot's own lockstep link (`--backend aibo` against `fake-aibo
+//!                           --lockstep`; `AiboRobot::zenith_frame`, no source of its own here)
 //! ```
 //!
 //! Every source yields [`ZenithFrame`]s: an RGB image (sRGB, like a webcam; CONVENTIONS.md
@@ -37,7 +40,9 @@ pub struct ZenithFrame {
 #[derive(Debug, thiserror::Error)]
 pub enum ZenithError {
     /// The `--zenith` value is not one of the forms.
-    #[error("--zenith {given:?}: {reason} (expected sim, dir:PATH or v4l2:/dev/videoN)")]
+    #[error(
+        "--zenith {given:?}: {reason} (expected sim, dir:PATH or v4l2:/dev/videoN; fake: with --backend aibo against fake-aibo --lockstep)"
+    )]
     BadSpec {
         /// The value given.
         given: String,

@@ -1,4 +1,4 @@
-//! Parsing `--zenith sim|dir:PATH|v4l2:/dev/videoN`.
+//! Parsing `--zenith sim|dir:PATH|v4l2:/dev/videoN|fake:`.
 
 use std::path::PathBuf;
 
@@ -13,10 +13,15 @@ pub enum ZenithSpec {
     Dir(PathBuf),
     /// A V4L2 device, e.g. `/dev/video0`.
     V4l2(String),
+    /// The lockstep fake robot's zenith view of its live body, asked for over the robot's own
+    /// lockstep link (`AiboRobot::zenith_frame`): only with `--backend aibo` against
+    /// `fake-aibo --lockstep`. The lockstep port serves one client, so the view cannot come over
+    /// a connection of its own; the robot's `--addr` and `--port-offset` say where it is.
+    Fake,
 }
 
 impl ZenithSpec {
-    /// Parses one of `sim`, `dir:PATH`, `v4l2:DEVICE`.
+    /// Parses one of `sim`, `dir:PATH`, `v4l2:DEVICE`, `fake:` (`fake` alone too).
     pub fn parse(text: &str) -> Result<Self, ZenithError> {
         let bad = |reason: &str| ZenithError::BadSpec {
             given: text.to_owned(),
@@ -30,6 +35,14 @@ impl ZenithSpec {
                 return Err(bad("dir: needs a folder"));
             }
             return Ok(ZenithSpec::Dir(PathBuf::from(path)));
+        }
+        if text == "fake" || text == "fake:" {
+            return Ok(ZenithSpec::Fake);
+        }
+        if text.starts_with("fake:") {
+            return Err(bad(
+                "fake: takes nothing after the colon: the view comes over the robot's own lockstep link (--addr, --port-offset)",
+            ));
         }
         if let Some(device) = text.strip_prefix("v4l2:") {
             if device.is_empty() {
@@ -55,6 +68,7 @@ impl std::fmt::Display for ZenithSpec {
             ZenithSpec::Sim => write!(f, "sim"),
             ZenithSpec::Dir(p) => write!(f, "dir:{}", p.display()),
             ZenithSpec::V4l2(d) => write!(f, "v4l2:{d}"),
+            ZenithSpec::Fake => write!(f, "fake:"),
         }
     }
 }
@@ -77,5 +91,10 @@ mod tests {
         let err = ZenithSpec::parse("usb").unwrap_err().to_string();
         assert!(err.contains("expected sim, dir:PATH or v4l2"), "{err}");
         assert!(ZenithSpec::parse("dir:").is_err());
+        assert_eq!(ZenithSpec::parse("fake:").unwrap(), ZenithSpec::Fake);
+        assert_eq!(ZenithSpec::parse("fake").unwrap(), ZenithSpec::Fake);
+        assert_eq!(ZenithSpec::Fake.to_string(), "fake:");
+        let err = ZenithSpec::parse("fake:127.0.0.1").unwrap_err().to_string();
+        assert!(err.contains("robot's own lockstep link"), "{err}");
     }
 }

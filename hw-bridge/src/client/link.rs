@@ -21,7 +21,9 @@ use super::reader::{CameraReader, WorldStateReader};
 use super::sender::{CommandKind, CommandSender, SyncCommandSender};
 use super::timeouts::{LinkTimeouts, seconds};
 use crate::Ports;
-use crate::codec::{CameraImage, MenuFlavour, ServerKind, StepStatus, Truth, WorldState};
+use crate::codec::{
+    CameraImage, MenuFlavour, ServerKind, StepStatus, Truth, WorldState, ZenithImage,
+};
 
 /// How the link runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,6 +98,10 @@ enum Commands {
         head: Box<SyncCommandSender>,
         session: Box<LockstepClient>,
         steps: u64,
+        /// Camera and world-state slot sequence numbers at the last reset: what arrived up to
+        /// then belongs to an earlier episode (whose frame numbers the new one repeats).
+        camera_after: u64,
+        world_state_after: u64,
     },
 }
 
@@ -205,6 +211,8 @@ impl AiboLink {
                 head: Box::new(head),
                 session: Box::new(session),
                 steps: 0,
+                camera_after: 0,
+                world_state_after: 0,
             }
         } else {
             Commands::Free {
@@ -323,6 +331,8 @@ impl AiboLink {
             head,
             session,
             steps,
+            camera_after,
+            world_state_after,
         } = &mut self.commands
         else {
             return Err(LinkError::Lockstep("not in lockstep".into()));
@@ -337,7 +347,7 @@ impl AiboLink {
                     let image = if report.has_image {
                         self.camera
                             .latest()
-                            .wait_for(0, wait, |i| i.frame == report.camera_frame)?
+                            .wait_for(*camera_after, wait, |i| i.frame == report.camera_frame)?
                             .map(Some)
                     } else {
                         Some(None)
@@ -345,7 +355,9 @@ impl AiboLink {
                     let world_state = self
                         .world_state
                         .latest()
-                        .wait_for(0, wait, |w| w.frame == report.world_state_frame)?;
+                        .wait_for(*world_state_after, wait, |w| {
+                            w.frame == report.world_state_frame
+                        })?;
                     if let (Some(image), Some((_, world_state))) = (&image, &world_state) {
                         *steps = target;
                         return Ok(LinkObservation {
@@ -401,6 +413,64 @@ impl AiboLink {
                 });
             }
         }
+    }
+
+    /// Whether the link runs in lockstep with the fake robot.
+    pub fn is_lockstep(&self) -> bool {
+        matches!(self.commands, Commands::Lockstep { .. })
+    }
+
+    /// Lockstep only: restarts the fake robot's episode for (`seed`, `experiment`) (see
+    /// [`LockstepClient::reset`]); the next observation is that episode's frame 0. Commands
+    /// sent before and not yet stepped are dropped with the old episode; the keep-alive's
+    /// newest commands are forgotten, so nothing of the old episode is sent again.
+    pub fn reset_episode(&mut self, seed: u64, experiment: u32) -> Result<(), LinkError> {
+        let Commands::Lockstep {
+            walk,
+            head,
+            session,
+            steps,
+            camera_after,
+            world_state_after,
+        } = &mut self.commands
+        else {
+            return Err(LinkError::Lockstep(
+                "a free-running robot cannot be reset over the link: the operator puts it at the start".into(),
+            ));
+        };
+        let report = session.reset(
+            seed,
+            experiment,
+            walk.records_written(),
+            head.records_written(),
+        )?;
+        walk.resync_count(report.walk_records);
+        head.resync_count(report.head_records);
+        walk.forget_last();
+        head.forget_last();
+        *steps = 0;
+        // Every frame and record of the old episode has arrived by now (each step waited for
+        // its own); anything up to here is the old episode's.
+        *camera_after = self.camera.latest().newest().map_or(0, |(seq, _)| seq);
+        *world_state_after = self.world_state.latest().newest().map_or(0, |(seq, _)| seq);
+        Ok(())
+    }
+
+    /// Lockstep only: the fake robot's zenith camera frame of its body now (after the last
+    /// observation), rendered by its body the way the simulator renders the zenith view.
+    pub fn zenith_frame(&mut self) -> Result<ZenithImage, LinkError> {
+        match &mut self.commands {
+            Commands::Lockstep { session, .. } => session.zenith(),
+            Commands::Free { .. } => Err(LinkError::Lockstep(
+                "the zenith view over the link is the lockstep fake robot's only (a real Aibo has none: use the lab's camera)".into(),
+            )),
+        }
+    }
+
+    /// The newest world-state records (free running: one every 32 ms, whether or not camera
+    /// frames are asked for): the head button, for instance.
+    pub fn world_states(&self) -> &super::latest::Latest<WorldState> {
+        self.world_state.latest()
     }
 
     /// Faults recorded since the last call (and how many were dropped from the bounded log).

@@ -12,7 +12,9 @@ use super::connect::{Endpoint, connect_with_backoff};
 use super::error::LinkError;
 use super::faults::FaultLog;
 use super::timeouts::LinkTimeouts;
-use crate::codec::{Encode, LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, StepReport};
+use crate::codec::{
+    Encode, LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, StepReport, ZenithImage,
+};
 use crate::stream::{StreamDecoder, StreamError};
 
 /// A lockstep session with the fake robot.
@@ -22,6 +24,19 @@ pub struct LockstepClient {
     faults: FaultLog,
     conn: Option<TcpStream>,
     decoder: StreamDecoder<LockstepReply>,
+    /// What the fake robot's `HELO` said it serves: `RSET`, `ZNTH`.
+    offers_reset: bool,
+    offers_zenith: bool,
+}
+
+/// The counts a reset reply reports: the records the fake robot had received when it
+/// restarted the episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ResetReport {
+    /// Walk records received.
+    pub walk_records: u64,
+    /// Head records received.
+    pub head_records: u64,
 }
 
 impl LockstepClient {
@@ -38,6 +53,8 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
+            offers_reset: false,
+            offers_zenith: false,
         };
         client.reconnect(Instant::now()).map_err(|err| match err {
             LinkError::Unreachable { addr, .. } => LinkError::Lockstep(format!(
@@ -67,6 +84,8 @@ impl LockstepClient {
             faults,
             conn: None,
             decoder: StreamDecoder::new(),
+            offers_reset: false,
+            offers_zenith: false,
         };
         client.hello(stream)?;
         Ok(Some(client))
@@ -95,7 +114,16 @@ impl LockstepClient {
         self.conn = Some(stream);
         match self.read_reply()? {
             // The HELO flags' linear-luminance bit is not needed: every step reply carries it.
-            LockstepReply::Hello { version, .. } if version == LOCKSTEP_PROTOCOL_VERSION => Ok(()),
+            LockstepReply::Hello {
+                version,
+                offers_reset,
+                offers_zenith,
+                ..
+            } if version == LOCKSTEP_PROTOCOL_VERSION => {
+                self.offers_reset = offers_reset;
+                self.offers_zenith = offers_zenith;
+                Ok(())
+            }
             LockstepReply::Hello { version, .. } => Err(LinkError::Lockstep(format!(
                 "the fake robot speaks lockstep version {version}, this client {LOCKSTEP_PROTOCOL_VERSION}"
             ))),
@@ -146,6 +174,16 @@ impl LockstepClient {
         }
     }
 
+    /// Whether the fake robot serves [`reset`](Self::reset) (its `HELO` said so).
+    pub fn offers_reset(&self) -> bool {
+        self.offers_reset
+    }
+
+    /// Whether the fake robot serves [`zenith`](Self::zenith) (its `HELO` said so).
+    pub fn offers_zenith(&self) -> bool {
+        self.offers_zenith
+    }
+
     /// Asks for `steps` steps done, once `walk_records` and `head_records` have been applied.
     /// Retries on a new connection when the connection drops (until the reconnection deadline).
     pub fn step(
@@ -158,8 +196,79 @@ impl LockstepClient {
             steps,
             walk_records,
             head_records,
+        };
+        match self.exchange(request, "STEP")? {
+            LockstepReply::Step(report) => Ok(report),
+            other => Err(LinkError::Lockstep(format!(
+                "expected a STEP reply, got {}",
+                brief(&other)
+            ))),
         }
-        .to_bytes()?;
+    }
+
+    /// Restarts the fake robot's episode for (`seed`, `experiment`) once the announced records
+    /// have arrived (the commands not yet applied are dropped with the old episode); the next
+    /// step is that episode's frame 0 (ask for step 1). Repeated on a new connection when the
+    /// connection drops (a reset served twice is the same reset).
+    pub fn reset(
+        &mut self,
+        seed: u64,
+        experiment: u32,
+        walk_records: u64,
+        head_records: u64,
+    ) -> Result<ResetReport, LinkError> {
+        if !self.offers_reset {
+            return Err(LinkError::Lockstep(
+                "this fake robot does not offer the lockstep reset (RSET): it is older than this client, or its body cannot restart".into(),
+            ));
+        }
+        let request = LockstepRequest::Reset {
+            seed,
+            experiment,
+            walk_records,
+            head_records,
+        };
+        match self.exchange(request, "RSET")? {
+            LockstepReply::Reset {
+                seed: s,
+                experiment: e,
+                walk_records,
+                head_records,
+            } if (s, e) == (seed, experiment) => Ok(ResetReport {
+                walk_records,
+                head_records,
+            }),
+            other => Err(LinkError::Lockstep(format!(
+                "expected the RSET reply for seed {seed}, experiment {experiment}, got {}",
+                brief(&other)
+            ))),
+        }
+    }
+
+    /// The zenith camera's frame of the fake robot's body now (after the last step).
+    pub fn zenith(&mut self) -> Result<ZenithImage, LinkError> {
+        if !self.offers_zenith {
+            return Err(LinkError::Lockstep(
+                "this fake robot does not offer its zenith view (ZNTH): it renders nothing (--no-render) or is older than this client".into(),
+            ));
+        }
+        match self.exchange(LockstepRequest::Zenith, "ZNTH")? {
+            LockstepReply::Zenith(image) => Ok(image),
+            other => Err(LinkError::Lockstep(format!(
+                "expected a ZNTH reply, got {}",
+                brief(&other)
+            ))),
+        }
+    }
+
+    /// Sends `request` and reads its reply, on a new connection when the connection drops
+    /// (until the reconnection deadline). A `DENY` reply is an error naming the request.
+    fn exchange(
+        &mut self,
+        request: LockstepRequest,
+        what: &'static str,
+    ) -> Result<LockstepReply, LinkError> {
+        let request = request.to_bytes()?;
         let mut lost_at: Option<Instant> = None;
         loop {
             if self.conn.is_none() {
@@ -168,17 +277,17 @@ impl LockstepClient {
             let written = match self.conn.as_mut() {
                 Some(stream) => stream
                     .write_all(&request)
-                    .map_err(|e| LinkError::io("lockstep", "writing STEP", &e)),
+                    .map_err(|e| LinkError::io("lockstep", "writing a request", &e)),
                 None => continue,
             };
             let result = written.and_then(|()| self.read_reply());
             match result {
-                Ok(LockstepReply::Step(report)) => return Ok(report),
-                Ok(other) => {
+                Ok(LockstepReply::Denied(message)) => {
                     return Err(LinkError::Lockstep(format!(
-                        "expected a STEP reply, got {other:?}"
+                        "the fake robot refused {what}: {message}"
                     )));
                 }
+                Ok(reply) => return Ok(reply),
                 Err(err @ (LinkError::Io { .. } | LinkError::Timeout { .. })) => {
                     self.faults
                         .push("lockstep", format!("{err}; reconnecting and asking again"));
@@ -191,5 +300,16 @@ impl LockstepClient {
                 Err(err) => return Err(err),
             }
         }
+    }
+}
+
+/// A reply in a few words (a zenith frame's pixels are not printed).
+fn brief(reply: &LockstepReply) -> String {
+    match reply {
+        LockstepReply::Zenith(image) => format!(
+            "a ZNTH reply ({}×{} at step {})",
+            image.width, image.height, image.steps_done
+        ),
+        other => format!("{other:?}"),
     }
 }

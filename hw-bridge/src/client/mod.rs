@@ -39,7 +39,7 @@ pub use estop::EStopClient;
 pub use faults::{FaultLog, LinkFault};
 pub use latest::Latest;
 pub use link::{AiboLink, LinkConfig, LinkMode, LinkObservation};
-pub use lockstep::LockstepClient;
+pub use lockstep::{LockstepClient, ResetReport};
 pub use reader::{CameraReader, Reader, WorldStateReader};
 pub use sender::{CommandKind, CommandSender, SyncCommandSender};
 pub use timeouts::{ESTOP_FADE_OUT, LinkTimeouts, seconds};

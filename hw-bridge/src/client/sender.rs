@@ -362,6 +362,13 @@ impl SyncCommandSender {
         }
     }
 
+    /// Forgets the newest command, so that [`resend`](Self::resend) sends nothing until the next
+    /// [`send`](Self::send) (after a lockstep reset: the old episode's command must not reach
+    /// the new one).
+    pub fn forget_last(&mut self) {
+        self.last = None;
+    }
+
     /// After the fake robot reported fewer records than were written (lost in a dropped
     /// connection): take its count as the truth, so the next resend is counted from there.
     pub fn resync_count(&mut self, applied: u64) {

@@ -25,12 +25,31 @@
 //!          truth present, bit 2 = a camera frame was sent (a body without a renderer sends
 //!          none; the client then waits for the world-state record only)
 //! ```
+//!
+//! Episodes and the zenith view (offered when the `HELO` reply's flags say so; version 1 is
+//! unchanged, a fake robot without them never sets the bits):
+//!
+//! ```text
+//!   client → fake robot
+//!     "RSET" u64 seed, u32 experiment, u64 walk records written, u64 head records written
+//!                                                                           32 bytes
+//!     "ZNTH"                                                                 4 bytes
+//!   fake robot → client
+//!     "HELO" flags: bit 1 = RSET offered, bit 2 = ZNTH offered
+//!     "RSET" u64 seed, u32 experiment, u64 walk records received, u64 head records received
+//!            (the body restarted; steps done = 0)                          32 bytes
+//!     "ZNTH" u64 steps done, u32 width, u32 height, width·height·3 bytes of sRGB (R, G, B,
+//!            row-major, top row first)                         20 + width·height·3 bytes
+//!     "DENY" LoadSave message (this request cannot be served; the session goes on)
+//! ```
 
 use super::cursor::{Cursor, Fail, finish, put_loadsave};
 use super::loadsave::check_loadsave_len;
 use super::{Decode, Decoded, Encode};
 use crate::error::{DecodeError, EncodeError, excerpt};
-use crate::limits::MAX_LOADSAVE_STRING_BYTES;
+use crate::limits::{
+    MAX_LOADSAVE_STRING_BYTES, MAX_ZENITH_HEIGHT, MAX_ZENITH_IMAGE_BYTES, MAX_ZENITH_WIDTH,
+};
 
 /// The lockstep protocol version this crate speaks.
 pub const LOCKSTEP_PROTOCOL_VERSION: u32 = 1;
@@ -38,6 +57,10 @@ pub const LOCKSTEP_PROTOCOL_VERSION: u32 = 1;
 const FLAG_LINEAR: u32 = 1;
 const FLAG_TRUTH: u32 = 2;
 const FLAG_IMAGE: u32 = 4;
+/// `HELO` reply flag: the fake robot serves `RSET`.
+const FLAG_OFFERS_RESET: u32 = 2;
+/// `HELO` reply flag: the fake robot serves `ZNTH`.
+const FLAG_OFFERS_ZENITH: u32 = 4;
 
 /// A request from the client.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,6 +80,23 @@ pub enum LockstepRequest {
         /// Head records the client has written on the head socket since it started.
         head_records: u64,
     },
+    /// Restart the body for a new episode: the same world, seeded from (`seed`, `experiment`),
+    /// simulated time and the step count from 0. The fake robot first waits for the announced
+    /// records and drops any it has not applied (they were meant for the episode that ends).
+    /// Repeating it (after a lost reply) restarts the same episode again: it is idempotent
+    /// while no step comes between.
+    Reset {
+        /// The run's seed.
+        seed: u64,
+        /// The experiment's index within the run.
+        experiment: u32,
+        /// Walk records the client has written since it started.
+        walk_records: u64,
+        /// Head records the client has written since it started.
+        head_records: u64,
+    },
+    /// The zenith camera's frame of the body as it is now (after the last step).
+    Zenith,
 }
 
 /// What a step request led to.
@@ -127,6 +167,19 @@ pub struct StepReport {
     pub head_records_applied: u64,
 }
 
+/// The zenith camera's frame of the live body (the answer to [`LockstepRequest::Zenith`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ZenithImage {
+    /// Steps done when it was rendered (the frame shows the pose of that step's observation).
+    pub steps_done: u64,
+    /// Width in pixels (at most [`MAX_ZENITH_WIDTH`]).
+    pub width: u32,
+    /// Height in pixels (at most [`MAX_ZENITH_HEIGHT`]).
+    pub height: u32,
+    /// `width × height × 3` bytes of 8-bit sRGB, R G B, row-major from the top row.
+    pub rgb: Vec<u8>,
+}
+
 /// A reply from the fake robot.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LockstepReply {
@@ -136,9 +189,31 @@ pub enum LockstepReply {
         version: u32,
         /// Whether camera frames are linear luminance.
         linear_luminance: bool,
+        /// Whether it serves [`LockstepRequest::Reset`] (flag bit 1).
+        offers_reset: bool,
+        /// Whether it serves [`LockstepRequest::Zenith`] (flag bit 2).
+        offers_zenith: bool,
     },
     /// Answer to [`LockstepRequest::Step`].
     Step(StepReport),
+    /// Answer to [`LockstepRequest::Reset`]: the body restarted the episode of (`seed`,
+    /// `experiment`); no step is done yet.
+    Reset {
+        /// The seed it restarted with.
+        seed: u64,
+        /// The experiment index it restarted with.
+        experiment: u32,
+        /// Walk records received so far (fewer than announced when some were lost with a
+        /// connection: the client takes this count; none of them applies to the new episode).
+        walk_records: u64,
+        /// Head records received so far.
+        head_records: u64,
+    },
+    /// Answer to [`LockstepRequest::Zenith`].
+    Zenith(ZenithImage),
+    /// The request cannot be served (a body without a renderer asked for its zenith view, one
+    /// that cannot restart asked to reset); the session goes on.
+    Denied(String),
     /// The simulation failed; the message says why.
     Failed(String),
 }
@@ -158,20 +233,31 @@ fn tag(cur: &mut Cursor<'_>, expected: &'static str, options: &[&[u8; 4]]) -> Re
 
 impl Decode for LockstepRequest {
     const RECORD: &'static str = "lockstep request";
-    const MAX_RECORD_BYTES: usize = 28;
+    const MAX_RECORD_BYTES: usize = 32;
 
     fn decode(bytes: &[u8]) -> Result<Decoded<Self>, DecodeError> {
         let mut cur = Cursor::new(bytes, Self::RECORD);
         finish((|| {
-            let request = match tag(&mut cur, "\"HELO\" or \"STEP\"", &[b"HELO", b"STEP"])? {
+            let request = match tag(
+                &mut cur,
+                "\"HELO\", \"STEP\", \"RSET\" or \"ZNTH\"",
+                &[b"HELO", b"STEP", b"RSET", b"ZNTH"],
+            )? {
                 0 => LockstepRequest::Hello {
                     version: cur.u32()?,
                 },
-                _ => LockstepRequest::Step {
+                1 => LockstepRequest::Step {
                     steps: cur.u64()?,
                     walk_records: cur.u64()?,
                     head_records: cur.u64()?,
                 },
+                2 => LockstepRequest::Reset {
+                    seed: cur.u64()?,
+                    experiment: cur.u32()?,
+                    walk_records: cur.u64()?,
+                    head_records: cur.u64()?,
+                },
+                _ => LockstepRequest::Zenith,
             };
             Ok((request, cur.pos()))
         })())
@@ -195,6 +281,19 @@ impl Encode for LockstepRequest {
                 out.extend_from_slice(&walk_records.to_le_bytes());
                 out.extend_from_slice(&head_records.to_le_bytes());
             }
+            LockstepRequest::Reset {
+                seed,
+                experiment,
+                walk_records,
+                head_records,
+            } => {
+                out.extend_from_slice(b"RSET");
+                out.extend_from_slice(&seed.to_le_bytes());
+                out.extend_from_slice(&experiment.to_le_bytes());
+                out.extend_from_slice(&walk_records.to_le_bytes());
+                out.extend_from_slice(&head_records.to_le_bytes());
+            }
+            LockstepRequest::Zenith => out.extend_from_slice(b"ZNTH"),
         }
         Ok(())
     }
@@ -206,15 +305,19 @@ fn flag(flags: u32, bit: u32) -> bool {
 
 impl Decode for LockstepReply {
     const RECORD: &'static str = "lockstep reply";
-    const MAX_RECORD_BYTES: usize = 4 + 4 + MAX_LOADSAVE_STRING_BYTES + 1;
+    const MAX_RECORD_BYTES: usize = {
+        let message = 4 + 4 + MAX_LOADSAVE_STRING_BYTES + 1;
+        let zenith = 20 + MAX_ZENITH_IMAGE_BYTES;
+        if message > zenith { message } else { zenith }
+    };
 
     fn decode(bytes: &[u8]) -> Result<Decoded<Self>, DecodeError> {
         let mut cur = Cursor::new(bytes, Self::RECORD);
         finish((|| {
             let reply = match tag(
                 &mut cur,
-                "\"HELO\", \"STEP\" or \"FAIL\"",
-                &[b"HELO", b"STEP", b"FAIL"],
+                "\"HELO\", \"STEP\", \"RSET\", \"ZNTH\", \"DENY\" or \"FAIL\"",
+                &[b"HELO", b"STEP", b"FAIL", b"RSET", b"ZNTH", b"DENY"],
             )? {
                 0 => {
                     let version = cur.u32()?;
@@ -222,8 +325,17 @@ impl Decode for LockstepReply {
                     LockstepReply::Hello {
                         version,
                         linear_luminance: flag(flags, FLAG_LINEAR),
+                        offers_reset: flag(flags, FLAG_OFFERS_RESET),
+                        offers_zenith: flag(flags, FLAG_OFFERS_ZENITH),
                     }
                 }
+                3 => LockstepReply::Reset {
+                    seed: cur.u64()?,
+                    experiment: cur.u32()?,
+                    walk_records: cur.u64()?,
+                    head_records: cur.u64()?,
+                },
+                4 => LockstepReply::Zenith(zenith_image(&mut cur)?),
                 1 => {
                     let at = cur.pos();
                     let status = match cur.u32()? {
@@ -269,20 +381,83 @@ impl Decode for LockstepReply {
                         head_records_applied,
                     })
                 }
-                _ => {
-                    let text = cur.loadsave(
-                        "message",
-                        MAX_LOADSAVE_STRING_BYTES,
-                        "MAX_LOADSAVE_STRING_BYTES",
-                    )?;
-                    let text = std::str::from_utf8(text).map_err(|e| {
-                        cur.invalid(8 + e.valid_up_to(), "message", "not UTF-8".into())
-                    })?;
-                    LockstepReply::Failed(text.to_owned())
-                }
+                2 => LockstepReply::Failed(message(&mut cur)?),
+                _ => LockstepReply::Denied(message(&mut cur)?),
             };
             Ok((reply, cur.pos()))
         })())
+    }
+}
+
+/// The LoadSave message of a `FAIL` or `DENY` reply (UTF-8, within the LoadSave limit).
+fn message(cur: &mut Cursor<'_>) -> Result<String, Fail> {
+    let text = cur.loadsave(
+        "message",
+        MAX_LOADSAVE_STRING_BYTES,
+        "MAX_LOADSAVE_STRING_BYTES",
+    )?;
+    let text = std::str::from_utf8(text)
+        .map_err(|e| cur.invalid(8 + e.valid_up_to(), "message", "not UTF-8".into()))?;
+    Ok(text.to_owned())
+}
+
+/// The body of a `ZNTH` reply: the size is checked against the named limits before the pixels
+/// are asked for (or allocated).
+fn zenith_image(cur: &mut Cursor<'_>) -> Result<ZenithImage, Fail> {
+    let steps_done = cur.u64()?;
+    let mut side = |field: &'static str, limit: u32, limit_name: &'static str| {
+        let at = cur.pos();
+        let v = cur.u32()?;
+        if v == 0 {
+            return Err(cur.invalid(at, field, "a zenith frame has no pixels".into()));
+        }
+        if v > limit {
+            return Err(cur.too_large(at, field, v.into(), limit_name, limit.into()));
+        }
+        Ok(v)
+    };
+    let width = side("width", MAX_ZENITH_WIDTH, "MAX_ZENITH_WIDTH")?;
+    let height = side("height", MAX_ZENITH_HEIGHT, "MAX_ZENITH_HEIGHT")?;
+    let n = width as usize * height as usize * 3;
+    let rgb = cur.take(n)?.to_vec();
+    Ok(ZenithImage {
+        steps_done,
+        width,
+        height,
+        rgb,
+    })
+}
+
+impl ZenithImage {
+    /// Checks the frame against the named limits and its own size (what the encoder refuses).
+    pub fn check(&self) -> Result<(), EncodeError> {
+        if self.width > MAX_ZENITH_WIDTH || self.height > MAX_ZENITH_HEIGHT {
+            return Err(EncodeError::TooLarge {
+                what: "zenith frame",
+                size: self.rgb.len(),
+                limit_name: "MAX_ZENITH_WIDTH × MAX_ZENITH_HEIGHT",
+                limit: MAX_ZENITH_IMAGE_BYTES,
+            });
+        }
+        if self.width == 0 || self.height == 0 {
+            return Err(EncodeError::Inconsistent {
+                what: "zenith frame",
+                reason: format!("{}×{} has no pixels", self.width, self.height),
+            });
+        }
+        let expected = self.width as usize * self.height as usize * 3;
+        if self.rgb.len() != expected {
+            return Err(EncodeError::Inconsistent {
+                what: "zenith frame",
+                reason: format!(
+                    "{} bytes for {}×{} sRGB pixels (expected {expected})",
+                    self.rgb.len(),
+                    self.width,
+                    self.height
+                ),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -292,11 +467,47 @@ impl Encode for LockstepReply {
             LockstepReply::Hello {
                 version,
                 linear_luminance,
+                offers_reset,
+                offers_zenith,
             } => {
                 out.extend_from_slice(b"HELO");
                 out.extend_from_slice(&version.to_le_bytes());
-                let flags = if *linear_luminance { FLAG_LINEAR } else { 0 };
+                let mut flags = 0;
+                for (on, bit) in [
+                    (*linear_luminance, FLAG_LINEAR),
+                    (*offers_reset, FLAG_OFFERS_RESET),
+                    (*offers_zenith, FLAG_OFFERS_ZENITH),
+                ] {
+                    if on {
+                        flags |= bit;
+                    }
+                }
                 out.extend_from_slice(&flags.to_le_bytes());
+            }
+            LockstepReply::Reset {
+                seed,
+                experiment,
+                walk_records,
+                head_records,
+            } => {
+                out.extend_from_slice(b"RSET");
+                out.extend_from_slice(&seed.to_le_bytes());
+                out.extend_from_slice(&experiment.to_le_bytes());
+                out.extend_from_slice(&walk_records.to_le_bytes());
+                out.extend_from_slice(&head_records.to_le_bytes());
+            }
+            LockstepReply::Zenith(image) => {
+                image.check()?;
+                out.extend_from_slice(b"ZNTH");
+                out.extend_from_slice(&image.steps_done.to_le_bytes());
+                out.extend_from_slice(&image.width.to_le_bytes());
+                out.extend_from_slice(&image.height.to_le_bytes());
+                out.extend_from_slice(&image.rgb);
+            }
+            LockstepReply::Denied(message) => {
+                check_loadsave_len("lockstep refusal message", message.len())?;
+                out.extend_from_slice(b"DENY");
+                put_loadsave(out, message.as_bytes());
             }
             LockstepReply::Step(r) => {
                 out.extend_from_slice(b"STEP");
@@ -377,6 +588,83 @@ mod tests {
             LockstepReply::decode_complete(&bytes).unwrap().0,
             LockstepReply::Step(report)
         );
+    }
+
+    #[test]
+    fn episode_and_zenith_records_have_their_documented_sizes() {
+        let reset = LockstepRequest::Reset {
+            seed: 7,
+            experiment: 3,
+            walk_records: 6,
+            head_records: 3,
+        };
+        let bytes = reset.to_bytes().unwrap();
+        assert_eq!(bytes.len(), 32);
+        assert_eq!(&bytes[..4], b"RSET");
+        assert_eq!(LockstepRequest::decode_complete(&bytes).unwrap(), (reset, 32));
+        let zenith = LockstepRequest::Zenith.to_bytes().unwrap();
+        assert_eq!(zenith, b"ZNTH");
+        let reply = LockstepReply::Reset {
+            seed: 7,
+            experiment: 3,
+            walk_records: 6,
+            head_records: 3,
+        };
+        assert_eq!(reply.to_bytes().unwrap().len(), 32);
+        let image = ZenithImage {
+            steps_done: 2,
+            width: 4,
+            height: 3,
+            rgb: (0..36).collect(),
+        };
+        let bytes = LockstepReply::Zenith(image.clone()).to_bytes().unwrap();
+        assert_eq!(bytes.len(), 20 + 36);
+        assert_eq!(
+            LockstepReply::decode_complete(&bytes).unwrap().0,
+            LockstepReply::Zenith(image)
+        );
+        let hello = LockstepReply::Hello {
+            version: 1,
+            linear_luminance: true,
+            offers_reset: true,
+            offers_zenith: true,
+        };
+        let bytes = hello.to_bytes().unwrap();
+        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 7);
+    }
+
+    #[test]
+    fn a_zenith_reply_announcing_too_many_pixels_is_refused_before_its_pixels() {
+        for (w, h, field) in [(MAX_ZENITH_WIDTH + 1, 360, "width"), (480, MAX_ZENITH_HEIGHT + 1, "height")] {
+            let mut bytes = b"ZNTH".to_vec();
+            bytes.extend_from_slice(&0u64.to_le_bytes());
+            bytes.extend_from_slice(&w.to_le_bytes());
+            bytes.extend_from_slice(&h.to_le_bytes());
+            match LockstepReply::decode(&bytes) {
+                Err(DecodeError::TooLarge { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{other:?}"),
+            }
+        }
+        let image = ZenithImage {
+            steps_done: 0,
+            width: MAX_ZENITH_WIDTH + 1,
+            height: 1,
+            rgb: vec![0; (MAX_ZENITH_WIDTH as usize + 1) * 3],
+        };
+        assert!(matches!(
+            LockstepReply::Zenith(image).to_bytes(),
+            Err(EncodeError::TooLarge { .. })
+        ));
+        let short = ZenithImage {
+            steps_done: 0,
+            width: 2,
+            height: 2,
+            rgb: vec![0; 11],
+        };
+        assert!(matches!(
+            LockstepReply::Zenith(short).to_bytes(),
+            Err(EncodeError::Inconsistent { .. })
+        ));
     }
 
     #[test]

@@ -34,11 +34,12 @@ pub use estop::{EStopCommand, EStopState};
 pub use loadsave::LoadSaveString;
 pub use lockstep::{
     LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, StepReport, StepStatus, Truth,
+    ZenithImage,
 };
 pub use mecha::{HeadRecord, MECHA_RECORD_BYTES, WalkRecord};
 pub use text::TextLine;
 pub use world_state::{
-    ERS7_MODEL_NAME, NUM_BUTTONS, NUM_OUTPUTS, NUM_PID_JOINTS, NUM_SENSORS, WORLD_STATE_BYTES,
+    ERS7_MODEL_NAME, HEAD_BUTTON_PRESSED, NUM_BUTTONS, NUM_OUTPUTS, NUM_PID_JOINTS, NUM_SENSORS, WORLD_STATE_BYTES,
     WorldState, offsets as world_state_offsets,
 };
 

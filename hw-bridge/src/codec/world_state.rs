@@ -77,7 +77,17 @@ pub mod offsets {
     pub const SENSOR_CHEST_IR: usize = 2;
     /// `sensors[]` index of `BAccel` (the first of three accelerometer axes).
     pub const SENSOR_B_ACCEL: usize = 3;
+    /// `buttons[]` index of the chin button.
+    pub const BUTTON_CHIN: usize = 4;
+    /// `buttons[]` index of the head button (a pressure sensor, scaled by 1/120 so that a
+    /// firm press reads about 1).
+    pub const BUTTON_HEAD: usize = 5;
 }
+
+/// The head button's value at and above which it counts as pressed. Tekkotsu scales the
+/// ERS-7's head pressure sensor by 1/120 (TK5 `Shared/WorldState.cc`); the value a person's
+/// press gives on a real robot is [U], half of full scale is assumed.
+pub const HEAD_BUTTON_PRESSED: f32 = 0.5;
 
 /// One ERS-7 world-state record.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,6 +136,16 @@ impl WorldState {
             self.sensors[offsets::SENSOR_FAR_IR],
             self.sensors[offsets::SENSOR_CHEST_IR],
         )
+    }
+
+    /// The head button's value (scaled pressure, about 0 released and 1 pressed firmly).
+    pub fn head_button(&self) -> f32 {
+        self.buttons[offsets::BUTTON_HEAD]
+    }
+
+    /// Whether the head button is pressed ([`HEAD_BUTTON_PRESSED`] or more).
+    pub fn head_button_pressed(&self) -> bool {
+        self.head_button() >= HEAD_BUTTON_PRESSED
     }
 
     /// The accelerometer as carried: `BAccel`, `LAccel`, `DAccel` (m/s²).

@@ -18,6 +18,17 @@ pub struct GrayImage {
     pub pixels: Vec<u8>,
 }
 
+/// An 8-bit sRGB image, 3 bytes (R, G, B) a pixel, row-major from the top row.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RgbImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height × 3` bytes.
+    pub pixels: Vec<u8>,
+}
+
 /// What one step of the body produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyFrame {
@@ -43,4 +54,29 @@ pub trait RobotBody: Send + 'static {
     fn apply_head(&mut self, head: [f32; 3]) -> Result<(), BodyError>;
     /// Advances to the next camera frame (the first call returns frame 0) and reports it.
     fn step(&mut self) -> Result<BodyFrame, BodyError>;
+
+    /// Whether [`reset`](Self::reset) can restart an episode (the lockstep `RSET`; default: no).
+    fn can_reset(&self) -> bool {
+        false
+    }
+
+    /// Restarts the body for the episode of (`seed`, `experiment`): its time and frame count
+    /// from 0, no command applied yet; the next [`step`](Self::step) returns that episode's
+    /// frame 0. Only called when [`can_reset`](Self::can_reset) says so.
+    fn reset(&mut self, seed: u64, experiment: u32) -> Result<(), BodyError> {
+        let _ = (seed, experiment);
+        Err(BodyError("this body cannot restart an episode".into()))
+    }
+
+    /// Whether [`zenith`](Self::zenith) renders the overhead view (the lockstep `ZNTH`;
+    /// default: no).
+    fn has_zenith(&self) -> bool {
+        false
+    }
+
+    /// The zenith camera's view of the body as it is now (after the last step, or the start
+    /// pose before the first), or `None` when the body renders nothing.
+    fn zenith(&mut self) -> Result<Option<RgbImage>, BodyError> {
+        Ok(None)
+    }
 }

@@ -15,7 +15,8 @@ use crate::Ports;
 use crate::client::{FaultLog, LinkFault};
 use crate::codec::{
     CameraImage, CameraMessage, ChannelBlock, ChannelPayload, Compression, Encode, Encoding,
-    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, ServerKind, StepReport, StepStatus,
+    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, NUM_BUTTONS, ServerKind,
+    StepReport, StepStatus, ZenithImage, world_state_offsets,
 };
 use crate::stream::{StreamDecoder, StreamError};
 
@@ -287,6 +288,26 @@ impl FakeAibo {
         self.shared.lock().head_push = Some(values);
     }
 
+    /// Sets button `index` (`world_state_offsets::BUTTON_*`) to `value` in every world-state
+    /// record sent from now on, over what the body reports; `None` gives it back to the body.
+    /// In free running the next record (within 32 ms) carries it; in lockstep, the next step's.
+    pub fn set_button(&self, index: usize, value: Option<f32>) {
+        if index < NUM_BUTTONS {
+            self.shared.lock().buttons[index] = value;
+            self.shared.events.push(
+                "world state",
+                format!("button {index} set to {value:?} (injected)"),
+            );
+        }
+    }
+
+    /// Presses (1.0, full scale) or releases (0.0) the head button, as a person would: what
+    /// the operator does to say the robot stands at the start.
+    pub fn press_head_button(&self, pressed: bool) {
+        let value = if pressed { 1.0 } else { 0.0 };
+        self.set_button(world_state_offsets::BUTTON_HEAD, Some(value));
+    }
+
     /// Makes `kind`'s server stop and never start again (as if its behaviour crashed): its port
     /// closes, connected clients are dropped, and selecting it does nothing.
     pub fn break_server(&self, kind: ServerKind) {
@@ -479,10 +500,21 @@ fn camera_bytes(shared: &Shared, frame: &mut BodyFrame, jpeg_noted: &mut bool) -
     }
 }
 
-fn world_state_bytes(frame: &BodyFrame, timestamp_ms: u32, sensor_frame: u32) -> Vec<u8> {
+fn world_state_bytes(
+    shared: &Shared,
+    frame: &BodyFrame,
+    timestamp_ms: u32,
+    sensor_frame: u32,
+) -> Vec<u8> {
     let mut record = frame.world_state.clone();
     record.timestamp_ms = timestamp_ms;
     record.frame = sensor_frame;
+    let buttons = shared.lock().buttons;
+    for (slot, set) in record.buttons.iter_mut().zip(buttons) {
+        if let Some(v) = set {
+            *slot = v;
+        }
+    }
     record.to_bytes().unwrap_or_default()
 }
 
@@ -540,7 +572,7 @@ fn run_free(shared: &Shared, mut body: Box<dyn RobotBody>) -> Result<(), BodyErr
             let sensor_frame = (records as u32).wrapping_mul(SENSOR_FRAMES_PER_RECORD);
             shared
                 .world_state
-                .publish(world_state_bytes(frame, timestamp_ms, sensor_frame));
+                .publish(world_state_bytes(shared, frame, timestamp_ms, sensor_frame));
             records += 1;
         }
     }
@@ -557,6 +589,7 @@ fn run_lockstep(
 ) -> Result<(), BodyError> {
     let mut session = LockstepSession {
         steps_done: 0,
+        sensor_steps: 0,
         last: None,
         held: false,
         jpeg_noted: false,
@@ -594,7 +627,11 @@ fn run_lockstep(
 }
 
 struct LockstepSession {
+    /// Steps of this episode (since the start or the last `RSET`).
     steps_done: u64,
+    /// Steps of the whole session, which number the world-state records: they never repeat
+    /// across episodes, so a record of the last episode cannot pass for one of this.
+    sensor_steps: u64,
     /// The last step, for resends.
     last: Option<LastStep>,
     held: bool,
@@ -634,7 +671,23 @@ fn serve_lockstep(
                     .last
                     .as_ref()
                     .is_none_or(|last| last.report.linear_luminance),
+                offers_reset: body.can_reset(),
+                offers_zenith: body.has_zenith(),
             }),
+            LockstepRequest::Reset {
+                seed,
+                experiment,
+                walk_records,
+                head_records,
+            } => reset(
+                shared,
+                body,
+                session,
+                (seed, experiment),
+                walk_records,
+                head_records,
+            ),
+            LockstepRequest::Zenith => zenith(body, session),
             LockstepRequest::Step {
                 steps,
                 walk_records,
@@ -655,6 +708,102 @@ fn serve_lockstep(
     Ok(())
 }
 
+/// Waits (up to `record_wait`) until the announced records have arrived; returns the counts
+/// received and whether they reached the announced ones.
+fn wait_for_records(shared: &Shared, walk_records: u64, head_records: u64) -> (u64, u64, bool) {
+    let deadline = Instant::now() + shared.config.record_wait;
+    let mut robot = shared.lock();
+    loop {
+        if robot.walk_records >= walk_records && robot.head_records >= head_records {
+            break (robot.walk_records, robot.head_records, true);
+        }
+        let now = Instant::now();
+        if now >= deadline || shared.is_shut_down() {
+            break (robot.walk_records, robot.head_records, false);
+        }
+        robot = shared
+            .records
+            .wait_timeout(robot, deadline - now)
+            .unwrap_or_else(|p| p.into_inner())
+            .0;
+    }
+}
+
+/// `RSET`: once the announced records are in, drops the commands not yet applied (they were
+/// meant for the episode that ends), zeroes the walk (the new body stands), restarts the body
+/// and the episode's step count; the session's world-state numbering goes on.
+fn reset(
+    shared: &Shared,
+    body: &mut dyn RobotBody,
+    session: &mut LockstepSession,
+    (seed, experiment): (u64, u32),
+    walk_records: u64,
+    head_records: u64,
+) -> Result<LockstepReply, BodyError> {
+    if !body.can_reset() {
+        return Ok(LockstepReply::Denied(
+            "this fake robot's body cannot restart an episode".into(),
+        ));
+    }
+    let (walk_received, head_received, arrived) =
+        wait_for_records(shared, walk_records, head_records);
+    if !arrived {
+        shared.events.push(
+            "lockstep",
+            format!(
+                "reset: records missing after {}: walk {walk_received}/{walk_records}, head {head_received}/{head_records} (dropped with the episode anyway)",
+                crate::client::seconds(shared.config.record_wait)
+            ),
+        );
+    }
+    {
+        let mut robot = shared.lock();
+        robot.walk = [0.0; 3];
+        robot.walk_dirty = false;
+        robot.head_dirty = false;
+        robot.head_push = None;
+    }
+    body.reset(seed, experiment)?;
+    session.steps_done = 0;
+    session.last = None;
+    session.frames_since_walk_record = 0;
+    session.walk_records_at_last_step = walk_received;
+    shared.events.push(
+        "lockstep",
+        format!("reset: episode of seed {seed}, experiment {experiment}"),
+    );
+    Ok(LockstepReply::Reset {
+        seed,
+        experiment,
+        walk_records: walk_received,
+        head_records: head_received,
+    })
+}
+
+/// `ZNTH`: the body's zenith view now, or a refusal when it renders none (or too large a one).
+fn zenith(body: &mut dyn RobotBody, session: &LockstepSession) -> Result<LockstepReply, BodyError> {
+    if !body.has_zenith() {
+        return Ok(LockstepReply::Denied(
+            "this fake robot renders no zenith view (started without a renderer)".into(),
+        ));
+    }
+    let Some(view) = body.zenith()? else {
+        return Ok(LockstepReply::Denied(
+            "this fake robot's body rendered no zenith view".into(),
+        ));
+    };
+    let image = ZenithImage {
+        steps_done: session.steps_done,
+        width: view.width,
+        height: view.height,
+        rgb: view.pixels,
+    };
+    Ok(match image.check() {
+        Ok(()) => LockstepReply::Zenith(image),
+        Err(e) => LockstepReply::Denied(format!("the zenith view cannot be sent: {e}")),
+    })
+}
+
 fn step(
     shared: &Shared,
     body: &mut dyn RobotBody,
@@ -664,24 +813,8 @@ fn step(
     head_records: u64,
 ) -> Result<StepReport, BodyError> {
     // Wait for the records the client has written on the other sockets.
-    let (walk_applied, head_applied, arrived) = {
-        let deadline = Instant::now() + shared.config.record_wait;
-        let mut robot = shared.lock();
-        loop {
-            if robot.walk_records >= walk_records && robot.head_records >= head_records {
-                break (robot.walk_records, robot.head_records, true);
-            }
-            let now = Instant::now();
-            if now >= deadline || shared.is_shut_down() {
-                break (robot.walk_records, robot.head_records, false);
-            }
-            robot = shared
-                .records
-                .wait_timeout(robot, deadline - now)
-                .unwrap_or_else(|p| p.into_inner())
-                .0;
-        }
-    };
+    let (walk_applied, head_applied, arrived) =
+        wait_for_records(shared, walk_records, head_records);
     let counts = (walk_applied, head_applied);
     if !arrived {
         shared.events.push(
@@ -714,9 +847,15 @@ fn step(
         apply_commands(shared, body, &mut session.held, timed_out)?;
         let mut frame = body.step()?;
         session.steps_done += 1;
-        let sensor_frame = (session.steps_done as u32).wrapping_mul(SENSOR_FRAMES_PER_RECORD);
+        session.sensor_steps += 1;
+        let sensor_frame = (session.sensor_steps as u32).wrapping_mul(SENSOR_FRAMES_PER_RECORD);
         let camera = camera_bytes(shared, &mut frame, &mut session.jpeg_noted).map(Arc::new);
-        let ws = Arc::new(world_state_bytes(&frame, frame.timestamp_ms, sensor_frame));
+        let ws = Arc::new(world_state_bytes(
+            shared,
+            &frame,
+            frame.timestamp_ms,
+            sensor_frame,
+        ));
         let mut r = report(StepStatus::Stepped, None, session.steps_done, counts);
         r.camera_frame = frame.camera_frame;
         r.world_state_frame = sensor_frame;

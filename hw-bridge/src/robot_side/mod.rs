@@ -10,7 +10,8 @@
 //!                       engaged, after 3 s without a walk record, and — 5.x — on disconnect)
 //!   world state 10031 ◀─ newest record (every 32 ms of simulated time, or one per step)
 //!   camera      10011 ◀─ newest frame (TCP only; grey or colour raw)
-//!   lockstep    10090 ── STEP: wait for the announced records, step, reply with truth
+//!   lockstep    10090 ── STEP: wait for the announced records, step, reply with truth;
+//!                       RSET: restart the body's episode; ZNTH: the body's zenith view
 //!   body: RobotBody (the simulator) — stepped by a real-time loop or by STEP requests
 //! ```
 //!
@@ -23,5 +24,5 @@ mod fake_aibo;
 mod servers;
 mod state;
 
-pub use body::{BodyError, BodyFrame, GrayImage, RobotBody};
+pub use body::{BodyError, BodyFrame, GrayImage, RgbImage, RobotBody};
 pub use fake_aibo::{CameraFault, FakeAibo, FakeAiboConfig, FakeMode, HeadMotion, TekkotsuVersion};

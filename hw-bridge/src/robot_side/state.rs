@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::fake_aibo::{CameraFault, FakeAiboConfig, TekkotsuVersion};
 use crate::client::{FaultLog, Latest};
-use crate::codec::ServerKind;
+use crate::codec::{NUM_BUTTONS, ServerKind};
 
 /// One behaviour's menu state.
 #[derive(Debug, Clone, Copy, Default)]
@@ -44,6 +44,9 @@ pub(crate) struct RobotState {
     pub head_push: Option<[f32; 3]>,
     /// Servers made unable to run (an injected fault): their ports stay closed.
     pub broken: BTreeSet<ServerKind>,
+    /// Button values a test set (`FakeAibo::set_button`), written over the body's in every
+    /// world-state record sent from then on.
+    pub buttons: [Option<f32>; NUM_BUTTONS],
 }
 
 impl RobotState {
@@ -91,6 +94,7 @@ impl RobotState {
             head_in_fade: false,
             head_push: None,
             broken: BTreeSet::new(),
+            buttons: [None; NUM_BUTTONS],
         }
     }
 
