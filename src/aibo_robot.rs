@@ -231,9 +231,11 @@ impl AiboRobot {
         let after = slot.newest().map_or(0, |(seq, _)| seq);
         let deadline = Instant::now() + timeout;
         let got = slot
-            .wait_for(after, deadline.saturating_duration_since(Instant::now()), |ws| {
-                ws.head_button_pressed()
-            })
+            .wait_for(
+                after,
+                deadline.saturating_duration_since(Instant::now()),
+                |ws| ws.head_button_pressed(),
+            )
             .map_err(link_lost)?;
         Ok(got.is_some())
     }

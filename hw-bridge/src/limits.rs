@@ -57,4 +57,5 @@ pub const MAX_ZENITH_HEIGHT: u32 = 1440;
 
 /// Largest zenith frame a `ZNTH` reply may carry: `MAX_ZENITH_WIDTH × MAX_ZENITH_HEIGHT` sRGB
 /// pixels of 3 bytes, 8 294 400 bytes (the default 480×360 frame is 518 400).
-pub const MAX_ZENITH_IMAGE_BYTES: usize = MAX_ZENITH_WIDTH as usize * MAX_ZENITH_HEIGHT as usize * 3;
+pub const MAX_ZENITH_IMAGE_BYTES: usize =
+    MAX_ZENITH_WIDTH as usize * MAX_ZENITH_HEIGHT as usize * 3;

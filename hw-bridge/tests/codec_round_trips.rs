@@ -6,6 +6,7 @@ use hw_bridge::codec::{
     CameraImage, CameraMessage, ChannelBlock, ChannelPayload, Compression, ControllerCommand,
     Decode, Decoded, EStopCommand, EStopState, Encode, Encoding, HeadRecord, LoadSaveString,
     LockstepReply, LockstepRequest, StepReport, StepStatus, Truth, WalkRecord, WorldState,
+    ZenithImage,
 };
 use proptest::prelude::*;
 
@@ -278,10 +279,46 @@ proptest! {
         message in "[ -~]{0,80}",
     ) {
         round_trip(&LockstepReply::Step(report), same_reply);
-        round_trip(&LockstepReply::Hello { version, linear_luminance: advance }, same_reply);
+        round_trip(
+            &LockstepReply::Hello {
+                version,
+                linear_luminance: advance,
+                offers_reset: w % 2 == 0,
+                offers_zenith: h % 2 == 0,
+            },
+            same_reply,
+        );
+        round_trip(&LockstepReply::Denied(message.clone()), same_reply);
+        round_trip(
+            &LockstepReply::Reset { seed: steps, experiment: version, walk_records: w, head_records: h },
+            same_reply,
+        );
+        round_trip(
+            &LockstepRequest::Reset { seed: steps, experiment: version, walk_records: w, head_records: h },
+            |a, b| a == b,
+        );
+        round_trip(&LockstepRequest::Zenith, |a, b| a == b);
         round_trip(&LockstepReply::Failed(message), same_reply);
         round_trip(&LockstepRequest::Step { steps, walk_records: w, head_records: h }, |a, b| a == b);
         round_trip(&LockstepRequest::Hello { version }, |a, b| a == b);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn zenith_frames_round_trip(
+        steps in any::<u64>(),
+        w in 1u32..40,
+        h in 1u32..30,
+        seed in any::<u8>(),
+    ) {
+        let rgb = (0..w * h * 3).map(|i| (i as u8).wrapping_mul(31).wrapping_add(seed)).collect();
+        round_trip(
+            &LockstepReply::Zenith(ZenithImage { steps_done: steps, width: w, height: h, rgb }),
+            same_reply,
+        );
     }
 }
 

@@ -12,7 +12,7 @@ use hw_bridge::codec::{
 };
 use hw_bridge::limits::{
     MAX_CAMERA_MESSAGE_BYTES, MAX_IMAGE_BYTES, MAX_JPEG_BYTES, MAX_LOADSAVE_STRING_BYTES,
-    MAX_TEXT_LINE_BYTES,
+    MAX_TEXT_LINE_BYTES, MAX_ZENITH_WIDTH,
 };
 use hw_bridge::{StreamDecoder, StreamError};
 use proptest::prelude::*;
@@ -181,8 +181,36 @@ fn camera_like() -> impl Strategy<Value = Vec<u8>> {
         })
 }
 
+/// A lockstep `ZNTH` reply with arbitrary sizes and a short tail: the size checks come before
+/// the pixels are asked for.
+fn zenith_like() -> impl Strategy<Value = Vec<u8>> {
+    (
+        any::<u64>(),
+        any::<u32>(),
+        any::<u32>(),
+        prop::collection::vec(any::<u8>(), 0..512),
+    )
+        .prop_map(|(steps, w, h, tail)| {
+            let mut b = b"ZNTH".to_vec();
+            b.extend_from_slice(&steps.to_le_bytes());
+            b.extend_from_slice(&w.to_le_bytes());
+            b.extend_from_slice(&h.to_le_bytes());
+            b.extend_from_slice(&tail);
+            b
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn zenith_replies_with_arbitrary_sizes_never_overallocate(bytes in zenith_like()) {
+        let (peak, _) = measure(|| {
+            let _ = LockstepReply::decode(&bytes);
+        });
+        prop_assert!(peak <= SMALL, "allocated {peak} for a ZNTH header");
+        check_all(&bytes);
+    }
 
     #[test]
     fn arbitrary_bytes_never_panic_or_overallocate(bytes in prop::collection::vec(any::<u8>(), 0..2048)) {
@@ -250,6 +278,25 @@ fn huge_announced_sizes_cost_an_error_not_an_allocation() {
         assert!(peak < SMALL);
     }
     const { assert!(MAX_CAMERA_MESSAGE_BYTES >= MAX_IMAGE_BYTES + MAX_JPEG_BYTES) };
+
+    // A zenith frame of 65535×65535 and one a pixel wider than MAX_ZENITH_WIDTH.
+    for (w, h) in [(65_535u32, 65_535u32), (MAX_ZENITH_WIDTH + 1, 1)] {
+        let mut b = b"ZNTH".to_vec();
+        b.extend_from_slice(&0u64.to_le_bytes());
+        b.extend_from_slice(&w.to_le_bytes());
+        b.extend_from_slice(&h.to_le_bytes());
+        let (peak, _) = measure(|| {
+            let result = LockstepReply::decode(&b);
+            assert!(
+                matches!(result, Err(hw_bridge::DecodeError::TooLarge { .. })),
+                "{result:?}"
+            );
+        });
+        assert!(
+            peak < SMALL,
+            "allocated {peak} for an announced zenith size"
+        );
+    }
 }
 
 #[test]

@@ -352,12 +352,12 @@ impl AiboLink {
                     } else {
                         Some(None)
                     };
-                    let world_state = self
-                        .world_state
-                        .latest()
-                        .wait_for(*world_state_after, wait, |w| {
-                            w.frame == report.world_state_frame
-                        })?;
+                    let world_state =
+                        self.world_state
+                            .latest()
+                            .wait_for(*world_state_after, wait, |w| {
+                                w.frame == report.world_state_frame
+                            })?;
                     if let (Some(image), Some((_, world_state))) = (&image, &world_state) {
                         *steps = target;
                         return Ok(LinkObservation {

@@ -601,7 +601,10 @@ mod tests {
         let bytes = reset.to_bytes().unwrap();
         assert_eq!(bytes.len(), 32);
         assert_eq!(&bytes[..4], b"RSET");
-        assert_eq!(LockstepRequest::decode_complete(&bytes).unwrap(), (reset, 32));
+        assert_eq!(
+            LockstepRequest::decode_complete(&bytes).unwrap(),
+            (reset, 32)
+        );
         let zenith = LockstepRequest::Zenith.to_bytes().unwrap();
         assert_eq!(zenith, b"ZNTH");
         let reply = LockstepReply::Reset {
@@ -635,7 +638,10 @@ mod tests {
 
     #[test]
     fn a_zenith_reply_announcing_too_many_pixels_is_refused_before_its_pixels() {
-        for (w, h, field) in [(MAX_ZENITH_WIDTH + 1, 360, "width"), (480, MAX_ZENITH_HEIGHT + 1, "height")] {
+        for (w, h, field) in [
+            (MAX_ZENITH_WIDTH + 1, 360, "width"),
+            (480, MAX_ZENITH_HEIGHT + 1, "height"),
+        ] {
             let mut bytes = b"ZNTH".to_vec();
             bytes.extend_from_slice(&0u64.to_le_bytes());
             bytes.extend_from_slice(&w.to_le_bytes());

@@ -39,8 +39,8 @@ pub use lockstep::{
 pub use mecha::{HeadRecord, MECHA_RECORD_BYTES, WalkRecord};
 pub use text::TextLine;
 pub use world_state::{
-    ERS7_MODEL_NAME, HEAD_BUTTON_PRESSED, NUM_BUTTONS, NUM_OUTPUTS, NUM_PID_JOINTS, NUM_SENSORS, WORLD_STATE_BYTES,
-    WorldState, offsets as world_state_offsets,
+    ERS7_MODEL_NAME, HEAD_BUTTON_PRESSED, NUM_BUTTONS, NUM_OUTPUTS, NUM_PID_JOINTS, NUM_SENSORS,
+    WORLD_STATE_BYTES, WorldState, offsets as world_state_offsets,
 };
 
 use crate::error::{DecodeError, EncodeError};

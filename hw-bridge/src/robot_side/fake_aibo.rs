@@ -15,8 +15,8 @@ use crate::Ports;
 use crate::client::{FaultLog, LinkFault};
 use crate::codec::{
     CameraImage, CameraMessage, ChannelBlock, ChannelPayload, Compression, Encode, Encoding,
-    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, NUM_BUTTONS, ServerKind,
-    StepReport, StepStatus, ZenithImage, world_state_offsets,
+    LOCKSTEP_PROTOCOL_VERSION, LockstepReply, LockstepRequest, NUM_BUTTONS, ServerKind, StepReport,
+    StepStatus, ZenithImage, world_state_offsets,
 };
 use crate::stream::{StreamDecoder, StreamError};
 
@@ -570,9 +570,12 @@ fn run_free(shared: &Shared, mut body: Box<dyn RobotBody>) -> Result<(), BodyErr
         } else if let Some(frame) = &newest {
             let timestamp_ms = (ws_t / 1_000_000) as u32;
             let sensor_frame = (records as u32).wrapping_mul(SENSOR_FRAMES_PER_RECORD);
-            shared
-                .world_state
-                .publish(world_state_bytes(shared, frame, timestamp_ms, sensor_frame));
+            shared.world_state.publish(world_state_bytes(
+                shared,
+                frame,
+                timestamp_ms,
+                sensor_frame,
+            ));
             records += 1;
         }
     }
