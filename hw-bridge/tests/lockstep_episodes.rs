@@ -16,6 +16,9 @@ use hw_bridge::robot_side::{
     BodyError, BodyFrame, FakeAibo, FakeAiboConfig, FakeMode, RgbImage, RobotBody,
 };
 
+/// The (seed, experiment) of every reset the body saw.
+type Resets = Arc<Mutex<Vec<(u64, u32)>>>;
+
 /// The kinematic body with episodes: `reset` starts a new kinematic body (frame 0 at the
 /// origin) and logs the (seed, experiment); `zenith` draws a 4×3 image whose pixels encode the
 /// steps of the episode and the last reset's seed.
@@ -23,7 +26,7 @@ struct EpisodicBody {
     inner: KinematicBody,
     steps: u32,
     seed: u64,
-    resets: Arc<Mutex<Vec<(u64, u32)>>>,
+    resets: Resets,
     episodes: bool,
 }
 
@@ -68,7 +71,7 @@ impl RobotBody for EpisodicBody {
     }
 }
 
-fn fake(offset: u16, mode: FakeMode, episodes: bool) -> (FakeAibo, Arc<Mutex<Vec<(u64, u32)>>>) {
+fn fake(offset: u16, mode: FakeMode, episodes: bool) -> (FakeAibo, Resets) {
     let resets = Arc::new(Mutex::new(Vec::new()));
     let body = EpisodicBody {
         inner: KinematicBody::new(),
