@@ -637,6 +637,22 @@ mod tests {
     }
 
     #[test]
+    fn the_reset_request_has_the_bytes_protocol_md_shows() {
+        let bytes = LockstepRequest::Reset {
+            seed: 11,
+            experiment: 2,
+            walk_records: 6,
+            head_records: 3,
+        }
+        .to_bytes()
+        .unwrap();
+        let mut expected = b"RSET".to_vec();
+        expected.extend_from_slice(&[11, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0]);
+        expected.extend_from_slice(&[6, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0]);
+        assert_eq!(bytes, expected);
+    }
+
+    #[test]
     fn a_zenith_reply_announcing_too_many_pixels_is_refused_before_its_pixels() {
         for (w, h, field) in [
             (MAX_ZENITH_WIDTH + 1, 360, "width"),
