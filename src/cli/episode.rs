@@ -14,13 +14,18 @@ use crate::control::{Action, LoopMode};
 use crate::experiments::learning::{PolicyFile, gamma_of, scored_goal, write_atomic};
 use crate::experiments::learning_env::{DEFAULT_GAMMA, sim_env};
 use crate::rl::{AgentObs, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream};
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 
 /// Arguments of `episode`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// A trained policy (`train`'s DIR/policy.ron).
-    #[arg(long, value_name = "FILE", conflicts_with = "actions", required_unless_present = "actions")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with = "actions",
+        required_unless_present = "actions"
+    )]
     pub policy: Option<PathBuf>,
     /// Take the policy's most probable action instead of sampling it.
     #[arg(long, requires = "policy")]
@@ -28,8 +33,8 @@ pub struct Args {
     /// Actions to replay, comma-separated numbers (0 FORWARD, 1 BACKWARD, 2 LEFT, 3 RIGHT).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub actions: Option<Vec<usize>>,
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON) or a built-in world's name.
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The run seed whose experiment 0 this episode is.
     #[arg(long, default_value_t = 0)]
@@ -59,8 +64,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             bail!("--actions: the list is empty");
         }
     }
-    let world = World::load(&args.world)?;
-    let world_dir = crate::world::asset_dir(&args.world);
+    let resolved = world::resolve(&args.world)?;
+    let world = resolved.world.clone();
     let (dictionary, _) =
         crate::experiments::resolve_dictionary(&world, &args.world, args.dictionary.as_deref())?;
     if let Some(p) = &policy
@@ -68,15 +73,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         bail!(
             "{}: the policy sees states of {} values, the dictionary gives {} (another --dictionary?)",
-            args.policy.as_ref().map_or(String::new(), |p| p.display().to_string()),
+            args.policy
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string()),
             p.state_len,
             dictionary.words() + 3
         );
     }
-    let mode = if args.open_loop { LoopMode::Open } else { LoopMode::Closed };
-    let gamma = policy.as_ref().map_or(DEFAULT_GAMMA, |p| gamma_of(&p.identity.config));
+    let mode = if args.open_loop {
+        LoopMode::Open
+    } else {
+        LoopMode::Closed
+    };
+    let gamma = policy
+        .as_ref()
+        .map_or(DEFAULT_GAMMA, |p| gamma_of(&p.identity.config));
     let gpu = crate::render::request_device()?;
-    let mut env = sim_env(&world, world_dir, dictionary, mode, gamma, &gpu)?;
+    let mut env = sim_env(&world, &resolved.assets, dictionary, mode, gamma, &gpu)?;
     fs::create_dir_all(&args.out).with_context(|| args.out.display().to_string())?;
     let (mut state, mut info) = env.reset(args.seed, 0)?;
     let mut learner = policy.as_ref().map(|p| p.learner.clone());
@@ -94,7 +107,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 None => break,
             },
             (None, Some(l)) => {
-                let obs = AgentObs { state: &state, truth: info.ground_truth };
+                let obs = AgentObs {
+                    state: &state,
+                    truth: info.ground_truth,
+                };
                 if args.greedy {
                     l.greedy(obs)
                 } else {
@@ -125,7 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     write_atomic(&args.out.join("log.csv"), log.as_bytes())?;
     let summary = json!({
         "seed": args.seed,
-        "world": {"name": world.name, "file": args.world.display().to_string()},
+        "world": serde_json::to_value(&resolved.world_ref)?,
         "policy": args.policy.as_ref().map(|p| p.display().to_string()),
         "greedy": args.greedy,
         "actions": taken,
@@ -137,7 +153,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "goal_reached_by_ground_truth": scored_goal(&world, info.ground_truth),
         "final_track_status": info.track.status.as_str(),
     });
-    write_atomic(&args.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    write_atomic(
+        &args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
     let _ = frames;
     if args.json {
         super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
@@ -146,7 +165,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "{} actions, return {:+.3}, {}; files in {}\n",
             taken.len(),
             ret,
-            if goal { "goal reached" } else if terminated { "left the workspace" } else if truncated { "truncated" } else { "ended" },
+            if goal {
+                "goal reached"
+            } else if terminated {
+                "left the workspace"
+            } else if truncated {
+                "truncated"
+            } else {
+                "ended"
+            },
             args.out.display()
         ))?;
     }

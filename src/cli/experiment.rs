@@ -47,9 +47,10 @@ pub struct Args {
     #[arg(long, value_name = "DIR", default_value = "out/experiments")]
     pub out: PathBuf,
     /// The world: a world file (RON), or a built-in world's name (`aibo-nav worlds` lists them;
-    /// a file of that name wins).
-    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
-    pub world: PathBuf,
+    /// a file of that name wins; default: tmaze). Repeatable for `learning`, which learns each
+    /// (its default: tmaze and tmaze-mirrored; --quick: tmaze).
+    #[arg(long, value_name = "FILE|NAME", action = clap::ArgAction::Append)]
+    pub world: Vec<PathBuf>,
     /// retrieval: build the dictionaries from this world's views instead (a dictionary carried
     /// over between mazes).
     #[arg(long, value_name = "W2")]
@@ -57,6 +58,19 @@ pub struct Args {
     /// retrieval: the dictionaries' own seed (their views and k-means++ seeding).
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub dictionary_seed: u64,
+    /// learning: the visual dictionary (default: each world's, cached).
+    #[arg(long, value_name = "FILE")]
+    pub dictionary: Option<PathBuf>,
+    /// learning: fresh greedy episodes per run on evaluation seeds (default 20, --quick 10).
+    #[arg(long, value_name = "N")]
+    pub fresh_episodes: Option<usize>,
+    /// learning: experiments per run (default: the thesis's 20).
+    #[arg(long, value_name = "N")]
+    pub max_experiments: Option<u32>,
+    /// learning: `closed` (the learning) or `open` (each action open loop: tests and smoke
+    /// runs only, labelled so in the outputs).
+    #[arg(long, default_value = "closed", value_parser = ["closed", "open"])]
+    pub actions: String,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
     pub json: bool,
@@ -66,14 +80,28 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let experiment = find(&args.name).context("unknown experiment")?;
     // Resolved here too, to refuse a bad world before the run and to record which one it was.
-    let world_ref = world::resolve(&args.world)?.world_ref;
+    let first_world = args
+        .world
+        .first()
+        .cloned()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_WORLD));
+    for w in &args.world {
+        world::resolve(w)?;
+    }
+    let world_ref = world::resolve(&first_world)?.world_ref;
     let options = ExperimentOptions {
-        world: args.world.clone(),
+        world: first_world,
         seed: args.seed,
         quick: args.quick,
         runs: args.runs,
         world_dictionary: args.world_dictionary.clone(),
         dictionary_seed: args.dictionary_seed,
+        worlds: args.world.clone(),
+        out: Some(args.out.clone()),
+        dictionary: args.dictionary.clone(),
+        fresh_episodes: args.fresh_episodes,
+        max_experiments: args.max_experiments,
+        open_loop: args.actions == "open",
     };
     let started = Instant::now();
     let report =

@@ -9,6 +9,7 @@ mod backend;
 mod check_world;
 mod dictionary;
 mod drive;
+mod episode;
 mod experiment;
 mod fake_aibo;
 mod features;
@@ -16,6 +17,7 @@ mod gray_image;
 pub mod render;
 mod retrieve;
 mod track;
+mod train;
 mod vision;
 mod worlds;
 mod zenith_grab;
@@ -62,6 +64,12 @@ pub enum Command {
     /// The images of a folder most similar to a query image (Bag-of-Visual-Words histograms,
     /// cosine similarity; thesis Table 4.7).
     Retrieve(retrieve::Args),
+    /// Train the learner in the simulated T-maze (or on the real robot): NAC or a baseline, up
+    /// to 20 experiments of up to 100 actions, a checkpoint after every action (`--resume`).
+    Train(train::Args),
+    /// One experiment of the learning's environment: replay a trained policy or a list of
+    /// actions.
+    Episode(episode::Args),
     /// Track the robot and the goal in an overhead image, or in a stream of them (the zenith
     /// tracker of the reward).
     Track(track::Args),
@@ -84,6 +92,8 @@ pub fn main() -> ExitCode {
         Command::Dictionary(args) => dictionary::run(args),
         Command::Retrieve(args) => retrieve::run(args),
         Command::Track(args) => track::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Episode(args) => episode::run(args),
     };
     match result {
         Ok(code) => code,

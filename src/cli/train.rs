@@ -11,16 +11,16 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 
 use crate::control::LoopMode;
-use crate::experiments::learning::{TrainingJob, file_hash, gamma_of, run_training};
+use crate::experiments::learning::{TrainingJob, gamma_of, run_training};
 use crate::experiments::learning_env::sim_env;
 use crate::rl::{LearnerKind, MAX_EXPERIMENTS, RunIdentity, mode_name};
-use crate::world::{DEFAULT_WORLD, World};
+use crate::world::{self, DEFAULT_WORLD};
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The world file (RON).
-    #[arg(long, default_value = DEFAULT_WORLD)]
+    /// The world: a world file (RON) or a built-in world's name (`aibo-nav worlds`).
+    #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The learner: a NAC preset (`1`, `2`, `3`: the thesis's (λ, γ, α, ε); `robust`: ours,
     /// see `rl::presets`) or a baseline (`random`, `sarsa_lambda`, `oracle_q` — the oracle
@@ -85,8 +85,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.max_experiments == 0 {
         bail!("--max-experiments must be at least 1");
     }
-    let world = World::load(&args.world)?;
-    let world_dir = crate::world::asset_dir(&args.world);
+    let resolved = world::resolve(&args.world)?;
+    let world = resolved.world.clone();
     let (dictionary, dictionary_path) =
         crate::experiments::resolve_dictionary(&world, &args.world, args.dictionary.as_deref())?;
     let mode = if args.actions == "open" {
@@ -97,7 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let gpu = crate::render::request_device()?;
     let mut env = sim_env(
         &world,
-        world_dir,
+        &resolved.assets,
         dictionary,
         mode,
         gamma_of(&args.config),
@@ -107,7 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         config: args.config.clone(),
         seed: args.seed,
         world: world.name.clone(),
-        world_hash: file_hash(&args.world),
+        world_hash: resolved.world_ref.sha256.clone(),
         actions: mode_name(mode).into(),
         max_experiments: args.max_experiments,
     };
@@ -115,17 +115,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         identity,
         resume: args.resume,
         dictionary_path,
-        world_json: serde_json::json!({
-            "name": world.name,
-            "file": args.world.display().to_string(),
-            "hash": file_hash(&args.world),
-        }),
+        world_json: serde_json::to_value(&resolved.world_ref)?,
         greedy_gif: true,
     };
     let bar = indicatif::ProgressBar::new(u64::from(args.max_experiments) * 100);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "train [{bar:30}] {msg} ({elapsed}, eta {eta})",
-    ) {
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("train [{bar:30}] {msg} ({elapsed}, eta {eta})")
+    {
         bar.set_style(style.progress_chars("=> "));
     }
     let mut progress = |p: crate::rl::Progress| {
@@ -150,11 +146,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         let state = &report.state;
         let goals = state.results.iter().filter(|r| r.goal_reached).count();
-        let verb = if report.trained { "" } else { " (already finished; nothing changed)" };
+        let verb = if report.trained {
+            ""
+        } else {
+            " (already finished; nothing changed)"
+        };
         super::print_stdout(&format!(
             "{}{}: {} after {} experiments ({} actions, goal in {} of them){}; files in {}\n",
             state.identity.config,
-            if mode == LoopMode::Open { " [OPEN-LOOP test mode]" } else { "" },
+            if mode == LoopMode::Open {
+                " [OPEN-LOOP test mode]"
+            } else {
+                ""
+            },
             state.outcome.map_or("unfinished", |o| o.as_str()),
             state.results.len(),
             state.total_actions,

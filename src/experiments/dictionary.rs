@@ -136,13 +136,14 @@ fn feed_world(h: &mut Sha256, world: &World, world_path: &Path) -> Result<(), Ex
     h.update((bytes.len() as u64).to_le_bytes());
     h.update(bytes);
     for name in texture_files(world) {
-        let bytes = resolved
-            .assets
-            .read(Path::new(&name))
-            .map_err(|source| ExperimentError::File {
-                path: resolved.assets.locate(Path::new(&name)),
-                source,
-            })?;
+        let bytes =
+            resolved
+                .assets
+                .read(Path::new(&name))
+                .map_err(|source| ExperimentError::File {
+                    path: resolved.assets.locate(Path::new(&name)),
+                    source,
+                })?;
         h.update((name.len() as u64).to_le_bytes());
         h.update(name.as_bytes());
         h.update((bytes.len() as u64).to_le_bytes());

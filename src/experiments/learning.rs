@@ -28,11 +28,11 @@ use crate::control::{Action, LoopMode};
 use crate::plot::{Chart, PALETTE, Series};
 use crate::render::Gpu;
 use crate::rl::{
-    Env, Learner, LearnerKind, RunIdentity, RunOutcome, RunReport, Step, TrainError, TrainOptions,
+    Env, Learner, RunIdentity, RunOutcome, RunReport, Step, TrainError, TrainOptions,
     evaluate_episode, mode_name, preset, train,
 };
 use crate::robot::GroundTruth;
-use crate::world::World;
+use crate::world::{ResolvedWorld, World};
 
 /// The experiment's default first run seed.
 pub const LEARNING_SEED: u64 = 10_000;
@@ -67,8 +67,9 @@ impl PolicyFile {
     pub fn load(path: &Path) -> Result<PolicyFile, ExperimentError> {
         let text = fs::read_to_string(path)
             .map_err(|e| ExperimentError::Learning(format!("{}: {e}", path.display())))?;
-        let file: PolicyFile = ron::from_str(&text)
-            .map_err(|e| ExperimentError::Learning(format!("{}: not a policy file: {e}", path.display())))?;
+        let file: PolicyFile = ron::from_str(&text).map_err(|e| {
+            ExperimentError::Learning(format!("{}: not a policy file: {e}", path.display()))
+        })?;
         if file.format != "aibo-nav-policy" || file.version != 1 {
             return Err(ExperimentError::Learning(format!(
                 "{}: not a version 1 aibo-nav policy (format {:?}, version {})",
@@ -174,7 +175,10 @@ pub fn run_training(
             "note": "this invocation only (a resumed run counts its own part)",
         },
     });
-    write_atomic(&summary_path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    write_atomic(
+        &summary_path,
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
     Ok((report, summary))
 }
 
@@ -193,26 +197,49 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
 /// Return and actions per experiment of one run.
 pub fn learning_curve_png(state: &crate::rl::RunState) -> Result<Vec<u8>, ExperimentError> {
     let pts = |f: &dyn Fn(&crate::rl::ExperimentResult) -> f64| -> Vec<(f64, f64)> {
-        state.results.iter().enumerate().map(|(i, r)| ((i + 1) as f64, f(r))).collect()
+        state
+            .results
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ((i + 1) as f64, f(r)))
+            .collect()
     };
-    let title = format!("{} · seed {} · {}", state.identity.config, state.identity.seed, state.identity.world);
+    let title = format!(
+        "{} · seed {} · {}",
+        state.identity.config, state.identity.seed, state.identity.world
+    );
     let charts = [
         Chart {
             title: format!("return per experiment ({title})"),
             x_label: "experiment".into(),
             y_label: "return".into(),
-            series: vec![Series { name: "return".into(), points: pts(&|r| r.return_value), band: vec![], colour: PALETTE[0] }],
+            series: vec![Series {
+                name: "return".into(),
+                points: pts(&|r| r.return_value),
+                band: vec![],
+                colour: PALETTE[0],
+            }],
         },
         Chart {
             title: "actions per experiment (goal: green)".into(),
             x_label: "experiment".into(),
             y_label: "actions".into(),
             series: vec![
-                Series { name: "actions".into(), points: pts(&|r| f64::from(r.actions)), band: vec![], colour: PALETTE[1] },
+                Series {
+                    name: "actions".into(),
+                    points: pts(&|r| f64::from(r.actions)),
+                    band: vec![],
+                    colour: PALETTE[1],
+                },
                 Series {
                     name: "goal reached".into(),
-                    points: state.results.iter().enumerate().filter(|(_, r)| r.goal_reached)
-                        .map(|(i, r)| ((i + 1) as f64, f64::from(r.actions))).collect(),
+                    points: state
+                        .results
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, r)| r.goal_reached)
+                        .map(|(i, r)| ((i + 1) as f64, f64::from(r.actions)))
+                        .collect(),
                     band: vec![],
                     colour: PALETTE[2],
                 },
@@ -244,22 +271,40 @@ pub fn greedy_gif(
                 frames.push(z);
             }
         };
-        evaluate_episode(env, learner, seed, GREEDY_EPISODE, crate::rl::MAX_ITERATIONS, &mut on_step)
-            .map_err(train_error)?
+        evaluate_episode(
+            env,
+            learner,
+            seed,
+            GREEDY_EPISODE,
+            crate::rl::MAX_ITERATIONS,
+            &mut on_step,
+        )
+        .map_err(train_error)?
     };
     let _ = first;
     let goal_truth = scored_goal(world, steps.last().and_then(|s| s.info.ground_truth));
     let mut bytes = Vec::new();
     {
         let last = env.last_zenith().cloned();
-        let frames: Vec<image::RgbImage> = if frames.is_empty() { last.into_iter().collect() } else { frames };
-        let (w, h) = frames.first().map_or((240, 180), |f| ((f.width() / 2) as u16, (f.height() / 2) as u16));
+        let frames: Vec<image::RgbImage> = if frames.is_empty() {
+            last.into_iter().collect()
+        } else {
+            frames
+        };
+        let (w, h) = frames.first().map_or((240, 180), |f| {
+            ((f.width() / 2) as u16, (f.height() / 2) as u16)
+        });
         let mut encoder = gif::Encoder::new(&mut bytes, w, h, &[])
             .map_err(|e| ExperimentError::Learning(format!("learned.gif: {e}")))?;
         let _ = encoder.set_repeat(gif::Repeat::Infinite);
         let n = frames.len();
         for (k, f) in frames.iter().enumerate() {
-            let mut small = image::imageops::resize(f, u32::from(w), u32::from(h), image::imageops::FilterType::Triangle);
+            let mut small = image::imageops::resize(
+                f,
+                u32::from(w),
+                u32::from(h),
+                image::imageops::FilterType::Triangle,
+            );
             let upto = ((k + 1) * path.len()).div_ceil(n.max(1)).min(path.len());
             crate::sim_robot::draw_path(&mut small, &path[..upto], [255, 230, 0]);
             let mut frame = gif::Frame::from_rgb_speed(w, h, small.as_raw(), 10);
@@ -340,39 +385,51 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     let started = Instant::now();
     let mut worlds: Vec<PathBuf> = options.worlds.clone();
     if worlds.is_empty() {
-        if options.quick {
-            worlds.push(options.world.clone());
-        } else {
-            worlds.push(options.world.clone());
-            let mirrored = options.world.with_file_name("tmaze-mirrored.ron");
-            if mirrored.exists() && mirrored != options.world {
-                worlds.push(mirrored);
-            }
+        worlds.push(options.world.clone());
+        if !options.quick {
+            worlds.push(PathBuf::from("tmaze-mirrored"));
         }
     }
-    let loaded: Vec<(World, PathBuf, Dictionary, PathBuf)> = worlds
+    let loaded: Vec<(ResolvedWorld, PathBuf, Dictionary, PathBuf)> = worlds
         .iter()
         .map(|w| {
-            let world = World::load(w)?;
-            let (dictionary, dpath) = super::resolve_dictionary(&world, w, options.dictionary.as_deref())?;
-            Ok((world, w.clone(), dictionary, dpath))
+            let resolved = crate::world::resolve(w)?;
+            let (dictionary, dpath) =
+                super::resolve_dictionary(&resolved.world, w, options.dictionary.as_deref())?;
+            Ok((resolved, w.clone(), dictionary, dpath))
         })
         .collect::<Result<_, ExperimentError>>()?;
     let (configs, baselines): (Vec<&str>, Vec<&str>) = if options.quick {
         (vec!["robust"], vec!["random"])
     } else {
-        (vec!["1", "2", "3", "robust"], vec!["random", "sarsa_lambda", "oracle_q"])
+        (
+            vec!["1", "2", "3", "robust"],
+            vec!["random", "sarsa_lambda", "oracle_q"],
+        )
     };
     let runs = options.runs.unwrap_or(if options.quick { 4 } else { 10 });
-    let fresh = options.fresh_episodes.unwrap_or(if options.quick { 10 } else { 20 });
-    let max_experiments = options.max_experiments.unwrap_or(crate::rl::MAX_EXPERIMENTS);
-    let mode = if options.open_loop { LoopMode::Open } else { LoopMode::Closed };
+    let fresh = options
+        .fresh_episodes
+        .unwrap_or(if options.quick { 10 } else { 20 });
+    let max_experiments = options
+        .max_experiments
+        .unwrap_or(crate::rl::MAX_EXPERIMENTS);
+    let mode = if options.open_loop {
+        LoopMode::Open
+    } else {
+        LoopMode::Closed
+    };
     let first_seed = options.seed;
     let mut jobs = Vec::new();
     for name in configs.iter().chain(&baselines) {
         for wi in 0..loaded.len() {
             for run in 0..runs {
-                jobs.push(Job { config: name.to_string(), world_index: wi, run, seed: first_seed + run as u64 });
+                jobs.push(Job {
+                    config: name.to_string(),
+                    world_index: wi,
+                    run,
+                    seed: first_seed + run as u64,
+                });
             }
         }
     }
@@ -388,8 +445,18 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     let results: Vec<Result<RunResult, ExperimentError>> = jobs
         .par_iter()
         .map(|job| {
-            let (world, wpath, dictionary, dpath) = &loaded[job.world_index];
-            let r = one_run(job, world, wpath, dictionary, dpath, &gpu, &out_root, mode, max_experiments, fresh);
+            let (resolved, _, dictionary, dpath) = &loaded[job.world_index];
+            let r = one_run(
+                job,
+                resolved,
+                dictionary,
+                dpath,
+                &gpu,
+                &out_root,
+                mode,
+                max_experiments,
+                fresh,
+            );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             if let Ok(mut b) = bar.lock() {
                 (b)(n, total);
@@ -401,13 +468,22 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     let group = |names: &[&str]| -> Vec<Value> {
         let mut rows = Vec::new();
         for name in names {
-            for (world, _, _, _) in &loaded {
-                let rs: Vec<&RunResult> = results.iter().filter(|r| r.config == *name && r.world == world.name).collect();
+            for (resolved, _, _, _) in &loaded {
+                let world = &resolved.world;
+                let rs: Vec<&RunResult> = results
+                    .iter()
+                    .filter(|r| r.config == *name && r.world == world.name)
+                    .collect();
                 let count = |o: &str| rs.iter().filter(|r| r.outcome == o).count();
                 let learned = count("learned");
-                let mut to_learn: Vec<f64> = rs.iter().filter_map(|r| r.experiments_to_learn.map(|e| e as f64)).collect();
+                let mut to_learn: Vec<f64> = rs
+                    .iter()
+                    .filter_map(|r| r.experiments_to_learn.map(|e| e as f64))
+                    .collect();
                 to_learn.sort_by(f64::total_cmp);
-                let (goals, episodes) = rs.iter().fold((0, 0), |(g, e), r| (g + r.fresh_goals, e + r.fresh_episodes));
+                let (goals, episodes) = rs.iter().fold((0, 0), |(g, e), r| {
+                    (g + r.fresh_goals, e + r.fresh_episodes)
+                });
                 rows.push(json!({
                     "name": name,
                     "world": world.name,
@@ -429,21 +505,46 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     };
     let configs_json = group(&configs);
     let baselines_json = group(&baselines);
-    let mut markdown = String::from("Table 4.10 (learning, in simulation; fresh episodes scored by ground truth)\n\n");
-    let header = ["learner", "world", "runs", "learned", "spent all time", "left workspace", "experiments to learn (median)", "fresh success [95 % CI]"];
+    let mut markdown = String::from(
+        "Table 4.10 (learning, in simulation; fresh episodes scored by ground truth)\n\n",
+    );
+    let header = [
+        "learner",
+        "world",
+        "runs",
+        "learned",
+        "spent all time",
+        "left workspace",
+        "experiments to learn (median)",
+        "fresh success [95 % CI]",
+    ];
     let mut rows = Vec::new();
     for row in configs_json.iter().chain(&baselines_json) {
         let ci = &row["fresh_success_rate_ci95"];
         rows.push(vec![
-            format!("{}{}", row["name"].as_str().unwrap_or(""), if row["oracle"] == true { " (oracle: ground truth state)" } else { "" }),
+            format!(
+                "{}{}",
+                row["name"].as_str().unwrap_or(""),
+                if row["oracle"] == true {
+                    " (oracle: ground truth state)"
+                } else {
+                    ""
+                }
+            ),
             row["world"].as_str().unwrap_or("").to_string(),
             row["runs"].to_string(),
             row["learned"].to_string(),
             row["spent_all_time"].to_string(),
             row["left_workspace"].to_string(),
-            row["experiments_to_learn_median"].as_f64().map_or("–".into(), |v| format!("{v}")),
-            format!("{:.0} % [{:.0}, {:.0}]", row["fresh_success_rate"].as_f64().unwrap_or(0.0) * 100.0,
-                ci[0].as_f64().unwrap_or(0.0) * 100.0, ci[1].as_f64().unwrap_or(0.0) * 100.0),
+            row["experiments_to_learn_median"]
+                .as_f64()
+                .map_or("–".into(), |v| format!("{v}")),
+            format!(
+                "{:.0} % [{:.0}, {:.0}]",
+                row["fresh_success_rate"].as_f64().unwrap_or(0.0) * 100.0,
+                ci[0].as_f64().unwrap_or(0.0) * 100.0,
+                ci[1].as_f64().unwrap_or(0.0) * 100.0
+            ),
         ]);
     }
     markdown.push_str(&super::table(&header, &rows));
@@ -451,7 +552,14 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     if mode == LoopMode::Open {
         markdown.push_str("\nOPEN-LOOP actions: a test/smoke mode, not the learning experiment.\n");
     }
-    let png = learning_png(&results, &loaded.iter().map(|l| l.0.name.clone()).collect::<Vec<_>>(), max_experiments)?;
+    let png = learning_png(
+        &results,
+        &loaded
+            .iter()
+            .map(|l| l.0.world.name.clone())
+            .collect::<Vec<_>>(),
+        max_experiments,
+    )?;
     let wall = started.elapsed().as_secs_f64();
     let json = json!({
         "configs": configs_json,
@@ -468,14 +576,17 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
         "timing": {"total_s": wall, "runs_wall_s": results.iter().map(|r| r.wall_s).sum::<f64>(),
                    "actions": results.iter().map(|r| r.actions).sum::<u64>()},
     });
-    Ok(ExperimentReport { markdown, json, files: vec![("learning.png".into(), png)] })
+    Ok(ExperimentReport {
+        markdown,
+        json,
+        files: vec![("learning.png".into(), png)],
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
 fn one_run(
     job: &Job,
-    world: &World,
-    world_path: &Path,
+    resolved: &ResolvedWorld,
     dictionary: &Dictionary,
     dictionary_path: &Path,
     gpu: &Gpu,
@@ -485,13 +596,20 @@ fn one_run(
     fresh: usize,
 ) -> Result<RunResult, ExperimentError> {
     let started = Instant::now();
-    let world_dir = crate::world::asset_dir(world_path);
-    let mut env = sim_env(world, world_dir, dictionary.clone(), mode, gamma_of(&job.config), gpu)?;
+    let world = &resolved.world;
+    let mut env = sim_env(
+        world,
+        &resolved.assets,
+        dictionary.clone(),
+        mode,
+        gamma_of(&job.config),
+        gpu,
+    )?;
     let identity = RunIdentity {
         config: job.config.clone(),
         seed: job.seed,
         world: world.name.clone(),
-        world_hash: file_hash(world_path),
+        world_hash: resolved.world_ref.sha256.clone(),
         actions: mode_name(mode).into(),
         max_experiments,
     };
@@ -500,7 +618,7 @@ fn one_run(
         identity,
         resume: true,
         dictionary_path: dictionary_path.to_path_buf(),
-        world_json: json!({"name": world.name, "file": world_path.display().to_string()}),
+        world_json: serde_json::to_value(&resolved.world_ref)?,
         greedy_gif: false,
     };
     let (report, _) = run_training(&mut env, world, &dir, &tj, &mut |_| {})?;
@@ -508,20 +626,35 @@ fn one_run(
     let mut fresh_goals = 0;
     let eval_seed = EVALUATION_SEED_OFFSET + job.seed;
     for e in 0..fresh {
-        let (steps, _, _) = evaluate_episode(&mut env, &state.learner, eval_seed, e as u32, crate::rl::MAX_ITERATIONS, &mut |_, _| {})
-            .map_err(train_error)?;
+        let (steps, _, _) = evaluate_episode(
+            &mut env,
+            &state.learner,
+            eval_seed,
+            e as u32,
+            crate::rl::MAX_ITERATIONS,
+            &mut |_, _| {},
+        )
+        .map_err(train_error)?;
         if scored_goal(world, steps.last().and_then(|s| s.info.ground_truth)) {
             fresh_goals += 1;
         }
     }
-    let experiments_to_learn = (state.outcome == Some(RunOutcome::Learned)).then_some(state.results.len());
+    let experiments_to_learn =
+        (state.outcome == Some(RunOutcome::Learned)).then_some(state.results.len());
     Ok(RunResult {
         config: job.config.clone(),
         world: world.name.clone(),
         seed: job.seed,
-        outcome: state.outcome.map_or("unfinished", RunOutcome::as_str).into(),
+        outcome: state
+            .outcome
+            .map_or("unfinished", RunOutcome::as_str)
+            .into(),
         experiments_to_learn,
-        returns: state.results.iter().map(|r| crate::experiments::round_to(r.return_value, 6)).collect(),
+        returns: state
+            .results
+            .iter()
+            .map(|r| crate::experiments::round_to(r.return_value, 6))
+            .collect(),
         goal_reached: state.results.iter().map(|r| r.goal_reached).collect(),
         fresh_goals,
         fresh_episodes: fresh,
@@ -538,7 +671,11 @@ pub fn file_hash(path: &Path) -> String {
 
 /// Learning curves: mean return per experiment with its spread (min–max) across runs, one line
 /// per learner, one chart per world.
-fn learning_png(results: &[RunResult], worlds: &[String], max_experiments: u32) -> Result<Vec<u8>, ExperimentError> {
+fn learning_png(
+    results: &[RunResult],
+    worlds: &[String],
+    max_experiments: u32,
+) -> Result<Vec<u8>, ExperimentError> {
     let mut names: Vec<String> = Vec::new();
     for r in results {
         if !names.contains(&r.config) {
@@ -555,20 +692,35 @@ fn learning_png(results: &[RunResult], worlds: &[String], max_experiments: u32) 
                 .iter()
                 .enumerate()
                 .map(|(k, name)| {
-                    let rs: Vec<&RunResult> = results.iter().filter(|r| &r.config == name && &r.world == w).collect();
+                    let rs: Vec<&RunResult> = results
+                        .iter()
+                        .filter(|r| &r.config == name && &r.world == w)
+                        .collect();
                     let mut points = Vec::new();
                     let mut band = Vec::new();
                     for e in 0..max_experiments as usize {
-                        let vals: Vec<f64> = rs.iter().filter_map(|r| r.returns.get(e).copied()).collect();
+                        let vals: Vec<f64> = rs
+                            .iter()
+                            .filter_map(|r| r.returns.get(e).copied())
+                            .collect();
                         if vals.is_empty() {
                             continue;
                         }
                         let mean = vals.iter().sum::<f64>() / vals.len() as f64;
-                        let (lo, hi) = vals.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                        let (lo, hi) = vals
+                            .iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                                (a.min(v), b.max(v))
+                            });
                         points.push(((e + 1) as f64, mean));
                         band.push(((e + 1) as f64, lo, hi));
                     }
-                    Series { name: name.clone(), points, band, colour: PALETTE[k % PALETTE.len()] }
+                    Series {
+                        name: name.clone(),
+                        points,
+                        band,
+                        colour: PALETTE[k % PALETTE.len()],
+                    }
                 })
                 .collect(),
         })

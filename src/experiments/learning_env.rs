@@ -9,8 +9,6 @@
 //!   zenith_frame() ─▶ the renderer's zenith view of the robot at its current pose
 //! ```
 
-use std::path::Path;
-
 use image::RgbImage;
 
 use super::ExperimentError;
@@ -24,15 +22,9 @@ use crate::robot::Robot;
 use crate::sim::Simulator;
 use crate::sim_robot::SimRobot;
 use crate::tracking::Tracker;
-use crate::world::World;
+use crate::world::{Assets, World};
 
-/// The seed of experiment `experiment` of the run of `seed`: FNV-1a-64 of both, little-endian
-/// (so experiments of one run, and runs of neighbouring seeds, share no episode).
-pub fn experiment_seed(seed: u64, experiment: u32) -> u64 {
-    let mut bytes = seed.to_le_bytes().to_vec();
-    bytes.extend_from_slice(&experiment.to_le_bytes());
-    crate::world::fnv1a64(&bytes)
-}
+pub use crate::sim::experiment_seed;
 
 /// The simulator behind the environment.
 pub struct SimBackend {
@@ -49,10 +41,10 @@ impl std::fmt::Debug for SimBackend {
 }
 
 impl SimBackend {
-    /// The backend of `world`, its renderer built once on `gpu` (texture files relative to
-    /// `world_dir`).
-    pub fn new(world: &World, world_dir: &Path, gpu: &Gpu) -> Result<Self, ExperimentError> {
-        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, world_dir)?;
+    /// The backend of `world`, its renderer built once on `gpu` (texture files from
+    /// `assets`).
+    pub fn new(world: &World, assets: &Assets, gpu: &Gpu) -> Result<Self, ExperimentError> {
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, world, assets)?;
         let sim = Simulator::new(world, 0)?;
         Ok(Self {
             world: world.clone(),
@@ -90,7 +82,9 @@ impl EnvBackend for SimBackend {
     fn zenith_frame(&mut self) -> Result<RgbImage, EnvError> {
         let zenith = |e: crate::render::RenderError| EnvError::Zenith(e.to_string());
         if let Some(spare) = self.spare.as_mut() {
-            return spare.render_zenith(&self.robot.scene_state()).map_err(zenith);
+            return spare
+                .render_zenith(&self.robot.scene_state())
+                .map_err(zenith);
         }
         self.robot
             .render_zenith()
@@ -122,13 +116,13 @@ pub const DEFAULT_GAMMA: f64 = 0.95;
 /// shaping with the learner's `gamma`.
 pub fn sim_env(
     world: &World,
-    world_dir: &Path,
+    assets: &Assets,
     dictionary: Dictionary,
     mode: LoopMode,
     gamma: f64,
     gpu: &Gpu,
 ) -> Result<Env<SimBackend>, ExperimentError> {
-    let backend = SimBackend::new(world, world_dir, gpu)?;
+    let backend = SimBackend::new(world, assets, gpu)?;
     let params = action_params_for_world(world);
     let encoder = StateEncoder::new(dictionary, params.vision.surf.clone())
         .map_err(|e| ExperimentError::Learning(e.to_string()))?;

@@ -31,6 +31,8 @@ mod episode;
 pub mod forward_control;
 mod forward_matching;
 pub mod ground_truth;
+pub mod learning;
+pub mod learning_env;
 mod paths;
 mod retrieval;
 pub mod sim_run;
@@ -75,6 +77,18 @@ pub struct ExperimentOptions {
     pub world_dictionary: Option<PathBuf>,
     /// The dictionaries' own seed (`retrieval`; default 0).
     pub dictionary_seed: u64,
+    /// More worlds (`learning`: every world is learned; empty: the experiment's default).
+    pub worlds: Vec<PathBuf>,
+    /// The experiment's output folder (`learning` keeps its resumable runs under it).
+    pub out: Option<PathBuf>,
+    /// A dictionary file (`learning`; `None`: each world's default).
+    pub dictionary: Option<PathBuf>,
+    /// Fresh evaluation episodes per run (`learning`; `None`: 20, quick 10).
+    pub fresh_episodes: Option<usize>,
+    /// Experiments per run (`learning`; `None`: the thesis's 20).
+    pub max_experiments: Option<u32>,
+    /// Open-loop actions (`learning`: tests and smoke runs only).
+    pub open_loop: bool,
 }
 
 /// An experiment's outcome.
@@ -135,6 +149,9 @@ pub enum ExperimentError {
     /// The zenith tracker.
     #[error(transparent)]
     Tracker(#[from] crate::tracking::TrackerError),
+    /// The learning (environment, training, checkpoints, policy files).
+    #[error("{0}")]
+    Learning(String),
     /// A dictionary file.
     #[error(transparent)]
     Dictionary(#[from] DictionaryError),
@@ -206,6 +223,11 @@ pub const EXPERIMENTS: &[Experiment] = &[
         name: "retrieval",
         about: "Tables 4.6–4.8: image retrieval with Bag-of-Visual-Words dictionaries of 25–200 words",
         run: retrieval::run,
+    },
+    Experiment {
+        name: "learning",
+        about: "Table 4.10: NAC (presets 1, 2, 3, robust) and baselines learning the T-maze, fresh greedy episodes",
+        run: learning::run_experiment,
     },
     Experiment {
         name: "tracking",

@@ -180,6 +180,10 @@ mod tests {
         fs::write(&path, b"garbage").unwrap();
         let err = read_file::<Vec<f64>>(&path).unwrap_err();
         assert!(err.to_string().contains("checkpoint.json"), "{err}");
-        assert!(load::<Vec<f64>>(tempfile::tempdir().unwrap().path()).unwrap().is_none());
+        assert!(
+            load::<Vec<f64>>(tempfile::tempdir().unwrap().path())
+                .unwrap()
+                .is_none()
+        );
     }
 }

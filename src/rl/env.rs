@@ -149,7 +149,12 @@ pub struct Env<B: EnvBackend> {
 
 impl<B: EnvBackend> std::fmt::Debug for Env<B> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Env({}, running: {})", self.backend.describe(), self.running)
+        write!(
+            f,
+            "Env({}, running: {})",
+            self.backend.describe(),
+            self.running
+        )
     }
 }
 

@@ -15,13 +15,25 @@
 //! on `sim` or `render`: a simulated environment gets its backend from above.
 
 mod agents;
+mod checkpoint;
+mod env;
 mod nac;
 mod policy;
 mod presets;
+mod training;
 
 pub use agents::{
     AgentObs, BasisKind, Learner, NacAgent, NacConfig, OracleQ, SarsaLambda, Transition,
 };
+pub use checkpoint::{
+    CHECKPOINT_FILE, CHECKPOINT_VERSION, CheckpointError, Loaded, PREVIOUS_CHECKPOINT_FILE, hex,
+};
+pub use env::{Env, EnvBackend, EnvConfig, EnvError, EnvTiming, Info, Step, TimeLimit};
 pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
 pub use policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance};
 pub use presets::{PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};
+pub use training::{
+    ExperimentResult, LEARNED_STREAK, LEFT_STREAK, LOG_HEADER, LearnerKind, MAX_EXPERIMENTS,
+    MAX_ITERATIONS, Progress, RunIdentity, RunOutcome, RunReport, RunState, TrainError,
+    TrainOptions, evaluate_episode, holds_a_run, log_row, mode_name, outcome_of, stream, train,
+};

@@ -33,7 +33,6 @@ use super::checkpoint::{self, CheckpointError};
 use super::env::{Env, EnvBackend, EnvError, EnvTiming, Info, Step, TimeLimit};
 use super::presets::preset;
 use crate::control::{Action, LoopMode};
-use crate::robot::GroundTruth;
 
 /// The header of `log.csv` (CONVENTIONS.md, "Learning"), then our extra columns.
 pub const LOG_HEADER: &str = "experiment,step,action,reward,return,track_status,robot_x_m,robot_y_m,robot_heading_deg,distance_m,phi_deg,action_outcome,terminated,truncated,true_x_m,true_y_m,true_yaw_deg";
@@ -398,7 +397,10 @@ pub fn train<B: EnvBackend>(
     };
     let mut rng = stream(id.seed, "policy");
     let word_pos: u128 = run.rng_word_pos.parse().map_err(|_| {
-        TrainError::Refused(format!("checkpoint: bad rng_word_pos {:?}", run.rng_word_pos))
+        TrainError::Refused(format!(
+            "checkpoint: bad rng_word_pos {:?}",
+            run.rng_word_pos
+        ))
     })?;
     rng.set_word_pos(word_pos);
     let mut learning_s = 0.0;
@@ -576,11 +578,6 @@ pub fn evaluate_episode<B: EnvBackend>(
     }
     let goal = steps.last().is_some_and(|s| s.info.goal_reached);
     Ok((steps, goal, first_info))
-}
-
-/// Ground truth as `(x, y, yaw)` (for evaluations that score by it).
-pub fn truth_xy(g: &GroundTruth) -> (f64, f64) {
-    (g.x_m, g.y_m)
 }
 
 /// `closed` or `open` (the label every output carries).
