@@ -5,7 +5,6 @@
 //! pose; a free-running robot's reset asks for the operator, whose head-button press the
 //! client sees.
 
-use std::path::Path;
 use std::time::Duration;
 
 use aibo_nav::aibo_robot::{AiboConfig, AiboRobot, LinkMode};
@@ -14,7 +13,7 @@ use aibo_nav::render::{Renderer, request_device};
 use aibo_nav::robot::{HeadCommand, Robot, RobotError, WalkCommand};
 use aibo_nav::sim::{Simulator, experiment_seed};
 use aibo_nav::sim_robot::SimRobot;
-use aibo_nav::world::{DEFAULT_WORLD, World};
+use aibo_nav::world::DEFAULT_WORLD;
 use hw_bridge::robot_side::TekkotsuVersion;
 
 fn options(port_offset: u16, lockstep: bool, render: bool) -> FakeAiboOptions {
@@ -56,14 +55,14 @@ fn same_frames(sim: &mut SimRobot, aibo: &mut AiboRobot, frames: u32, what: &str
 
 #[test]
 fn after_a_lockstep_reset_observations_truth_and_zenith_equal_the_simulators_episode() {
-    let world_file = Path::new(DEFAULT_WORLD);
-    let world = World::load(world_file).unwrap();
-    let fake = start_fake_aibo(&world, world_file, 99, &options(31400, true, true)).unwrap();
+    let resolved = aibo_nav::world::resolve(DEFAULT_WORLD).unwrap();
+    let world = resolved.world.clone();
+    let fake = start_fake_aibo(&world, &resolved.assets, 99, &options(31400, true, true)).unwrap();
     let mut aibo = connect(31400, LinkMode::Lockstep);
     assert!(aibo.is_lockstep());
 
     let gpu = request_device().unwrap();
-    let renderer = Renderer::new(&gpu.device, &gpu.queue, &world, Path::new("worlds")).unwrap();
+    let renderer = Renderer::new(&gpu.device, &gpu.queue, &world, &resolved.assets).unwrap();
     let mut sim = SimRobot::with_renderer(Simulator::new(&world, 0).unwrap(), renderer);
 
     // Some frames of the fake robot's own first episode, with a command left unstepped.
@@ -106,9 +105,9 @@ fn after_a_lockstep_reset_observations_truth_and_zenith_equal_the_simulators_epi
 
 #[test]
 fn a_free_running_reset_asks_for_the_operator_whose_head_button_the_client_sees() {
-    let world_file = Path::new(DEFAULT_WORLD);
-    let world = World::load(world_file).unwrap();
-    let fake = start_fake_aibo(&world, world_file, 1, &options(31500, false, false)).unwrap();
+    let resolved = aibo_nav::world::resolve(DEFAULT_WORLD).unwrap();
+    let world = resolved.world.clone();
+    let fake = start_fake_aibo(&world, &resolved.assets, 1, &options(31500, false, false)).unwrap();
     let mut aibo = connect(31500, LinkMode::FreeRunning);
     assert!(!aibo.is_lockstep());
     aibo.next_observation().unwrap();

@@ -302,8 +302,8 @@ impl OracleQ {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Learner {
-    /// The Natural Actor-Critic.
-    Nac(NacAgent),
+    /// The Natural Actor-Critic (boxed: its statistics are large beside the baselines).
+    Nac(Box<NacAgent>),
     /// Uniformly random actions.
     Random,
     /// Linear SARSA(λ).

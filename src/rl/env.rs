@@ -226,7 +226,7 @@ impl<B: EnvBackend> Env<B> {
         self.timing.reset_s += started.elapsed().as_secs_f64();
         let state = self.observe_state()?;
         let track = self.track()?;
-        self.last_track = Some(track.clone());
+        self.last_track = Some(track);
         self.running = true;
         let info = Info {
             track,
@@ -267,7 +267,7 @@ impl<B: EnvBackend> Env<B> {
         self.timing.actions_s += started.elapsed().as_secs_f64();
         let state = self.observe_state()?;
         let track = self.track()?;
-        let before = self.last_track.take().unwrap_or_else(|| track.clone());
+        let before = self.last_track.take().unwrap_or(track);
         let r = reward(&self.config.reward, &before, &track, self.config.gamma);
         self.lost_streak = if track.status == TrackStatus::Lost {
             self.lost_streak + 1
@@ -277,7 +277,7 @@ impl<B: EnvBackend> Env<B> {
         let terminated = r.goal_reached || r.left_workspace;
         let truncated = !terminated && self.lost_streak >= self.config.lost_limit;
         self.running = !(terminated || truncated);
-        self.last_track = Some(track.clone());
+        self.last_track = Some(track);
         Ok(Step {
             state,
             reward: r.value,

@@ -87,7 +87,7 @@ impl LearnerKind {
             Self::Nac(p) => {
                 let config = preset(p).expect("a preset name checked by parse");
                 let mut rng = stream(seed, "rbf_centres");
-                Learner::Nac(NacAgent::new(config, state_len, &mut rng))
+                Learner::Nac(Box::new(NacAgent::new(config, state_len, &mut rng)))
             }
             Self::Random => Learner::Random,
             Self::SarsaLambda => Learner::SarsaLambda(SarsaLambda::new(state_len)),

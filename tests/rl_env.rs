@@ -1,0 +1,218 @@
+//! The learning's environment keeps Gymnasium's semantics: `terminated` at the goal (from the
+//! tracker), `truncated` by the time limit (a wrapper) or after three `lost` actions in a row,
+//! never `step` before `reset`; closed-loop actions run through it; and `episode` reaches the
+//! goal of the T-maze along the route a learner must find (open loop, seed 0).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use aibo_nav::bovw::Dictionary;
+use aibo_nav::control::{Action, LoopMode};
+use aibo_nav::experiments::dictionary::{DictionaryBuild, build_dictionary};
+use aibo_nav::experiments::learning_env::{SimBackend, sim_env};
+use aibo_nav::rl::{EnvBackend, EnvError, TimeLimit};
+use aibo_nav::robot::Robot;
+use aibo_nav::tracking::TrackStatus;
+
+fn dictionary(dir: &std::path::Path) -> Dictionary {
+    let world = aibo_nav::world::resolve("tmaze").unwrap().world;
+    let build = DictionaryBuild {
+        words: 25,
+        images: 12,
+        ..DictionaryBuild::default()
+    };
+    let (d, _) =
+        build_dictionary(&world, std::path::Path::new("tmaze"), &build, |_, _| {}).unwrap();
+    let path = dir.join("d.bovw");
+    d.save(&path).unwrap();
+    Dictionary::load(&path).unwrap()
+}
+
+/// The simulator whose overhead camera goes dark after `dark_after` frames: the tracker loses
+/// the robot (a camera failure, as in the lab).
+struct DarkZenith {
+    inner: SimBackend,
+    frames: u32,
+    dark_after: u32,
+}
+
+impl EnvBackend for DarkZenith {
+    fn reset(&mut self, seed: u64, experiment: u32) -> Result<(), EnvError> {
+        self.frames = 0;
+        self.inner.reset(seed, experiment)
+    }
+    fn robot(&mut self) -> &mut dyn Robot {
+        self.inner.robot()
+    }
+    fn zenith_frame(&mut self) -> Result<image::RgbImage, EnvError> {
+        self.frames += 1;
+        let frame = self.inner.zenith_frame()?;
+        if self.frames > self.dark_after {
+            Ok(image::RgbImage::new(frame.width(), frame.height()))
+        } else {
+            Ok(frame)
+        }
+    }
+    fn describe(&self) -> String {
+        "sim, dark zenith".into()
+    }
+    fn camera_needed(&mut self, needed: bool) {
+        self.inner.camera_needed(needed);
+    }
+}
+
+#[test]
+fn three_lost_actions_truncate_and_step_needs_a_reset() {
+    let tmp = tempfile::tempdir().unwrap();
+    let resolved = aibo_nav::world::resolve("tmaze").unwrap();
+    let gpu = aibo_nav::render::request_device().unwrap();
+    let env = sim_env(
+        &resolved.world,
+        &resolved.assets,
+        dictionary(tmp.path()),
+        LoopMode::Open,
+        0.95,
+        &gpu,
+    )
+    .unwrap();
+    // Rebuild the env around the dark backend, with the same parts.
+    let config = env.config().clone();
+    let backend = DarkZenith {
+        inner: SimBackend::new(&resolved.world, &resolved.assets, &gpu).unwrap(),
+        frames: 0,
+        dark_after: 2,
+    };
+    let encoder = aibo_nav::bovw::StateEncoder::new(
+        dictionary(tmp.path()),
+        config.action_params.vision.surf.clone(),
+    )
+    .unwrap();
+    let tracker = aibo_nav::tracking::Tracker::new(&resolved.world).unwrap();
+    let mut env = aibo_nav::rl::Env::new(backend, encoder, tracker, config);
+    assert!(matches!(
+        env.step(Action::Forward),
+        Err(EnvError::NotRunning(_))
+    ));
+    let (state, info) = env.reset(7, 0).unwrap();
+    assert_eq!(state.len(), 28);
+    assert!(info.track.status.is_detection());
+    let first = env.step(Action::Left).unwrap();
+    assert!(first.info.track.status.is_detection());
+    assert!(!first.truncated && !first.terminated);
+    let mut statuses = Vec::new();
+    let mut last = None;
+    for _ in 0..20 {
+        let s = env.step(Action::Left).unwrap();
+        statuses.push(s.info.track.status);
+        assert!(!s.terminated);
+        if s.info.track.status == TrackStatus::Lost {
+            assert_eq!(s.reward, 0.0, "no reward while lost");
+        }
+        let ended = s.truncated;
+        last = Some(s);
+        if ended {
+            break;
+        }
+    }
+    let last = last.unwrap();
+    assert!(
+        last.truncated,
+        "the dark camera ends the episode: {statuses:?}"
+    );
+    assert!(
+        statuses.iter().all(|s| *s != TrackStatus::Found),
+        "never a detection in the dark: {statuses:?}"
+    );
+    let n = statuses.len();
+    assert!(
+        n >= 3 && statuses[n - 3..].iter().all(|s| *s == TrackStatus::Lost),
+        "{statuses:?}"
+    );
+    assert!(
+        !statuses[..n - 1]
+            .windows(3)
+            .any(|w| w.iter().all(|s| *s == TrackStatus::Lost)),
+        "truncated at the third lost action in a row: {statuses:?}"
+    );
+    assert!(last.state.iter().all(|v| v.is_finite()));
+    assert!(matches!(
+        env.step(Action::Forward),
+        Err(EnvError::NotRunning(_))
+    ));
+}
+
+#[test]
+fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let resolved = aibo_nav::world::resolve("tmaze").unwrap();
+    let gpu = aibo_nav::render::request_device().unwrap();
+    let mut env = sim_env(
+        &resolved.world,
+        &resolved.assets,
+        dictionary(tmp.path()),
+        LoopMode::Closed,
+        0.95,
+        &gpu,
+    )
+    .unwrap();
+    let (s0, _) = env.reset(0, 0).unwrap();
+    let norm: f32 = s0.iter().map(|v| v * v).sum::<f32>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-4);
+    let mut limit = TimeLimit::new(2);
+    let mut a = env.step(Action::Forward).unwrap();
+    limit.apply(&mut a);
+    assert!(!a.truncated);
+    assert_eq!(a.info.outcome.map(|o| o.as_str()), Some("completed"));
+    let truth = a.info.ground_truth.unwrap();
+    assert!(truth.x_m > -1.2 + 0.2, "FORWARD walked: {truth:?}");
+    let mut b = env.step(Action::Left).unwrap();
+    limit.apply(&mut b);
+    assert!(b.truncated, "the wrapper's limit truncates");
+    assert!(!b.terminated);
+    let turned = b.info.ground_truth.unwrap().yaw_rad - truth.yaw_rad;
+    assert!(
+        (turned.to_degrees() - 90.0).abs() < 20.0,
+        "LEFT turned {}°",
+        turned.to_degrees()
+    );
+}
+
+#[test]
+fn the_goal_terminates_an_episode_along_the_route_a_learner_must_find() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("rl-dictionary-cache");
+    let out = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
+        .args([
+            "episode",
+            "--open-loop",
+            "--seed",
+            "0",
+            "--json",
+            "--actions",
+            "0,0,0,0,0,0,0,0,2,0,0,0",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .env("XDG_CACHE_HOME", cache)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["goal_reached"], true, "{summary}");
+    assert_eq!(summary["terminated"], true);
+    assert_eq!(summary["goal_reached_by_ground_truth"], true);
+    assert_eq!(
+        summary["actions"].as_array().unwrap().len(),
+        11,
+        "the episode ends at the goal"
+    );
+    let log = std::fs::read_to_string(tmp.path().join("log.csv")).unwrap();
+    let last = log.lines().last().unwrap();
+    let cols: Vec<&str> = last.split(',').collect();
+    assert_eq!(cols[3], "1.000000", "the goal's reward: {last}");
+    assert_eq!(cols[12], "1", "terminated: {last}");
+}
