@@ -27,8 +27,57 @@ pub const THESIS_SIGMA: f64 = 1.06;
 /// The preset names, in order.
 pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 
-/// The preset of a name (`1`, `2`, `3`, `robust`).
-pub fn preset(name: &str) -> Option<NacConfig> {
+/// The configuration of `NAME[:KEY=VALUE,…]`: a preset (`1`, `2`, `3`, `robust`) with
+/// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
+/// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
+/// (`plain`|`normalised`), `d` (kernels), `warmup` (actions before visited centres are placed)
+/// and `sigma` (random centres). `None` for an unknown name, key or value.
+pub fn preset(spec: &str) -> Option<NacConfig> {
+    let (name, overrides) = match spec.split_once(':') {
+        Some((n, o)) => (n, o),
+        None => (spec, ""),
+    };
+    let mut c = base_preset(name)?;
+    for kv in overrides.split(',').filter(|s| !s.is_empty()) {
+        let (k, v) = kv.split_once('=')?;
+        let x: Option<f64> = v.parse().ok();
+        match k {
+            "lambda" => c.nac.lambda = x.filter(|x| (0.0..=1.0).contains(x))?,
+            "gamma" => c.nac.gamma = x.filter(|x| (0.0..1.0).contains(x))?,
+            "alpha" => c.nac.alpha = x.filter(|x| *x > 0.0)?,
+            "epsilon_deg" => c.nac.epsilon_rad = x.filter(|x| *x > 0.0)?.to_radians(),
+            "beta" => c.nac.beta = x.filter(|x| (0.0..=1.0).contains(x))?,
+            "ridge" => c.nac.ridge = x.filter(|x| *x >= 0.0)?,
+            "min_samples" => c.nac.min_samples_factor = x.filter(|x| *x > 0.0)?,
+            "max_samples" => c.nac.max_samples_factor = x.filter(|x| *x > 0.0)?,
+            "step" => {
+                c.nac.step = match v {
+                    "plain" => StepRule::Plain,
+                    "normalised" => StepRule::Normalised,
+                    _ => return None,
+                }
+            }
+            "d" | "warmup" | "sigma" => {
+                let n = x.filter(|x| *x > 0.0)?;
+                c.basis = match (c.basis, k) {
+                    (BasisKind::Random { sigma, .. }, "d") => BasisKind::Random { d: n as usize, sigma },
+                    (BasisKind::Random { d, .. }, "sigma") => BasisKind::Random { d, sigma: n },
+                    (BasisKind::Visited { warmup_actions, .. }, "d") => {
+                        BasisKind::Visited { d: n as usize, warmup_actions }
+                    }
+                    (BasisKind::Visited { d, .. }, "warmup") => {
+                        BasisKind::Visited { d, warmup_actions: n as usize }
+                    }
+                    _ => return None,
+                }
+            }
+            _ => return None,
+        }
+    }
+    Some(c)
+}
+
+fn base_preset(name: &str) -> Option<NacConfig> {
     let thesis = |lambda, gamma, alpha| NacConfig {
         nac: NacParams::thesis(lambda, gamma, alpha),
         basis: BasisKind::Random {
