@@ -138,3 +138,26 @@ fn render_json_into_a_closed_pipe_still_succeeds() {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+#[test]
+fn a_headless_render_prints_no_windowing_noise() {
+    // Mesa's device-selection layer asked Wayland for a default GPU and libwayland printed
+    // "error: XDG_RUNTIME_DIR is invalid or not set in the environment." at every render.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot.png");
+    let o = aibo_nav()
+        .args(["render", "--pose", "-1.2,0,0", "--camera", "robot", "--out"])
+        .arg(&out)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("DISPLAY")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("XDG_RUNTIME_DIR") && !stderr.contains("error"),
+        "stderr: {stderr}"
+    );
+}

@@ -6,14 +6,17 @@
 //! `summary.json`), and any further files the experiment makes (`DIR/NAME.csv`, `DIR/NAME.png`). The
 //! experiments are the entries of `experiments::EXPERIMENTS`; adding one there adds it here.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::builder::PossibleValuesParser;
 
-use crate::experiments::{EXPERIMENTS, ExperimentOptions, find};
+use crate::experiments::{
+    EVALUATION_SEED, EXPERIMENTS, Experiment, ExperimentOptions, TUNING_SEEDS,
+    disjoint_from_tuning, find,
+};
 use crate::world::{self, DEFAULT_WORLD};
 
 fn names() -> PossibleValuesParser {
@@ -38,8 +41,10 @@ pub struct Args {
     /// default 20).
     #[arg(long, value_name = "N")]
     pub runs: Option<usize>,
-    /// The episode's seed.
-    #[arg(long, default_value_t = 0)]
+    /// The episode's seed (the control experiments: the first run's; run i uses seed + i).
+    /// The default is disjoint from the seeds the controllers and estimators were tuned on
+    /// (0–119).
+    #[arg(long, default_value_t = EVALUATION_SEED)]
     pub seed: u64,
     /// Folder for NAME.json, and the files some experiments add (NAME.csv, NAME.png; created
     /// if missing).
@@ -57,37 +62,93 @@ pub struct Args {
 /// Runs `experiment`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let experiment = find(&args.name).context("unknown experiment")?;
-    // Resolved here too, to refuse a bad world before the run and to record which one it was.
-    let world_ref = world::resolve(&args.world)?.world_ref;
     let options = ExperimentOptions {
         world: args.world.clone(),
         seed: args.seed,
         quick: args.quick,
+        smoke: false,
         runs: args.runs,
     };
+    let written = run_and_write(experiment, &options, &args.out, &serde_json::Map::new())?;
+    if args.json {
+        super::print_stdout(&written.json_text)?;
+    } else {
+        let mut text = format!("{}\n", written.markdown);
+        for path in &written.files {
+            text += &format!("wrote {}\n", path.display());
+        }
+        super::print_stdout(&text)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What [`run_and_write`] wrote.
+#[derive(Debug)]
+pub struct Written {
+    /// The JSON (with the world's and the seed's keys, and `timing.total_s`).
+    pub json: serde_json::Value,
+    /// Its text as written to `DIR/NAME.json`.
+    pub json_text: String,
+    /// The markdown table.
+    pub markdown: String,
+    /// Every file written: `DIR/NAME.json` first, then the experiment's own files.
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs `experiment` with `options` and writes `out/NAME.json` (with the world's keys, the seed's
+/// keys and `extra`) and the experiment's files into `out` (created if missing).
+pub fn run_and_write(
+    experiment: &Experiment,
+    options: &ExperimentOptions,
+    out: &Path,
+    extra: &serde_json::Map<String, serde_json::Value>,
+) -> anyhow::Result<Written> {
+    // Resolved here too, to refuse a bad world before the run and to record which one it was.
+    let world_ref = world::resolve(&options.world)?.world_ref;
     let started = Instant::now();
     let report =
-        (experiment.run)(&options).with_context(|| format!("experiment {}", experiment.name))?;
+        (experiment.run)(options).with_context(|| format!("experiment {}", experiment.name))?;
     let mut json = report.json;
     // The whole run, for every experiment (the experiments measure their parts).
     json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
     if let Some(object) = json.as_object_mut() {
         object.extend(world_ref.json_fields());
+        object.extend(seed_fields(options.seed));
+        object.extend(extra.clone());
     }
-    std::fs::create_dir_all(&args.out).with_context(|| format!("{}", args.out.display()))?;
-    let path = args.out.join(format!("{}.json", experiment.name));
-    let text = serde_json::to_string_pretty(&json)?;
-    std::fs::write(&path, format!("{text}\n")).with_context(|| format!("{}", path.display()))?;
-    let mut written = format!("wrote {}\n", path.display());
+    std::fs::create_dir_all(out).with_context(|| format!("{}", out.display()))?;
+    let mut files = Vec::new();
+    // The experiment's own files first: a JSON on disk means the experiment finished.
     for (name, bytes) in &report.files {
-        let path = args.out.join(name);
+        let path = out.join(name);
         std::fs::write(&path, bytes).with_context(|| format!("{}", path.display()))?;
-        written += &format!("wrote {}\n", path.display());
+        files.push(path);
     }
-    if args.json {
-        super::print_stdout(&format!("{text}\n"))?;
-    } else {
-        super::print_stdout(&format!("{}\n{written}", report.markdown))?;
-    }
-    Ok(ExitCode::SUCCESS)
+    let path = out.join(format!("{}.json", experiment.name));
+    let json_text = format!("{}\n", serde_json::to_string_pretty(&json)?);
+    std::fs::write(&path, &json_text).with_context(|| format!("{}", path.display()))?;
+    files.insert(0, path);
+    Ok(Written {
+        json,
+        json_text,
+        markdown: report.markdown,
+        files,
+    })
+}
+
+/// The seed keys of every experiment's JSON: `seed`, `tuning_seeds` (`[first, end)`) and
+/// `seeds_disjoint_from_tuning` (whether the run's seeds, up to the thesis's largest run count
+/// of 120 after `seed`, avoid the tuning seeds).
+pub fn seed_fields(seed: u64) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    m.insert("seed".into(), serde_json::json!(seed));
+    m.insert(
+        "tuning_seeds".into(),
+        serde_json::json!([TUNING_SEEDS.start, TUNING_SEEDS.end]),
+    );
+    m.insert(
+        "seeds_disjoint_from_tuning".into(),
+        serde_json::json!(disjoint_from_tuning(seed, 120)),
+    );
+    m
 }

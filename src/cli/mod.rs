@@ -13,6 +13,7 @@ mod fake_aibo;
 mod features;
 mod gray_image;
 pub mod render;
+mod reproduce;
 mod vision;
 mod worlds;
 mod zenith_grab;
@@ -48,6 +49,9 @@ pub enum Command {
     Act(act::Args),
     /// One of the thesis's chapter-4 experiments in simulation, beside the thesis's figures.
     Experiment(experiment::Args),
+    /// Every chapter-4 experiment, then DIR/REPORT.md: the thesis's tables beside ours, the
+    /// pictures, the seed, commit, adapter and machine (resumes an interrupted run).
+    Reproduce(reproduce::Args),
     /// Serve Tekkotsu's servers from the simulator: a fake Aibo for `--backend aibo`.
     FakeAibo(fake_aibo::Args),
     /// Record frames from the overhead camera (sim, a recording, or a V4L2 webcam) as PNGs.
@@ -67,6 +71,7 @@ pub fn main() -> ExitCode {
         Command::Features(args) => features::run(args),
         Command::Act(args) => act::run(args),
         Command::Experiment(args) => experiment::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
         Command::FakeAibo(args) => fake_aibo::run(args),
         Command::ZenithGrab(args) => zenith_grab::run(args),
         Command::Render(args) => render::run(args),

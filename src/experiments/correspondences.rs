@@ -6,9 +6,12 @@
 //! 5 neighbours) 36.535 ms, 59.4 %. The time is the matching of a pair (both directions, the
 //! ratio test and the mutual check; SURF excluded; for the KD-tree, building the new frame's
 //! trees included), as there. Both match as the vision module does, within the groups of one
-//! sign of the Laplacian. The KD-tree runs twice: with the default leaves (at most 8
-//! descriptors; `vision::kdtree` says why) and with leaves of one descriptor, as
-//! `CvFeatureTree`'s.
+//! sign of the Laplacian. The KD-tree runs three times: as shipped (leaves of at most 8
+//! descriptors; `vision::kdtree` says why), with leaves of one descriptor, and in the thesis's
+//! approximate regime: leaves of one, 250 leaves scanned, one tree over all of a frame's
+//! descriptors as `CvFeatureTree` holds them (no sign groups; its truth is the exhaustive
+//! search over all descriptors). Each row gives the share of queries whose nearest neighbour
+//! is the true one (exhaustive search's over the same descriptors).
 
 use std::time::Instant;
 
@@ -34,7 +37,13 @@ const TURN_STRIDE: usize = 1;
 /// Runs the experiment.
 pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let (world, world_dir) = load_world(options)?;
-    let pairs_each = if options.quick { 10 } else { 50 };
+    let pairs_each = if options.smoke {
+        2
+    } else if options.quick {
+        10
+    } else {
+        50
+    };
     let camera = intrinsics(&world);
     // Half the pairs walking down the stem, half turning in place.
     let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
@@ -70,9 +79,11 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         ..KdTreeParams::default()
     };
     let mut scratch = SearchScratch::default();
-    let mut stats = [Stats::default(), Stats::default(), Stats::default()];
-    let (mut same, mut same1, mut compared) = (0usize, 0usize, 0usize);
-    // As the vision module matches: within the groups of one sign of the Laplacian.
+    // The methods: 0 exhaustive, 1 KD-tree as shipped, 2 KD-tree with leaves of one, all
+    // within the groups of one sign of the Laplacian (as the vision module matches); 3 the
+    // thesis's regime: one tree of leaves of one over all of a frame's descriptors, 250 leaves
+    // scanned, against 4, exhaustive search over all of them (its truth).
+    let mut stats: [Stats; 5] = Default::default();
     let by_sign = params.same_laplacian_sign;
     for &(a, b) in &pairs {
         let (fa, fb) = (features[a].as_ref().unwrap(), features[b].as_ref().unwrap());
@@ -81,35 +92,66 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             DescriptorGroups::new(fa, by_sign),
             DescriptorGroups::new(fb, by_sign),
         );
+        let (fla, flb) = (
+            DescriptorGroups::new(fa, false),
+            DescriptorGroups::new(fb, false),
+        );
         let t0 = Instant::now();
         let (ab, ba) = nearest_two_both_ways_grouped(&ga, &gb, dim);
         let exhaustive = correspondences(&ab, &ba, &params);
         let exhaustive_s = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        let (flat_ab, flat_ba) = nearest_two_both_ways_grouped(&fla, &flb, dim);
+        let flat = correspondences(&flat_ab, &flat_ba, &params);
+        let flat_s = t0.elapsed().as_secs_f64();
         let (kab, kdtree, kdtree_s) = kdtree_matching(&ga, &gb, dim, &kd, &params, &mut scratch);
         let (kab1, kdtree1, kdtree1_s) =
             kdtree_matching(&ga, &gb, dim, &kd1, &params, &mut scratch);
-        let agreeing =
-            |k: &[NearestTwo]| ab.iter().zip(k).filter(|(x, y)| x.best == y.best).count();
-        same += agreeing(&kab);
-        same1 += agreeing(&kab1);
-        compared += ab.len();
+        let (kflat, kdflat, kdflat_s) =
+            kdtree_matching(&fla, &flb, dim, &kd1, &params, &mut scratch);
         let results = [
-            (&exhaustive, exhaustive_s),
-            (&kdtree, kdtree_s),
-            (&kdtree1, kdtree1_s),
+            (&exhaustive, exhaustive_s, &ab[..], &ab[..]),
+            (&kdtree, kdtree_s, &kab[..], &ab[..]),
+            (&kdtree1, kdtree1_s, &kab1[..], &ab[..]),
+            (&kdflat, kdflat_s, &kflat[..], &flat_ab[..]),
+            (&flat, flat_s, &flat_ab[..], &flat_ab[..]),
         ];
-        for (s, (corrs, seconds)) in stats.iter_mut().zip(results) {
+        for (s, (corrs, seconds, found, truth)) in stats.iter_mut().zip(results) {
             s.add(fa, fb, corrs, &frames[a], &frames[b], &camera, seconds);
+            s.same += found
+                .iter()
+                .zip(truth)
+                .filter(|(x, y)| x.best == y.best)
+                .count();
+            s.compared += truth.len();
         }
     }
     let names = [
-        "exhaustive".to_string(),
-        format!("kdtree (leaves ≤ {})", kd.leaf_size),
-        "kdtree (leaves of 1)".to_string(),
+        "exhaustive (within Laplacian-sign groups)".to_string(),
+        format!(
+            "KD-tree as shipped (leaves ≤ {}, {} leaves scanned, sign groups)",
+            kd.leaf_size, kd.max_leaves
+        ),
+        format!(
+            "KD-tree, leaves of 1, {} leaves scanned, sign groups",
+            kd1.max_leaves
+        ),
+        format!(
+            "KD-tree at the thesis's budget: leaves of 1, {} leaves scanned, one tree over all descriptors (CvFeatureTree)",
+            kd1.max_leaves
+        ),
+        "exhaustive over all descriptors (no sign groups)".to_string(),
     ];
-    let thesis = [(120.006, 62.1), (36.535, 59.4)];
-    let agreement = same as f64 / compared.max(1) as f64;
-    let agreement1 = same1 as f64 / compared.max(1) as f64;
+    // The thesis's rows, printed before ours of the same method.
+    let thesis_rows = [
+        (0usize, "thesis, exhaustive", 120.006, 62.1),
+        (
+            3,
+            "thesis, KD-tree (CvFeatureTree, 250 leaves, 5 neighbours)",
+            36.535,
+            59.4,
+        ),
+    ];
     let ours = json!({
         "pairs": pairs.len(),
         "walking_pairs": pairs_each,
@@ -117,48 +159,55 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "exhaustive": stats[0].json(),
         "kdtree": stats[1].json(),
         "kdtree_leaf_size": kd.leaf_size,
-        "kdtree_agrees_with_exhaustive_pct": pct(agreement),
+        "kdtree_max_leaves": kd.max_leaves,
+        "kdtree_agrees_with_exhaustive_pct": pct(stats[1].true_nn_share()),
         "kdtree_leaf1": stats[2].json(),
-        "kdtree_leaf1_agrees_with_exhaustive_pct": pct(agreement1),
+        "kdtree_leaf1_agrees_with_exhaustive_pct": pct(stats[2].true_nn_share()),
+        "kdtree_thesis_budget": stats[3].json(),
+        "exhaustive_all_descriptors": stats[4].json(),
     });
     let timing = json!({
         "exhaustive_ms_per_pair": stats[0].ms_per_pair(),
         "kdtree_ms_per_pair": stats[1].ms_per_pair(),
         "kdtree_leaf1_ms_per_pair": stats[2].ms_per_pair(),
+        "kdtree_thesis_budget_ms_per_pair": stats[3].ms_per_pair(),
+        "exhaustive_all_descriptors_ms_per_pair": stats[4].ms_per_pair(),
     });
     let mut rows = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        if let Some(&(ms, share)) = thesis.get(i) {
-            let label = if i == 0 { "exhaustive" } else { "kdtree" };
+        for &(_, label, ms, share) in thesis_rows.iter().filter(|t| t.0 == i) {
             rows.push(vec![
-                format!("thesis, {label}"),
+                label.to_string(),
                 format!("{ms:.1} ms"),
                 format!("{share:.1} %"),
                 "–".to_string(),
+                "–".to_string(),
             ]);
         }
+        let st = &stats[i];
         rows.push(vec![
             format!("ours, {name}"),
-            format!("{:.2} ms", stats[i].ms_per_pair()),
-            format!("{:.1} %", pct(stats[i].mean_ratio())),
-            format!("{:.1} %", pct(stats[i].precision())),
+            format!("{:.2} ms", st.ms_per_pair()),
+            format!("{:.1} %", pct(st.mean_ratio())),
+            super::stats::share_with_interval(st.same, st.compared),
+            super::stats::share_with_interval(st.correct, st.known),
         ]);
     }
     let markdown = format!(
-        "Table 4.1, correspondences ({} frame pairs: {pairs_each} walking, {pairs_each} turning)\n\n{}\n\
-         KD-tree nearest neighbours equal to exhaustive search's: {:.1} % (leaves of 1: {:.1} %)\n",
+        "Table 4.1, correspondences ({} frame pairs: {pairs_each} walking, {pairs_each} turning; \
+         true nearest neighbours: the share of queries whose nearest neighbour is exhaustive \
+         search's over the same descriptors; intervals: 95 % Wilson)\n\n{}",
         pairs.len(),
         table(
             &[
                 "method",
                 "time per pair",
                 "correspondences",
+                "true nearest neighbours found",
                 "precision (2 px)"
             ],
             &rows
         ),
-        pct(agreement),
-        pct(agreement1)
     );
     let thesis = json!({
         "exhaustive": { "ms_per_pair": 120.006, "correspondence_pct": 62.1 },
@@ -197,6 +246,9 @@ fn kdtree_matching(
 #[derive(Debug, Default)]
 struct Stats {
     pairs: usize,
+    /// Queries whose nearest neighbour is the exhaustive search's, of `compared`.
+    same: usize,
+    compared: usize,
     ratio_sum: f64,
     correct: usize,
     known: usize,
@@ -240,6 +292,10 @@ impl Stats {
         self.correct as f64 / self.known.max(1) as f64
     }
 
+    fn true_nn_share(&self) -> f64 {
+        self.same as f64 / self.compared.max(1) as f64
+    }
+
     fn ms_per_pair(&self) -> f64 {
         1e3 * self.seconds / self.pairs.max(1) as f64
     }
@@ -248,7 +304,10 @@ impl Stats {
         json!({
             "correspondence_pct": pct(self.mean_ratio()),
             "precision_pct": pct(self.precision()),
+            "precision_ci95_pct": super::stats::wilson_pct(self.correct, self.known),
             "checked_correspondences": self.known,
+            "true_nearest_neighbour_pct": pct(self.true_nn_share()),
+            "true_nearest_neighbour_ci95_pct": super::stats::wilson_pct(self.same, self.compared),
         })
     }
 }

@@ -7,25 +7,33 @@
 //!
 //! ```text
 //!   start pose's line: through the perturbed start, along its heading
-//!   correct          final |lateral| < 10 cm, |heading error| < 5°, no wall contact on the way
+//!   correct          the action completed (not vetoed, lost_lock, timed_out), walked 1.5 m
+//!                    ± 10 % along the line, final |lateral| < 10 cm, |heading error| < 5°,
+//!                    no wall contact on the way
 //!   left deviation   otherwise, ended at +y of the line (in the start frame)
 //!   right deviation  otherwise, ended at −y
 //! ```
+//!
+//! Every rate comes with its 95 % Wilson interval; the JSON counts the actions' outcomes
+//! (`outcomes`) and the median distance walked (`along_m_median`). Run i uses seed
+//! `--seed + i`; the default `--seed` is [`super::EVALUATION_SEED`], disjoint from the
+//! [`super::TUNING_SEEDS`] the controller was tuned on.
 //!
 //! Outputs: `DIR/forward-control.json` (`closed_loop`, `open_loop`, `thesis`, `timing`),
 //! `DIR/forward-control.csv` (one row per run and mode), `DIR/forward-control.png` (the
 //! ground-truth paths over the zenith view: closed loop white, open loop orange), and a
 //! markdown table.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::Serialize;
 
 use super::episode::{ControlConfig, Episode, EpisodeSpec, Prepared, prepare, run_episode};
 use super::paths::draw_paths_over_zenith;
-use super::stats::{count_with_share, quantile, round_to};
+use super::stats::{count_with_interval, quantile, round_to, wilson_pct};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar};
-use crate::control::{Action, LoopMode};
+use crate::control::{Action, LoopMode, Outcome};
 use crate::render::{Gpu, request_device};
 
 /// The experiment's name (file stem of its outputs).
@@ -37,6 +45,8 @@ pub const LATERAL_LIMIT_M: f64 = 0.10;
 pub const HEADING_LIMIT_DEG: f64 = 5.0;
 /// The walk's extent (metres).
 pub const EXTENT_M: f64 = 1.5;
+/// Correct: the distance walked along the line within this share of the extent (±10 %).
+pub const EXTENT_TOLERANCE: f64 = 0.10;
 
 /// What to run (see [`ControlConfig`]).
 pub type Config = ControlConfig;
@@ -79,7 +89,10 @@ impl ForwardRun {
         let (along, lateral, heading) = episode.final_in_start_frame();
         let heading_deg = heading.to_degrees();
         let wall_contact = episode.touched_a_wall();
-        let class = if lateral.abs() < LATERAL_LIMIT_M
+        let completed = episode.report.outcome == Some(Outcome::Completed);
+        let class = if completed
+            && (along - EXTENT_M).abs() <= EXTENT_TOLERANCE * EXTENT_M
+            && lateral.abs() < LATERAL_LIMIT_M
             && heading_deg.abs() < HEADING_LIMIT_DEG
             && !wall_contact
         {
@@ -103,12 +116,16 @@ impl ForwardRun {
 }
 
 /// One mode's row of the table (the JSON's `closed_loop` and `open_loop`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ForwardSummary {
     /// Runs.
     pub runs: usize,
     /// Correct runs.
     pub correct: usize,
+    /// The share of correct runs (percent).
+    pub correct_pct: f64,
+    /// Its 95 % Wilson interval `[low, high]` (percent).
+    pub correct_ci95_pct: [f64; 2],
     /// Runs that ended left of the line (not correct).
     pub left_deviation: usize,
     /// Runs that ended right of the line (not correct).
@@ -117,19 +134,29 @@ pub struct ForwardSummary {
     pub lateral_error_median_m: Option<f64>,
     /// 95th percentile of |lateral error| (metres).
     pub lateral_error_p95_m: Option<f64>,
+    /// Median distance walked along the start pose's line (metres; the extent is 1.5 m).
+    pub along_m_median: Option<f64>,
+    /// How the actions ended, by outcome (`completed`, `vetoed`, `lost_lock`, `timed_out`).
+    pub outcomes: BTreeMap<String, usize>,
 }
 
 impl ForwardSummary {
     fn of(runs: &[&ForwardRun]) -> Self {
         let lateral: Vec<f64> = runs.iter().map(|r| r.lateral_m.abs()).collect();
+        let along: Vec<f64> = runs.iter().map(|r| r.along_m).collect();
         let count = |c: ForwardClass| runs.iter().filter(|r| r.class == c).count();
+        let correct = count(ForwardClass::Correct);
         Self {
             runs: runs.len(),
-            correct: count(ForwardClass::Correct),
+            correct,
+            correct_pct: round_to(100.0 * correct as f64 / runs.len().max(1) as f64, 1),
+            correct_ci95_pct: wilson_pct(correct, runs.len()),
             left_deviation: count(ForwardClass::LeftDeviation),
             right_deviation: count(ForwardClass::RightDeviation),
             lateral_error_median_m: quantile(&lateral, 0.5).map(|v| round_to(v, 4)),
             lateral_error_p95_m: quantile(&lateral, 0.95).map(|v| round_to(v, 4)),
+            along_m_median: quantile(&along, 0.5).map(|v| round_to(v, 4)),
+            outcomes: outcome_counts(runs.iter().map(|r| &r.episode)),
         }
     }
 }
@@ -263,21 +290,23 @@ impl ForwardResult {
         let _ = writeln!(
             s,
             "Forward control (thesis Table 4.3): FORWARD {EXTENT_M} m down the stem; correct = \
-             final |lateral| < {:.0} cm and |heading| < {HEADING_LIMIT_DEG:.0}° against the start \
-             pose's line, no wall contact.\n",
+             the action completed, walked {EXTENT_M} m ± {:.0} % along the start pose's line, \
+             final |lateral| < {:.0} cm and |heading| < {HEADING_LIMIT_DEG:.0}° against that \
+             line, no wall contact. Correct: count (share, 95 % Wilson interval).\n",
+            EXTENT_TOLERANCE * 100.0,
             LATERAL_LIMIT_M * 100.0
         );
         let _ = writeln!(
             s,
-            "| | runs | correct | left deviation | right deviation | median \\|lateral\\| | p95 \\|lateral\\| |"
+            "| | runs | correct | left deviation | right deviation | median \\|lateral\\| | p95 \\|lateral\\| | median distance | outcomes |"
         );
-        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         let t = &r.thesis;
         let _ = writeln!(
             s,
-            "| thesis (real Aibo) | {} | {} | {} | {} | – | – |",
+            "| thesis (real Aibo) | {} | {} | {} | {} | – | – | – | – |",
             t.runs,
-            count_with_share(t.correct, t.runs),
+            count_with_interval(t.correct, t.runs),
             t.left_deviation,
             t.right_deviation
         );
@@ -289,13 +318,16 @@ impl ForwardResult {
                 |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.1} cm", v * 100.0));
             let _ = writeln!(
                 s,
-                "| {name} | {} | {} | {} | {} | {} | {} |",
+                "| {name} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 m.runs,
-                count_with_share(m.correct, m.runs),
+                count_with_interval(m.correct, m.runs),
                 m.left_deviation,
                 m.right_deviation,
                 cm(m.lateral_error_median_m),
-                cm(m.lateral_error_p95_m)
+                cm(m.lateral_error_p95_m),
+                m.along_m_median
+                    .map_or("–".to_string(), |v| format!("{v:.2} m")),
+                outcomes_text(&m.outcomes)
             );
         }
         s
@@ -353,12 +385,40 @@ impl ForwardResult {
     }
 }
 
+/// How many of `episodes` ended with each outcome (`none`: still running at the drive's limit).
+pub fn outcome_counts<'a>(episodes: impl Iterator<Item = &'a Episode>) -> BTreeMap<String, usize> {
+    let mut counts = BTreeMap::new();
+    for e in episodes {
+        let name = e.report.outcome.map_or("none", |o| o.as_str());
+        *counts.entry(name.to_string()).or_insert(0) += 1;
+    }
+    counts
+}
+
+/// The outcome counts as "completed 49, vetoed 1".
+pub fn outcomes_text(outcomes: &BTreeMap<String, usize>) -> String {
+    if outcomes.is_empty() {
+        return "–".to_string();
+    }
+    outcomes
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The registry's entry: runs per `--runs` (default 50, `--quick` 10) on a device of its own.
 pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let gpu = request_device()?;
     let config = Config {
         world_file: options.world.clone(),
-        runs: options.runs.unwrap_or(if options.quick { 10 } else { 50 }),
+        runs: options.runs.unwrap_or(if options.smoke {
+            1
+        } else if options.quick {
+            10
+        } else {
+            50
+        }),
         seed: options.seed,
         params: None,
     };
@@ -378,5 +438,99 @@ fn class_name(class: ForwardClass) -> &'static str {
         ForwardClass::Correct => "correct",
         ForwardClass::LeftDeviation => "left_deviation",
         ForwardClass::RightDeviation => "right_deviation",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ActionReport;
+    use crate::robot::GroundTruth;
+
+    /// An episode from (0, 0, 0) that ends at (x, y, yaw) with `outcome`.
+    fn episode(x: f64, y: f64, yaw_rad: f64, outcome: Option<Outcome>) -> Episode {
+        let at = |x_m, y_m, yaw_rad| GroundTruth {
+            x_m,
+            y_m,
+            yaw_rad,
+            in_contact: false,
+            contact_onsets: 0,
+        };
+        Episode {
+            seed: 0,
+            start: (0.0, 0.0, 0.0),
+            path: vec![at(0.0, 0.0, 0.0), at(x, y, yaw_rad)],
+            report: ActionReport {
+                outcome,
+                decisions: 0,
+                odometry_m: x,
+                estimated_rotation_rad: 0.0,
+                estimates: 0,
+                refusals: 0,
+            },
+            contact_frames: 0,
+            wall_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_forward_run_is_correct_only_when_completed_over_its_extent() {
+        let done = Some(Outcome::Completed);
+        let class = |e| ForwardRun::new(0, LoopMode::Closed, e).class;
+        assert_eq!(class(episode(1.5, 0.02, 0.01, done)), ForwardClass::Correct);
+        // ±10 % of 1.5 m: 1.36 m is within, 1.30 m and 1.70 m are not.
+        assert_eq!(class(episode(1.36, 0.0, 0.0, done)), ForwardClass::Correct);
+        assert_eq!(
+            class(episode(1.30, 0.01, 0.0, done)),
+            ForwardClass::LeftDeviation
+        );
+        assert_eq!(
+            class(episode(1.70, -0.01, 0.0, done)),
+            ForwardClass::RightDeviation
+        );
+        // On the line and the extent, but vetoed, lost or timed out: not correct.
+        for o in [Outcome::Vetoed, Outcome::LostLock, Outcome::TimedOut] {
+            assert_ne!(
+                class(episode(1.5, 0.0, 0.0, Some(o))),
+                ForwardClass::Correct
+            );
+        }
+        assert_ne!(class(episode(1.5, 0.0, 0.0, None)), ForwardClass::Correct);
+        // The lateral and heading bounds still hold.
+        assert_eq!(
+            class(episode(1.5, 0.11, 0.0, done)),
+            ForwardClass::LeftDeviation
+        );
+        assert_ne!(class(episode(1.5, 0.0, 0.1, done)), ForwardClass::Correct);
+    }
+
+    #[test]
+    fn the_summary_counts_outcomes_distance_and_the_interval() {
+        let runs: Vec<ForwardRun> = [
+            episode(1.5, 0.0, 0.0, Some(Outcome::Completed)),
+            episode(1.4, 0.0, 0.0, Some(Outcome::Completed)),
+            episode(0.6, 0.0, 0.0, Some(Outcome::Vetoed)),
+        ]
+        .into_iter()
+        .map(|e| ForwardRun::new(0, LoopMode::Closed, e))
+        .collect();
+        let s = ForwardSummary::of(&runs.iter().collect::<Vec<_>>());
+        assert_eq!(s.correct, 2);
+        assert_eq!(s.along_m_median, Some(1.4));
+        assert_eq!(s.outcomes.get("completed"), Some(&2));
+        assert_eq!(s.outcomes.get("vetoed"), Some(&1));
+        assert_eq!(
+            s.correct_ci95_pct,
+            crate::experiments::stats::wilson_pct(2, 3)
+        );
+        let json = serde_json::to_value(&s).unwrap();
+        for key in [
+            "outcomes",
+            "along_m_median",
+            "correct_ci95_pct",
+            "correct_pct",
+        ] {
+            assert!(json.get(key).is_some(), "{key}");
+        }
     }
 }

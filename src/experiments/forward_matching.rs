@@ -33,7 +33,13 @@ const TOLERANCE_DEG: f64 = 3.0;
 /// Runs the experiment.
 pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let (world, world_dir) = load_world(options)?;
-    let pairs = if options.quick { 20 } else { 80 };
+    let pairs = if options.smoke {
+        3
+    } else if options.quick {
+        20
+    } else {
+        80
+    };
     let camera = intrinsics(&world);
     let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
     // The RANSAC estimator's first baseline needs its frames before the first pair.
@@ -122,20 +128,24 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             pair_starts.pop_front();
         }
     }
-    let within = |e: &[f64], n: usize| {
-        e.iter().filter(|&&x| x <= TOLERANCE_DEG).count() as f64 / n.max(1) as f64
-    };
+    // A refused pair counts as a wrong one: the share is of all pairs.
+    let right = |e: &[f64]| e.iter().filter(|&&x| x <= TOLERANCE_DEG).count();
+    let within = |e: &[f64], n: usize| right(e) as f64 / n.max(1) as f64;
     let median = |e: &[f64]| super::stats::median(e).unwrap_or(f64::NAN);
     let names = [
-        "thesis, this pair",
-        "thesis, average of h",
-        "RANSAC, derotated",
+        "thesis's vanishing point, per pair (Table 3.1, this pair alone)",
+        "thesis's vanishing point, averaged over the last h pairs (Table 2.2, what the controller steers by)",
+        "RANSAC focus of expansion, derotated (baseline of one gait period)",
     ];
+    let keys = ["per_pair", "averaged_over_h", "ransac"];
     let estimates: Vec<_> = (0..3)
         .map(|i| {
             json!({
                 "estimator": names[i],
+                "key": keys[i],
+                "within_3_deg": right(&errors_deg[i]),
                 "within_3_deg_pct": pct(within(&errors_deg[i], pairs)),
+                "within_3_deg_ci95_pct": super::stats::wilson_pct(right(&errors_deg[i]), pairs),
                 "median_error_deg": median(&errors_deg[i]),
             })
         })
@@ -152,10 +162,13 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "estimates": estimates,
     });
     let mut rows = vec![vec![
-        "thesis".to_string(),
+        "thesis: vanishing point against SIFT flow (per pair)".to_string(),
         "80".to_string(),
         "59.8 %".to_string(),
-        "91.2 % (SIFT flow concordance)".to_string(),
+        format!(
+            "{} (73 of 80 concordant with SIFT flow)",
+            super::stats::share_with_interval(73, 80)
+        ),
         "–".to_string(),
     ]];
     for i in 0..3 {
@@ -164,15 +177,17 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             pairs.to_string(),
             format!("{:.1} %", pct(ratio_sum / pairs as f64)),
             format!(
-                "{:.1} % (median error {:.2}°)",
-                pct(within(&errors_deg[i], pairs)),
+                "{} (median error {:.2}°)",
+                super::stats::share_with_interval(right(&errors_deg[i]), pairs),
                 median(&errors_deg[i])
             ),
-            format!("{:.1} %", pct(correct as f64 / known.max(1) as f64)),
+            super::stats::share_with_interval(correct, known),
         ]);
     }
     let markdown = format!(
-        "Table 4.2, matching while walking forward (pairs {STRIDE} frames apart, 10 Hz)\n\n{}",
+        "Table 4.2, matching while walking forward (pairs {STRIDE} frames apart, 10 Hz; per-pair \
+         and averaged vanishing points in separate rows; a refused pair counts as wrong; \
+         intervals: 95 % Wilson)\n\n{}",
         table(
             &[
                 "",

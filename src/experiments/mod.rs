@@ -19,23 +19,27 @@
 //! Everything but the `timing` key is a function of the world, the seed, `--quick` and
 //! `--runs`.
 
+pub mod chapter4;
 mod correspondences;
 mod episode;
+mod figures;
 pub mod forward_control;
 mod forward_matching;
 pub mod ground_truth;
 mod paths;
 pub mod sim_run;
-mod stats;
+pub mod stats;
 pub mod turn_control;
 mod turn_matching;
 
 pub use episode::{
     ControlConfig, Episode, EpisodeSpec, Prepared, action_params_for_world, prepare, run_episode,
 };
+pub use figures::vanishing_point_overlay;
 pub use paths::{CLOSED_LOOP_COLOUR, OPEN_LOOP_COLOUR, draw_paths_over_zenith};
-pub use stats::{median, quantile, round_to};
+pub use stats::{median, quantile, round_to, wilson};
 
+use std::ops::Range;
 use std::path::PathBuf;
 
 use serde_json::Value;
@@ -47,18 +51,53 @@ use crate::sim::SimError;
 use crate::vision::{SurfParamsError, VisionError};
 use crate::world::{Assets, World, WorldError};
 
+/// The seeds the controllers and estimators were tuned on: every parameter of `vision` and
+/// `control` that was chosen by looking at experiment figures was chosen at the experiments'
+/// old default seed 0, whose runs drew seeds 0.. upwards (forward-control's 50 runs: 0–49,
+/// turn-control's 6 × 20: 0–119, the matching experiments: 0). No default evaluation uses them.
+pub const TUNING_SEEDS: Range<u64> = 0..120;
+
+/// The default first seed of every experiment (`--seed`): evaluations run on seeds from here
+/// up (at most 6 × 20 of them in the thesis's run counts), disjoint from [`TUNING_SEEDS`].
+pub const EVALUATION_SEED: u64 = 10_000;
+
+/// Whether the seeds `first..first + count` avoid every tuning seed.
+pub fn disjoint_from_tuning(first: u64, count: u64) -> bool {
+    let end = first.saturating_add(count);
+    !(first < TUNING_SEEDS.end && TUNING_SEEDS.start < end)
+}
+
 /// What every experiment is run with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentOptions {
     /// The world: a file or a built-in name (`--world`, as [`crate::world::resolve`] takes it).
     pub world: PathBuf,
-    /// The episode's seed.
+    /// The episode's seed (the control experiments: the first run's; default
+    /// [`EVALUATION_SEED`]).
     pub seed: u64,
     /// A short run (for tests and CI): fewer frame pairs, fewer runs.
     pub quick: bool,
+    /// The smallest run that still exercises the experiment's code (`reproduce --smoke`): a
+    /// few frame pairs, one run per mode (and angle). Its figures are not results. Wins over
+    /// `quick`; `runs` wins over both.
+    pub smoke: bool,
     /// Runs (the control experiments: per mode, or per angle and mode); `None`: the
     /// experiment's default for `quick`.
     pub runs: Option<usize>,
+}
+
+impl Default for ExperimentOptions {
+    /// The default world ([`crate::world::DEFAULT_WORLD`]), [`EVALUATION_SEED`], the thesis's
+    /// sizes (neither quick nor smoke), each experiment's default runs.
+    fn default() -> Self {
+        Self {
+            world: PathBuf::from(crate::world::DEFAULT_WORLD),
+            seed: EVALUATION_SEED,
+            quick: false,
+            smoke: false,
+            runs: None,
+        }
+    }
 }
 
 /// An experiment's outcome.
@@ -205,4 +244,22 @@ pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
         out += &format!("| {} |\n", r.join(" | "));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_evaluation_seeds_avoid_the_tuning_seeds() {
+        // The largest default run count is turn-control's 6 × 20.
+        assert!(disjoint_from_tuning(EVALUATION_SEED, 120));
+        assert!(!disjoint_from_tuning(0, 50));
+        assert!(!disjoint_from_tuning(100, 50));
+        assert!(disjoint_from_tuning(TUNING_SEEDS.end, 1000));
+        assert_eq!(ExperimentOptions::default().seed, EVALUATION_SEED);
+        for name in ["correspondences", "forward-matching", "forward-control"] {
+            assert!(find(name).is_some(), "{name}");
+        }
+    }
 }

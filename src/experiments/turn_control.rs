@@ -7,23 +7,28 @@
 //!
 //! ```text
 //!   error       final heading change − target (degrees; ground truth)
-//!   correct     |error| ≤ 5°
+//!   correct     the action completed (not lost_lock, timed_out) and |error| ≤ 5°
 //!   understeer  otherwise, turned less than the target
 //!   oversteer   otherwise, turned more
 //! ```
 //!
+//! Every rate comes with its 95 % Wilson interval, and the JSON counts the actions' outcomes
+//! (`outcomes`). The default `--seed` is [`super::EVALUATION_SEED`], disjoint from the
+//! [`super::TUNING_SEEDS`] the turn was tuned on.
+//!
 //! `error_median_deg` is the median of |error|. Outputs: `DIR/turn-control.json` (`rows`,
 //! `thesis`, `timing`), `DIR/turn-control.csv` (one row per run and mode), and a markdown table.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::Serialize;
 
 use super::episode::{ControlConfig, Episode, EpisodeSpec, Prepared, prepare, run_episode};
-use super::forward_control::mode_name;
-use super::stats::{count_with_share, median, round_to};
+use super::forward_control::{mode_name, outcome_counts, outcomes_text};
+use super::stats::{count_with_interval, median, round_to, wilson_pct};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport, progress_bar, table};
-use crate::control::{Action, LoopMode};
+use crate::control::{Action, LoopMode, Outcome};
 use crate::render::{Gpu, request_device};
 
 /// The experiment's name (file stem of its outputs).
@@ -73,7 +78,8 @@ impl TurnRun {
         let (_, _, heading) = episode.final_in_start_frame();
         let turned = heading.to_degrees();
         let error = turned - angle_deg;
-        let class = if error.abs() <= ERROR_LIMIT_DEG {
+        let completed = episode.report.outcome == Some(Outcome::Completed);
+        let class = if completed && error.abs() <= ERROR_LIMIT_DEG {
             TurnClass::Correct
         } else if error * angle_deg.signum() < 0.0 {
             TurnClass::Understeer
@@ -93,36 +99,46 @@ impl TurnRun {
 }
 
 /// One mode's cell of a row.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TurnSummary {
     /// Runs.
     pub runs: usize,
-    /// Within ±5°.
+    /// Completed within ±5°.
     pub correct: usize,
+    /// The share of correct runs (percent).
+    pub correct_pct: f64,
+    /// Its 95 % Wilson interval `[low, high]` (percent).
+    pub correct_ci95_pct: [f64; 2],
     /// Turned less (not correct).
     pub understeer: usize,
     /// Turned more (not correct).
     pub oversteer: usize,
     /// Median |error| (degrees).
     pub error_median_deg: Option<f64>,
+    /// How the actions ended, by outcome (`completed`, `lost_lock`, `timed_out`).
+    pub outcomes: BTreeMap<String, usize>,
 }
 
 impl TurnSummary {
     fn of(runs: &[&TurnRun]) -> Self {
         let errors: Vec<f64> = runs.iter().map(|r| r.error_deg.abs()).collect();
         let count = |c: TurnClass| runs.iter().filter(|r| r.class == c).count();
+        let correct = count(TurnClass::Correct);
         Self {
             runs: runs.len(),
-            correct: count(TurnClass::Correct),
+            correct,
+            correct_pct: round_to(100.0 * correct as f64 / runs.len().max(1) as f64, 1),
+            correct_ci95_pct: wilson_pct(correct, runs.len()),
             understeer: count(TurnClass::Understeer),
             oversteer: count(TurnClass::Oversteer),
             error_median_deg: median(&errors).map(|v| round_to(v, 3)),
+            outcomes: outcome_counts(runs.iter().map(|r| &r.episode)),
         }
     }
 }
 
 /// One angle's row of the JSON.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TurnRow {
     /// The target (degrees).
     pub angle_deg: f64,
@@ -292,15 +308,16 @@ impl TurnResult {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Turn control (thesis Table 4.5): turns in place at the start pose; correct = final \
-             heading within ±{ERROR_LIMIT_DEG:.0}° of the target (ground truth); counts are \
-             correct / understeer / oversteer, error = median |final − target|.\n"
+            "Turn control (thesis Table 4.5): turns in place at the start pose; correct = the \
+             action completed and the final heading is within ±{ERROR_LIMIT_DEG:.0}° of the \
+             target (ground truth); counts are correct (share, 95 % Wilson interval) / \
+             understeer / oversteer, error = median |final − target|.\n"
         );
         let thesis = thesis();
         let cell = |m: &TurnSummary| {
             format!(
                 "{} / {} / {}",
-                count_with_share(m.correct, m.runs),
+                count_with_interval(m.correct, m.runs),
                 m.understeer,
                 m.oversteer
             )
@@ -320,7 +337,7 @@ impl TurnResult {
                     t.map_or("–".to_string(), |t| {
                         format!(
                             "{} / {} / {}",
-                            count_with_share(t.correct, t.runs),
+                            count_with_interval(t.correct, t.runs),
                             t.understeer,
                             t.oversteer
                         )
@@ -329,6 +346,11 @@ impl TurnResult {
                     err(&row.closed_loop),
                     cell(&row.open_loop),
                     err(&row.open_loop),
+                    format!(
+                        "{}; {}",
+                        outcomes_text(&row.closed_loop.outcomes),
+                        outcomes_text(&row.open_loop.outcomes)
+                    ),
                 ]
             })
             .collect();
@@ -340,6 +362,7 @@ impl TurnResult {
                 "closed-loop error",
                 "open loop",
                 "open-loop error",
+                "outcomes (closed; open)",
             ],
             &rows,
         );
@@ -394,9 +417,74 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     let gpu = request_device()?;
     let config = Config {
         world_file: options.world.clone(),
-        runs: options.runs.unwrap_or(if options.quick { 5 } else { 20 }),
+        runs: options.runs.unwrap_or(if options.smoke {
+            1
+        } else if options.quick {
+            5
+        } else {
+            20
+        }),
         seed: options.seed,
         params: None,
     };
     run(&config, &gpu, progress_bar(NAME))?.into_report()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ActionReport;
+    use crate::robot::GroundTruth;
+
+    fn turned(deg: f64, outcome: Option<Outcome>) -> Episode {
+        let at = |yaw_rad| GroundTruth {
+            x_m: 0.0,
+            y_m: 0.0,
+            yaw_rad,
+            in_contact: false,
+            contact_onsets: 0,
+        };
+        Episode {
+            seed: 0,
+            start: (0.0, 0.0, 0.0),
+            path: vec![at(0.0), at(deg.to_radians())],
+            report: ActionReport {
+                outcome,
+                decisions: 0,
+                odometry_m: 0.0,
+                estimated_rotation_rad: deg.to_radians(),
+                estimates: 0,
+                refusals: 0,
+            },
+            contact_frames: 0,
+            wall_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_turn_is_correct_only_when_completed_within_five_degrees() {
+        let class = |deg, o| TurnRun::new(90.0, 0, LoopMode::Closed, turned(deg, o)).class;
+        let done = Some(Outcome::Completed);
+        assert_eq!(class(86.0, done), TurnClass::Correct);
+        assert_eq!(class(84.0, done), TurnClass::Understeer);
+        assert_eq!(class(96.0, done), TurnClass::Oversteer);
+        assert_eq!(class(88.0, Some(Outcome::LostLock)), TurnClass::Understeer);
+        assert_ne!(class(90.5, Some(Outcome::TimedOut)), TurnClass::Correct);
+        let runs = [
+            TurnRun::new(90.0, 0, LoopMode::Closed, turned(89.0, done)),
+            TurnRun::new(
+                90.0,
+                1,
+                LoopMode::Closed,
+                turned(60.0, Some(Outcome::TimedOut)),
+            ),
+        ];
+        let s = TurnSummary::of(&runs.iter().collect::<Vec<_>>());
+        assert_eq!((s.correct, s.understeer), (1, 1));
+        assert_eq!(s.outcomes.get("timed_out"), Some(&1));
+        assert_eq!(
+            s.correct_ci95_pct,
+            crate::experiments::stats::wilson_pct(1, 2)
+        );
+    }
 }

@@ -21,7 +21,7 @@ use serde_json::json;
 
 use crate::robot::{HeadCommand, WalkCommand};
 use crate::vision::{
-    CameraIntrinsics, Estimate, FrameFeatures, Motion, VisionModule, VisionParams,
+    CorrespondenceParams, Estimate, FrameFeatures, Motion, VisionModule, VisionParams,
 };
 
 use super::ground_truth::{match_errors_px, precision_counts, yaw_change_rad};
@@ -53,9 +53,27 @@ struct Condition {
 /// Runs the experiment.
 pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
     let (world, world_dir) = load_world(options)?;
-    let pairs = if options.quick { 25 } else { 125 };
+    let pairs = if options.smoke {
+        3
+    } else if options.quick {
+        25
+    } else {
+        125
+    };
     let camera = intrinsics(&world);
     let mut ms = 0.0;
+    let default_params = VisionParams {
+        camera,
+        ..Default::default()
+    };
+    // The criterion without Lowe's ratio test (mutual nearest neighbours only).
+    let no_ratio_test = VisionParams {
+        correspondence: CorrespondenceParams {
+            ratio: 1.0,
+            ..default_params.correspondence
+        },
+        ..default_params.clone()
+    };
 
     // The head holds the view: pan to 60° left, then counter the body's yaw while turning left.
     let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
@@ -71,14 +89,38 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         let head = HeadCommand::from_angles_rad(0.0, START_PAN_RAD - turned, 0.0);
         (WalkCommand::new(0.0, 0.0, TURN), Some(head))
     })?;
-    let held = evaluate(&holding[first..], &holding, &camera, &mut ms)?;
+    let held = evaluate(&holding[first..], &holding, &default_params, &mut ms)?;
+    let held_no_ratio = evaluate(&holding[first..], &holding, &no_ratio_test, &mut ms)?;
 
     // The head still: the view sweeps with the body.
     let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
     let still = record_with_head(&mut robot, WARM_UP + pairs + 1, true, |_, _| {
         (WalkCommand::new(0.0, 0.0, TURN), None)
     })?;
-    let swept = evaluate(&still[WARM_UP..], &still, &camera, &mut ms)?;
+    let swept = evaluate(&still[WARM_UP..], &still, &default_params, &mut ms)?;
+
+    // The ceiling of the measure: the robot standing, head still (consecutive frames differ
+    // by nothing but the renderer's schedule of light and occluders).
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    let standing = record_with_head(&mut robot, pairs + 1, true, |_, _| {
+        (WalkCommand::new(0.0, 0.0, 0.0), None)
+    })?;
+    let standing_c = evaluate(&standing, &standing, &default_params, &mut ms)?;
+
+    // Image motion without the gait: the robot standing, the head panning right at about the
+    // rate the body turns (the view sweeps as with the head still, but no leg moves).
+    let mut robot = rendering_robot(&world, &world_dir, options.seed)?;
+    let rate_rad_per_frame = 0.5 / 30.0;
+    let panning = record_with_head(&mut robot, HEAD_SETTLE + pairs + 1, true, |k, _| {
+        let pan = if k < HEAD_SETTLE {
+            START_PAN_RAD
+        } else {
+            START_PAN_RAD - rate_rad_per_frame * (k - HEAD_SETTLE) as f32
+        };
+        let head = HeadCommand::from_angles_rad(0.0, pan, 0.0);
+        (WalkCommand::new(0.0, 0.0, 0.0), Some(head))
+    })?;
+    let panning_c = evaluate(&panning[HEAD_SETTLE..], &panning, &default_params, &mut ms)?;
 
     let json_of = |c: &Condition| {
         json!({
@@ -98,6 +140,11 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "steering_sign_right_pct": pct(swept.right_sign as f64 / swept.signed.max(1) as f64),
         "head_holding_the_view": json_of(&held),
         "head_still": json_of(&swept),
+        "diagnostics": {
+            "head_holding_the_view_without_ratio_test": json_of(&held_no_ratio),
+            "standing_still": json_of(&standing_c),
+            "standing_head_panning": json_of(&panning_c),
+        },
     });
     let rows = vec![
         vec![
@@ -125,6 +172,27 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             ),
             format!("{:.1} %", pct(swept.precision)),
         ],
+        vec![
+            "diagnostic: robot standing still (the measure's ceiling here)".to_string(),
+            pairs.to_string(),
+            format!("{:.1} %", pct(standing_c.ratio)),
+            "–".to_string(),
+            format!("{:.1} %", pct(standing_c.precision)),
+        ],
+        vec![
+            "diagnostic: robot standing, head panning (image motion, no gait)".to_string(),
+            pairs.to_string(),
+            format!("{:.1} %", pct(panning_c.ratio)),
+            "–".to_string(),
+            format!("{:.1} %", pct(panning_c.precision)),
+        ],
+        vec![
+            "diagnostic: head holding the view, no ratio test (mutual only)".to_string(),
+            pairs.to_string(),
+            format!("{:.1} %", pct(held_no_ratio.ratio)),
+            "–".to_string(),
+            format!("{:.1} %", pct(held_no_ratio.precision)),
+        ],
     ];
     let markdown = format!(
         "Table 4.4, matching while turning in place (consecutive frames, 30 Hz; body turning at \
@@ -144,7 +212,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     let criterion = "at least the thesis's share of correspondences (85.7 %) under its condition \
                      (the head holding the view); the steering sign always right; inlier \
                      precision within 2 px";
-    let timing = json!({ "module_ms_per_pair": ms / (2 * pairs) as f64 });
+    let timing = json!({ "module_ms_per_pair": ms / (5 * pairs) as f64 });
     Ok(ExperimentReport {
         markdown,
         json: standard_json(ours, thesis, criterion, timing),
@@ -156,13 +224,11 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
 fn evaluate(
     frames: &[SimFrame],
     all: &[SimFrame],
-    camera: &CameraIntrinsics,
+    params: &VisionParams,
     ms: &mut f64,
 ) -> Result<Condition, ExperimentError> {
-    let mut module = VisionModule::new(VisionParams {
-        camera: *camera,
-        ..Default::default()
-    })?;
+    let camera = &params.camera;
+    let mut module = VisionModule::new(params.clone())?;
     let mut previous: Option<Arc<FrameFeatures>> = None;
     let (mut ratio_sum, mut correct, mut known, mut pairs) = (0.0f64, 0usize, 0usize, 0usize);
     let (mut right_sign, mut signed, mut refused) = (0usize, 0usize, 0usize);

@@ -12,8 +12,33 @@
 //!   `util::initialize_adapter_from_env` panics in that case, hence the few lines here.)
 //! - `WGPU_POWER_PREF` is not needed: without a name, the adapter is chosen by type, discrete GPU
 //!   first, then integrated, virtual, CPU; ties keep wgpu's enumeration order.
+//!
+//! Headless, Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` asks the windowing
+//! systems (Wayland, then X) for their default GPU whenever the instance enables their surface
+//! extensions, which wgpu always does where they exist; without a session libwayland prints
+//! `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` at every instance. The
+//! adapter is chosen here, not by that layer, so [`quiet_device_selection_layer`] (called at the
+//! top of `main`) turns it off through its own switch, `NODEVICE_SELECT=1`, unless the user set
+//! that switch or the layer's own selection (`MESA_VK_DEVICE_SELECT`).
 
 use super::error::RenderError;
+
+/// Turns Mesa's device-selection layer off for this process (`NODEVICE_SELECT=1`; see the
+/// module docs), unless `NODEVICE_SELECT` or `MESA_VK_DEVICE_SELECT` is already set. Harmless
+/// where the layer is not installed or another driver is used.
+///
+/// # Safety
+///
+/// It sets an environment variable: call it before any other thread has started (at the top of
+/// `main`), as [`std::env::set_var`] requires.
+pub unsafe fn quiet_device_selection_layer() {
+    if std::env::var_os("NODEVICE_SELECT").is_none()
+        && std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
+    {
+        // SAFETY: the caller guarantees that no other thread runs yet.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
 
 /// A device and its queue, with what the adapter says about itself.
 #[derive(Debug, Clone)]

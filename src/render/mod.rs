@@ -48,7 +48,7 @@ mod texture;
 
 pub use camera::{Pinhole, world_from_zenith_camera};
 pub use depth::depth_to_mm_image;
-pub use device::{Gpu, request_device};
+pub use device::{Gpu, quiet_device_selection_layer, request_device};
 pub use error::{NO_ADAPTER_MESSAGE, RenderError};
 pub use lens::BrownConrady;
 pub use renderer::{
