@@ -9,11 +9,22 @@
 //! - *head holding the view*, as the thesis's: the head starts panned 60° left and pans right
 //!   as the body turns left, by the body's true yaw (so that this experiment measures matching,
 //!   not the turn controller); the view hardly turns, but with the head to the side it looks at
-//!   the near wall, on which the gait's bob and sway move the image by 2–5 px a frame;
+//!   the near wall, and the head follows the body with a frame's lag;
 //! - *head still*: the view sweeps with the body, about 5 px a frame; here the steering sign
 //!   is checked against the true change of the camera's yaw, and the gain Δex ÷ Δyaw reported
 //!   (above 1: the camera, 15 cm ahead of the turning axis, moves too, and the near walls shift
 //!   further than the rotation alone would shift them).
+//!
+//! Diagnostics of why ours is below the thesis's 85.7 % (`ours.diagnostics`): the robot
+//! standing still (identical frames: the measure's ceiling), standing with the head panning at
+//! about the body's turn rate (image motion without the gait), and the holding condition without
+//! Lowe's ratio test. Measured at `--quick`, seed 10 000 (25 pairs, head holding the view):
+//! 66.7 % in the T-maze, 64.7 % with the gait's bob, sway and roll set to 0 (so not the bob),
+//! 68.3 % in the `empty` world (so not the near walls), 100 % standing still, 73.2 % without the
+//! ratio test. What is lost is the repeatability of SURF's weakest keypoints (threshold 0, every
+//! blob kept) under any image motion: the criterion counts them all (correspondences ÷ the
+//! smaller keypoint count), and a pair of frames a thirtieth of a second apart with the view
+//! held still by the head is not a pair of identical frames.
 
 use std::sync::Arc;
 
