@@ -20,8 +20,9 @@
 //! about the body's turn rate (image motion without the gait), and the holding condition without
 //! Lowe's ratio test. Measured at `--quick`, seed 10 000 (25 pairs, head holding the view):
 //! 66.7 % in the T-maze, 64.7 % with the gait's bob, sway and roll set to 0 (so not the bob),
-//! 68.3 % in the `empty` world (so not the near walls), 100 % standing still, 73.2 % without the
-//! ratio test. What is lost is the repeatability of SURF's weakest keypoints (threshold 0, every
+//! 68.3 % in the `empty` world (so not the near walls), 100 % standing still, 72.2 % standing
+//! with only the head panning (no leg moves; turning with the head still: 72.8 %), 73.2 %
+//! without the ratio test. What is lost is the repeatability of SURF's weakest keypoints (threshold 0, every
 //! blob kept) under any image motion: the criterion counts them all (correspondences ÷ the
 //! smaller keypoint count), and a pair of frames a thirtieth of a second apart with the view
 //! held still by the head is not a pair of identical frames.
