@@ -61,6 +61,15 @@ fn each_vision_experiment_writes_its_json_beside_the_thesis() {
                 v["ours"]
             );
         }
+        // Every share is of the pairs it judged (RANSAC's count once exceeded the pairs).
+        for e in v["ours"]["estimates"].as_array().into_iter().flatten() {
+            let share = e["within_3_deg_pct"].as_f64().unwrap();
+            let [lo, hi] = [0, 1].map(|i| e["within_3_deg_ci95_pct"][i].as_f64().unwrap());
+            assert!(
+                (0.0..=100.0).contains(&share) && lo <= share && share <= hi,
+                "{e}"
+            );
+        }
     }
 }
 

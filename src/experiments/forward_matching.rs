@@ -138,14 +138,18 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "RANSAC focus of expansion, derotated (baseline of one gait period)",
     ];
     let keys = ["per_pair", "averaged_over_h", "ransac"];
+    // Pairs judged: the thesis's module's pairs, or the RANSAC module's evaluations (it sees
+    // every frame, so its count may differ by one), refusals included.
+    let judged = [pairs, pairs, errors_deg[2].len() + ransac_refused];
     let estimates: Vec<_> = (0..3)
         .map(|i| {
             json!({
                 "estimator": names[i],
                 "key": keys[i],
                 "within_3_deg": right(&errors_deg[i]),
-                "within_3_deg_pct": pct(within(&errors_deg[i], pairs)),
-                "within_3_deg_ci95_pct": super::stats::wilson_pct(right(&errors_deg[i]), pairs),
+                "judged_pairs": judged[i],
+                "within_3_deg_pct": pct(within(&errors_deg[i], judged[i])),
+                "within_3_deg_ci95_pct": super::stats::wilson_pct(right(&errors_deg[i]), judged[i]),
                 "median_error_deg": median(&errors_deg[i]),
             })
         })
@@ -178,7 +182,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             format!("{:.1} %", pct(ratio_sum / pairs as f64)),
             format!(
                 "{} (median error {:.2}°)",
-                super::stats::share_with_interval(right(&errors_deg[i]), pairs),
+                super::stats::share_with_interval(right(&errors_deg[i]), judged[i]),
                 median(&errors_deg[i])
             ),
             super::stats::share_with_interval(correct, known),
