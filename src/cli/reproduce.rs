@@ -304,9 +304,14 @@ fn report_markdown(c: &ReportContext<'_>) -> String {
           the true heading (blue line):\n\n  ![vanishing point](figures/vanishing-point.png)\n";
     for d in c.done {
         for f in d.files.iter().filter(|f| f.ends_with(".png")) {
+            let about = if f.as_str() == "forward-control.png" {
+                "the ground-truth paths over the zenith view, closed loop white, open loop \
+                 orange"
+            } else {
+                "a picture the experiment wrote"
+            };
             s += &format!(
-                "- `{f}` ({}; for forward-control: the ground-truth paths over the zenith \
-                 view, closed loop white, open loop orange):\n\n  ![{f}]({f})\n",
+                "- `{f}` (`{}`: {about}):\n\n  ![{f}]({f})\n",
                 d.experiment.name
             );
         }
