@@ -158,6 +158,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "pairs": pairs,
         "correspondence_pct": pct(ratio_sum / pairs as f64),
         "inlier_precision_pct": pct(correct as f64 / known.max(1) as f64),
+        "inlier_precision_ci95_pct": super::stats::wilson_pct(correct, known),
         "checked_inliers": known,
         "refused_pairs": refused,
         "ransac_refused_pairs": ransac_refused,

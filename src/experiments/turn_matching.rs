@@ -55,6 +55,7 @@ const START_PAN_RAD: f32 = 60.0 * std::f32::consts::PI / 180.0;
 struct Condition {
     ratio: f64,
     precision: f64,
+    correct: usize,
     checked: usize,
     refused: usize,
     right_sign: usize,
@@ -141,6 +142,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             "checked_inliers": c.checked,
             "refused_pairs": c.refused,
             "steering_sign_right_pct": pct(c.right_sign as f64 / c.signed.max(1) as f64),
+            "steering_sign_right_ci95_pct": super::stats::wilson_pct(c.right_sign, c.signed),
+            "inlier_precision_ci95_pct": super::stats::wilson_pct(c.correct, c.checked),
             "median_delta_ex_over_delta_yaw": c.gain,
         })
     };
@@ -284,6 +287,7 @@ fn evaluate(
     Ok(Condition {
         ratio: ratio_sum / pairs.max(1) as f64,
         precision: correct as f64 / known.max(1) as f64,
+        correct,
         checked: known,
         refused,
         right_sign,
