@@ -16,19 +16,22 @@ fn nac_update(c: &mut Criterion) {
             .collect();
         let mut nac = Nac::new(config.nac, policy.basis.len(), policy.parameter_len());
         let mut k = 0usize;
-        c.bench_function(&format!("nac_update/{name} (d = {d}, critic {})", nac.dim()), |b| {
-            b.iter(|| {
-                let (x, x2) = (&states[k % 64], &states[(k + 1) % 64]);
-                k += 1;
-                let f = policy.basis.features(x);
-                let psi = policy.score(&f, k % 4);
-                let f2 = policy.basis.features(x2);
-                nac.observe(&f, &psi, 0.01, Some(&f2));
-                // Keep the statistics from being forgotten so every iteration solves.
-                nac.samples = nac.min_samples();
-                std::hint::black_box(nac.solve());
-            })
-        });
+        c.bench_function(
+            &format!("nac_update/{name} (d = {d}, critic {})", nac.dim()),
+            |b| {
+                b.iter(|| {
+                    let (x, x2) = (&states[k % 64], &states[(k + 1) % 64]);
+                    k += 1;
+                    let f = policy.basis.features(x);
+                    let psi = policy.score(&f, k % 4);
+                    let f2 = policy.basis.features(x2);
+                    nac.observe(&f, &psi, 0.01, Some(&f2));
+                    // Keep the statistics from being forgotten so every iteration solves.
+                    nac.samples = nac.min_samples();
+                    std::hint::black_box(nac.solve());
+                })
+            },
+        );
     }
 }
 

@@ -386,7 +386,7 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     let mut worlds: Vec<PathBuf> = options.worlds.clone();
     if worlds.is_empty() {
         worlds.push(options.world.clone());
-        if !options.quick {
+        if !options.quick && !options.smoke {
             worlds.push(PathBuf::from("tmaze-mirrored"));
         }
     }
@@ -399,7 +399,7 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
             Ok((resolved, w.clone(), dictionary, dpath))
         })
         .collect::<Result<_, ExperimentError>>()?;
-    let (configs, baselines): (Vec<&str>, Vec<&str>) = if options.quick {
+    let (configs, baselines): (Vec<&str>, Vec<&str>) = if options.quick || options.smoke {
         (vec!["robust"], vec!["random"])
     } else {
         (

@@ -60,14 +60,19 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             "d" | "warmup" | "sigma" => {
                 let n = x.filter(|x| *x > 0.0)?;
                 c.basis = match (c.basis, k) {
-                    (BasisKind::Random { sigma, .. }, "d") => BasisKind::Random { d: n as usize, sigma },
+                    (BasisKind::Random { sigma, .. }, "d") => BasisKind::Random {
+                        d: n as usize,
+                        sigma,
+                    },
                     (BasisKind::Random { d, .. }, "sigma") => BasisKind::Random { d, sigma: n },
-                    (BasisKind::Visited { warmup_actions, .. }, "d") => {
-                        BasisKind::Visited { d: n as usize, warmup_actions }
-                    }
-                    (BasisKind::Visited { d, .. }, "warmup") => {
-                        BasisKind::Visited { d, warmup_actions: n as usize }
-                    }
+                    (BasisKind::Visited { warmup_actions, .. }, "d") => BasisKind::Visited {
+                        d: n as usize,
+                        warmup_actions,
+                    },
+                    (BasisKind::Visited { d, .. }, "warmup") => BasisKind::Visited {
+                        d,
+                        warmup_actions: n as usize,
+                    },
                     _ => return None,
                 }
             }
