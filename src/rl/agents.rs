@@ -145,6 +145,10 @@ impl NacAgent {
         }
         let (step, reason) = update?;
         policy.add(&step);
+        match reason {
+            UpdateReason::Converged => self.converged_updates += 1,
+            UpdateReason::Forced => self.forced_updates += 1,
+        }
         Some(reason)
     }
 

@@ -31,6 +31,9 @@ pub enum StepRule {
     /// θ ← θ + α w / max(1, ‖w‖): LSTD is linear in r and scales w with 1/(1 − γ); this bounds
     /// the step whatever the reward's scale (nac.md §5.3 (a)).
     Normalised,
+    /// θ ← θ + α w / ‖w‖: a step of length α along the natural gradient's direction whatever its
+    /// size (the small shaped rewards give small w, which `Normalised` would leave small).
+    Unit,
 }
 
 /// NAC's hyperparameters (Table 2.3's λ, γ, α, ε plus the safeguards).
@@ -241,6 +244,13 @@ impl Nac {
             StepRule::Normalised => {
                 let norm = w.norm();
                 w * (self.params.alpha / norm.max(1.0))
+            }
+            StepRule::Unit => {
+                let norm = w.norm();
+                if norm <= 1e-12 {
+                    return None;
+                }
+                w * (self.params.alpha / norm)
             }
         };
         let beta = self.params.beta;

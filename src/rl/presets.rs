@@ -54,6 +54,7 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
                 c.nac.step = match v {
                     "plain" => StepRule::Plain,
                     "normalised" => StepRule::Normalised,
+                    "unit" => StepRule::Unit,
                     _ => return None,
                 }
             }
