@@ -216,9 +216,16 @@ fn finished(dir: &Path, experiment: &'static Experiment, stamp: &Value) -> Optio
     if json.get("reproduce") != Some(stamp) {
         return None;
     }
-    let has_result = ["ours", "closed_loop", "rows"]
-        .iter()
-        .any(|k| json.get(*k).is_some_and(|v| !v.is_null()));
+    let has_result = [
+        "ours",
+        "closed_loop",
+        "rows",
+        "dictionaries",
+        "roi",
+        "configs",
+    ]
+    .iter()
+    .any(|k| json.get(*k).is_some_and(|v| !v.is_null()));
     if !has_result {
         return None;
     }

@@ -305,8 +305,6 @@ impl OracleQ {
 /// Any learner of the experiment, as one serialisable value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-// One learner per run: the NAC's size costs nothing worth a box (clippy 1.95 flags it).
-#[allow(clippy::large_enum_variant)]
 pub enum Learner {
     /// The Natural Actor-Critic (boxed: its statistics are large beside the baselines).
     Nac(Box<NacAgent>),
