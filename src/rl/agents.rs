@@ -121,7 +121,9 @@ impl NacAgent {
     fn install(&mut self, basis: RbfBasis) {
         let policy = SoftmaxPolicy::new(basis);
         let n = policy.basis.len();
-        self.critic = Some(Nac::new(self.config.nac, n, policy.parameter_len()));
+        self.critic = Some(
+            Nac::new(self.config.nac, n, policy.parameter_len()).with_action_blocks(super::policy::ACTIONS),
+        );
         self.policy = Some(policy);
     }
 

@@ -114,6 +114,13 @@ pub struct Nac {
     pub updates: u32,
     /// Samples in all.
     pub total_samples: u64,
+    /// When ψ is a softmax score of this many action blocks (0: not), w is centred across the
+    /// blocks before the angle test and the step: adding one vector to every action's weights
+    /// leaves a softmax unchanged, so that part of w (the Fisher matrix's null space, which the
+    /// ridge solve leaves at an arbitrary size) moves nothing but θ's norm (nac.md §5.4, item 4:
+    /// the projected w).
+    #[serde(default)]
+    pub action_blocks: usize,
 }
 
 impl Nac {
@@ -131,7 +138,30 @@ impl Nac {
             samples: 0,
             updates: 0,
             total_samples: 0,
+            action_blocks: 0,
         }
+    }
+
+    /// The same statistics for a softmax score over `blocks` actions (see `action_blocks`).
+    pub fn with_action_blocks(mut self, blocks: usize) -> Self {
+        self.action_blocks = blocks;
+        self
+    }
+
+    /// w without its component along the softmax's null space (each feature's mean over the
+    /// action blocks removed).
+    pub fn project(&self, mut w: DVector<f64>) -> DVector<f64> {
+        let k = self.action_blocks;
+        if k > 1 && w.len() % k == 0 {
+            let n = w.len() / k;
+            for i in 0..n {
+                let mean = (0..k).map(|j| w[j * n + i]).sum::<f64>() / k as f64;
+                for j in 0..k {
+                    w[j * n + i] -= mean;
+                }
+            }
+        }
+        w
     }
 
     /// The critic's dimension n.
@@ -226,6 +256,7 @@ impl Nac {
             return None;
         }
         let (_, w) = self.solve()?;
+        let w = self.project(w);
         let forced = self.samples >= self.max_samples();
         let converged = match &self.w_prev {
             Some(prev) => angle_within(
