@@ -11,10 +11,12 @@ use std::path::Path;
 use anyhow::Context;
 
 use crate::aibo_robot::{AiboConfig, AiboRobot};
+use crate::experiments::aibo_env::{AiboBackend, AiboZenith, OperatorInput};
 use crate::recording::{CommandSource, DriveLimits, RecordedFiles, Summary, SummaryInputs};
 use crate::sim::Simulator;
 use crate::sim_robot::{FrameRecorder, FramesWritten, SimRobot};
 use crate::world::{Assets, World};
+use crate::zenith::ZenithSpec;
 
 /// The kinds of robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -128,28 +130,7 @@ impl DrivenRobot {
         let DrivenRobot::Aibo(aibo) = self else {
             return Ok(());
         };
-        let Some((w, h)) = aibo.first_frame_size()? else {
-            return Ok(());
-        };
-        let camera = &world.robot_camera;
-        let fitted = camera.scaled_to(w, h)?;
-        if fitted != *camera {
-            eprintln!(
-                "warning: the robot's camera sends {w}×{h} frames, the world's robot camera is \
-                 {}×{} (the same aspect ratio): its intrinsics are scaled by {} to fx {:.1}, \
-                 fy {:.1}, cx {:.1}, cy {:.1} px",
-                camera.width,
-                camera.height,
-                f64::from(w) / f64::from(camera.width),
-                fitted.fx,
-                fitted.fy,
-                fitted.cx,
-                fitted.cy
-            );
-            world.robot_camera = fitted;
-        }
-        aibo.expect_frame_size(w, h);
-        Ok(())
+        fit_aibo_camera(aibo, world)
     }
 
     /// Records a drive from `source` into `out` (`record_drive`), with `--frames` also every
@@ -190,4 +171,62 @@ impl DrivenRobot {
             aibo.shutdown();
         }
     }
+}
+
+/// [`DrivenRobot::fit_camera`] for an Aibo on its own (the learning's robot backend): the world's
+/// robot camera fitted to the size of the frames `aibo` sends.
+pub fn fit_aibo_camera(aibo: &mut AiboRobot, world: &mut World) -> anyhow::Result<()> {
+    let Some((w, h)) = aibo.first_frame_size()? else {
+        return Ok(());
+    };
+    let camera = &world.robot_camera;
+    let fitted = camera.scaled_to(w, h)?;
+    if fitted != *camera {
+        eprintln!(
+            "warning: the robot's camera sends {w}×{h} frames, the world's robot camera is \
+             {}×{} (the same aspect ratio): its intrinsics are scaled by {} to fx {:.1}, \
+             fy {:.1}, cx {:.1}, cy {:.1} px",
+            camera.width,
+            camera.height,
+            f64::from(w) / f64::from(camera.width),
+            fitted.fx,
+            fitted.fy,
+            fitted.cx,
+            fitted.cy
+        );
+        world.robot_camera = fitted;
+    }
+    aibo.expect_frame_size(w, h);
+    Ok(())
+}
+
+/// The learning's robot backend for `train` / `episode --backend aibo`: the Aibo at `--addr`
+/// (lockstep if it offers it), the world's robot camera fitted to its frames, and the overhead
+/// camera `zenith` (`fake:` the lockstep fake robot's view over its link; `dir:`, `v4l2:` the
+/// lab's camera; `sim` is refused: it renders the start pose, not the live robot).
+pub fn open_aibo_backend(
+    args: &BackendArgs,
+    zenith: Option<&ZenithSpec>,
+    world: &mut World,
+    world_path: &Path,
+) -> anyhow::Result<AiboBackend> {
+    let Some(zenith) = zenith else {
+        anyhow::bail!(
+            "--backend aibo needs --zenith SRC: the lab's overhead camera (v4l2:/dev/videoN, or a recording dir:PATH), or fake: against fake-aibo --lockstep"
+        );
+    };
+    let feed = match zenith {
+        ZenithSpec::Fake => AiboZenith::Lockstep,
+        ZenithSpec::Sim => anyhow::bail!(
+            "--zenith sim renders the robot at its start pose, not the live robot: with --backend aibo give the lab's camera (v4l2:/dev/videoN, dir:PATH), or fake: against fake-aibo --lockstep"
+        ),
+        spec => AiboZenith::Source(
+            super::zenith_grab::open_source(spec, world_path, 0)
+                .with_context(|| format!("--zenith {zenith}"))?,
+        ),
+    };
+    let mut aibo = open_aibo(args)?;
+    fit_aibo_camera(&mut aibo, world)?;
+    let host = args.addr.clone().unwrap_or_default();
+    Ok(AiboBackend::new(aibo, feed, host, OperatorInput::detect())?)
 }

@@ -1,7 +1,8 @@
 //! `aibo-nav episode (--policy FILE [--greedy] | --actions 0,0,2,…)`: one experiment of the
 //! learning's environment, replaying a trained policy or a list of actions, from the reset of
 //! `--seed` (experiment 0 of that run seed, as `train --seed S` starts). Writes `DIR/log.csv`
-//! (the training log's columns), `DIR/summary.json` and `DIR/episode.gif`.
+//! (the training log's columns), `DIR/summary.json` and `DIR/episode.gif`. `--backend aibo
+//! --addr HOST --zenith SRC` runs it on an Aibo (as `train --backend aibo`).
 
 use std::fs;
 use std::path::PathBuf;
@@ -10,11 +11,16 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use serde_json::json;
 
+use super::backend::{Backend, BackendArgs, open_aibo_backend};
 use crate::control::{Action, LoopMode};
+use crate::experiments::aibo_env::aibo_env;
 use crate::experiments::learning::{PolicyFile, gamma_of, scored_goal, write_atomic};
 use crate::experiments::learning_env::{DEFAULT_GAMMA, sim_env};
-use crate::rl::{AgentObs, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream};
-use crate::world::{self, DEFAULT_WORLD};
+use crate::rl::{
+    AgentObs, Env, EnvBackend, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream,
+};
+use crate::world::{self, DEFAULT_WORLD, ResolvedWorld, World};
+use crate::zenith::ZenithSpec;
 
 /// Arguments of `episode`.
 #[derive(Debug, clap::Args)]
@@ -51,6 +57,14 @@ pub struct Args {
     /// Print summary.json.
     #[arg(long)]
     pub json: bool,
+    /// The robot: `sim` (the simulator) or `aibo` (a real ERS-7 over Tekkotsu, or `aibo-nav
+    /// fake-aibo`; needs --addr and --zenith).
+    #[command(flatten)]
+    pub backend: BackendArgs,
+    /// The overhead camera (`--backend aibo`): the lab's `v4l2:/dev/videoN`, a recording
+    /// `dir:PATH`, or `fake:` (the view of `fake-aibo --lockstep` over the robot's link).
+    #[arg(long, value_name = "SRC")]
+    pub zenith: Option<ZenithSpec>,
 }
 
 /// Runs `episode`.
@@ -88,11 +102,40 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let gamma = policy
         .as_ref()
         .map_or(DEFAULT_GAMMA, |p| gamma_of(&p.identity.config));
-    let gpu = crate::render::request_device()?;
-    let mut env = sim_env(&world, &resolved.assets, dictionary, mode, gamma, &gpu)?;
+    let mut world = world;
+    match args.backend.backend {
+        Backend::Sim => {
+            if args.zenith.is_some() {
+                bail!(
+                    "--zenith is the overhead camera of --backend aibo (the simulator renders its own)"
+                );
+            }
+            let gpu = crate::render::request_device()?;
+            let mut env = sim_env(&world, &resolved.assets, dictionary, mode, gamma, &gpu)?;
+            run_episode(&mut env, &args, policy.as_ref(), &world, &resolved)
+        }
+        Backend::Aibo => {
+            let backend =
+                open_aibo_backend(&args.backend, args.zenith.as_ref(), &mut world, &args.world)?;
+            let mut env = aibo_env(&world, dictionary, mode, gamma, backend)?;
+            let result = run_episode(&mut env, &args, policy.as_ref(), &world, &resolved);
+            env.into_backend().shutdown();
+            result
+        }
+    }
+}
+
+/// The episode on `env`, its files and its closing line.
+fn run_episode<B: EnvBackend>(
+    env: &mut Env<B>,
+    args: &Args,
+    policy: Option<&PolicyFile>,
+    world: &World,
+    resolved: &ResolvedWorld,
+) -> anyhow::Result<ExitCode> {
     fs::create_dir_all(&args.out).with_context(|| args.out.display().to_string())?;
     let (mut state, mut info) = env.reset(args.seed, 0)?;
-    let mut learner = policy.as_ref().map(|p| p.learner.clone());
+    let mut learner = policy.map(|p| p.learner.clone());
     let mut rng = stream(args.seed, "policy");
     let mut limit = TimeLimit::new(MAX_ITERATIONS);
     let mut log = format!("{LOG_HEADER}\n");
@@ -150,7 +193,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "terminated": terminated,
         "truncated": truncated,
         "goal_reached": goal,
-        "goal_reached_by_ground_truth": scored_goal(&world, info.ground_truth),
+        "goal_reached_by_ground_truth": scored_goal(world, info.ground_truth),
+        "backend": env.backend_describe(),
         "final_track_status": info.track.status.as_str(),
     });
     write_atomic(

@@ -3,18 +3,26 @@
 //! experiments of up to 100 closed-loop actions, a checkpoint after every action, `--resume`
 //! to continue a killed run byte-identically. Writes `DIR/log.csv`, `DIR/summary.json`,
 //! `DIR/learning_curve.png`, `DIR/policy.ron` and `DIR/learned.gif` (one greedy episode of the
-//! final policy).
+//! final policy). `--backend aibo --addr HOST --zenith SRC` trains on an Aibo: a free-running
+//! (real) robot is put at each experiment's start by the operator, who answers with Enter or the
+//! robot's head button; against `fake-aibo --lockstep` with `--zenith fake:` no one is needed and
+//! the log equals the simulator's.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
+use super::backend::{Backend, BackendArgs, open_aibo_backend};
 use crate::control::LoopMode;
+use crate::experiments::aibo_env::aibo_env;
 use crate::experiments::learning::{TrainingJob, gamma_of, run_training};
 use crate::experiments::learning_env::sim_env;
-use crate::rl::{LearnerKind, MAX_EXPERIMENTS, RunIdentity, mode_name};
-use crate::world::{self, DEFAULT_WORLD};
+use crate::rl::{
+    Env, EnvBackend, LearnerKind, MAX_EXPERIMENTS, MAX_ITERATIONS, RunIdentity, mode_name,
+};
+use crate::world::{self, DEFAULT_WORLD, World};
+use crate::zenith::ZenithSpec;
 
 /// Arguments of `train`.
 #[derive(Debug, clap::Args)]
@@ -49,18 +57,18 @@ pub struct Args {
     /// nominal open-loop command (tests and smoke runs only; every output says so).
     #[arg(long, default_value = "closed", value_parser = ["closed", "open"])]
     pub actions: String,
-    /// `sim` (the simulator) or `aibo` (a real ERS-7 over Tekkotsu; needs --addr and --zenith).
-    #[arg(long, default_value = "sim", value_parser = ["sim", "aibo"])]
-    pub backend: String,
-    /// The robot's address (`--backend aibo`).
-    #[arg(long)]
-    pub addr: Option<String>,
-    /// Shift every Tekkotsu port by N (`--backend aibo`).
-    #[arg(long, default_value_t = 0)]
-    pub port_offset: u16,
-    /// The overhead camera (`--backend aibo`): `dir:PATH`, `v4l2:/dev/videoN`.
-    #[arg(long)]
-    pub zenith: Option<String>,
+    /// The robot: `sim` (the simulator) or `aibo` (a real ERS-7 over Tekkotsu, or `aibo-nav
+    /// fake-aibo`; needs --addr and --zenith).
+    #[command(flatten)]
+    pub backend: BackendArgs,
+    /// The overhead camera (`--backend aibo`): the lab's `v4l2:/dev/videoN`, a recording
+    /// `dir:PATH`, or `fake:` (the view of `fake-aibo --lockstep` over the robot's link).
+    #[arg(long, value_name = "SRC")]
+    pub zenith: Option<ZenithSpec>,
+    /// The time limit of an experiment in actions (the thesis's maxIterations, 100). For tests
+    /// only: a run with another limit is not the thesis's.
+    #[arg(long, hide = true, default_value_t = MAX_ITERATIONS)]
+    pub max_iterations: u32,
     /// Print summary.json instead of the closing line.
     #[arg(long)]
     pub json: bool,
@@ -74,19 +82,14 @@ fn parse_config(s: &str) -> Result<String, String> {
 
 /// Runs `train`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.backend == "aibo" {
-        if args.addr.is_none() || args.zenith.is_none() {
-            bail!("--backend aibo needs --addr HOST and --zenith SRC (the lab's overhead camera)");
-        }
-        bail!(
-            "--backend aibo: training on the real robot is not available in this build yet (the simulator is: --backend sim)"
-        );
-    }
     if args.max_experiments == 0 {
         bail!("--max-experiments must be at least 1");
     }
+    if args.max_iterations == 0 {
+        bail!("--max-iterations must be at least 1");
+    }
     let resolved = world::resolve(&args.world)?;
-    let world = resolved.world.clone();
+    let mut world = resolved.world.clone();
     let (dictionary, dictionary_path) =
         crate::experiments::resolve_dictionary(&world, &args.world, args.dictionary.as_deref())?;
     let mode = if args.actions == "open" {
@@ -94,15 +97,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         LoopMode::Closed
     };
-    let gpu = crate::render::request_device()?;
-    let mut env = sim_env(
-        &world,
-        &resolved.assets,
-        dictionary,
-        mode,
-        gamma_of(&args.config),
-        &gpu,
-    )?;
     let identity = RunIdentity {
         config: args.config.clone(),
         seed: args.seed,
@@ -117,15 +111,48 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         dictionary_path,
         world_json: serde_json::to_value(&resolved.world_ref)?,
         greedy_gif: true,
+        max_iterations: args.max_iterations,
     };
-    let bar = indicatif::ProgressBar::new(u64::from(args.max_experiments) * 100);
+    let gamma = gamma_of(&args.config);
+    match args.backend.backend {
+        Backend::Sim => {
+            if args.zenith.is_some() {
+                bail!(
+                    "--zenith is the overhead camera of --backend aibo (the simulator renders its own)"
+                );
+            }
+            let gpu = crate::render::request_device()?;
+            let mut env = sim_env(&world, &resolved.assets, dictionary, mode, gamma, &gpu)?;
+            train_on(&mut env, &world, &args, &job, mode)
+        }
+        Backend::Aibo => {
+            let backend =
+                open_aibo_backend(&args.backend, args.zenith.as_ref(), &mut world, &args.world)?;
+            let mut env = aibo_env(&world, dictionary, mode, gamma, backend)?;
+            let result = train_on(&mut env, &world, &args, &job, mode);
+            env.into_backend().shutdown();
+            result
+        }
+    }
+}
+
+/// Trains on `env`, with the progress bar, and prints the closing line (or summary.json).
+fn train_on<B: EnvBackend>(
+    env: &mut Env<B>,
+    world: &World,
+    args: &Args,
+    job: &TrainingJob,
+    mode: LoopMode,
+) -> anyhow::Result<ExitCode> {
+    let per_experiment = u64::from(args.max_iterations);
+    let bar = indicatif::ProgressBar::new(u64::from(args.max_experiments) * per_experiment);
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("train [{bar:30}] {msg} ({elapsed}, eta {eta})")
     {
         bar.set_style(style.progress_chars("=> "));
     }
     let mut progress = |p: crate::rl::Progress| {
-        bar.set_position(u64::from(p.experiment) * 100 + u64::from(p.step));
+        bar.set_position(u64::from(p.experiment) * per_experiment + u64::from(p.step));
         bar.set_message(format!(
             "experiment {}/{} action {} reward {:+.3} goals {}",
             p.experiment + 1,
@@ -135,7 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             p.goals
         ));
     };
-    let (report, summary) = run_training(&mut env, &world, &args.out, &job, &mut progress)
+    let (report, summary) = run_training(env, world, &args.out, job, &mut progress)
         .with_context(|| format!("training into {}", args.out.display()))?;
     bar.finish_and_clear();
     if let Some(why) = &report.fell_back {

@@ -21,14 +21,14 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use super::learning_env::{DEFAULT_GAMMA, SimBackend, sim_env};
+use super::learning_env::{DEFAULT_GAMMA, sim_env};
 use super::{ExperimentError, ExperimentOptions, ExperimentReport};
 use crate::bovw::Dictionary;
 use crate::control::{Action, LoopMode};
 use crate::plot::{Chart, PALETTE, Series};
 use crate::render::Gpu;
 use crate::rl::{
-    Env, Learner, RunIdentity, RunOutcome, RunReport, Step, TrainError, TrainOptions,
+    Env, EnvBackend, Learner, RunIdentity, RunOutcome, RunReport, Step, TrainError, TrainOptions,
     evaluate_episode, mode_name, preset, train,
 };
 use crate::robot::GroundTruth;
@@ -100,12 +100,15 @@ pub struct TrainingJob {
     pub world_json: Value,
     /// Write learned.gif (one greedy episode after training).
     pub greedy_gif: bool,
+    /// The time limit of an experiment (the thesis's maxIterations, [`crate::rl::MAX_ITERATIONS`];
+    /// less only in tests, `train --max-iterations`).
+    pub max_iterations: u32,
 }
 
 /// Trains the job's run in `dir` on `env`, then writes summary.json, policy.ron and
 /// learning_curve.png (and learned.gif). Returns the run's report and summary.
-pub fn run_training(
-    env: &mut Env<SimBackend>,
+pub fn run_training<B: EnvBackend>(
+    env: &mut Env<B>,
     world: &World,
     dir: &Path,
     job: &TrainingJob,
@@ -114,7 +117,7 @@ pub fn run_training(
     let options = TrainOptions {
         identity: job.identity.clone(),
         resume: job.resume,
-        max_iterations: crate::rl::MAX_ITERATIONS,
+        max_iterations: job.max_iterations,
     };
     let report = train(env, dir, &options, progress).map_err(train_error)?;
     let summary_path = dir.join("summary.json");
@@ -137,7 +140,13 @@ pub fn run_training(
     write_atomic(&dir.join("policy.ron"), ron_text.as_bytes())?;
     write_atomic(&dir.join("learning_curve.png"), &learning_curve_png(state)?)?;
     let greedy = if job.greedy_gif {
-        let (goal, actions, gif) = greedy_gif(env, world, &state.learner, state.identity.seed)?;
+        let (goal, actions, gif) = greedy_gif(
+            env,
+            world,
+            &state.learner,
+            state.identity.seed,
+            job.max_iterations,
+        )?;
         write_atomic(&dir.join("learned.gif"), &gif)?;
         json!({"goal_reached": goal, "actions": actions, "file": "learned.gif",
                "seed": state.identity.seed, "experiment": GREEDY_EPISODE})
@@ -161,6 +170,7 @@ pub fn run_training(
         "action_mode": state.identity.actions,
         "action_mode_note": if state.identity.actions == "open" { "open loop: for tests and smoke runs only, not the learning" } else { "closed loop by vision" },
         "max_experiments": state.identity.max_experiments,
+        "max_iterations": job.max_iterations,
         "nac_updates": state.learner.updates(),
         "dictionary": job.dictionary_path.display().to_string(),
         "greedy_episode": greedy,
@@ -251,11 +261,12 @@ pub fn learning_curve_png(state: &crate::rl::RunState) -> Result<Vec<u8>, Experi
 
 /// One greedy episode of `learner` as an animated GIF of the zenith view (half size, the true
 /// path in yellow, as `drive --frames`): (goal reached, actions, GIF bytes).
-pub fn greedy_gif(
-    env: &mut Env<SimBackend>,
+pub fn greedy_gif<B: EnvBackend>(
+    env: &mut Env<B>,
     world: &World,
     learner: &Learner,
     seed: u64,
+    max_iterations: u32,
 ) -> Result<(bool, usize, Vec<u8>), ExperimentError> {
     let mut frames: Vec<image::RgbImage> = Vec::new();
     let mut path: Vec<(f64, f64)> = Vec::new();
@@ -276,7 +287,7 @@ pub fn greedy_gif(
             learner,
             seed,
             GREEDY_EPISODE,
-            crate::rl::MAX_ITERATIONS,
+            max_iterations,
             &mut on_step,
         )
         .map_err(train_error)?
@@ -347,10 +358,9 @@ pub fn wilson(k: usize, n: usize) -> [f64; 2] {
     ]
 }
 
-impl Env<SimBackend> {
-    /// What the backend is.
+impl<B: EnvBackend> Env<B> {
+    /// What the backend is (`sim`, `aibo HOST`).
     pub fn backend_describe(&self) -> String {
-        use crate::rl::EnvBackend;
         self.backend().describe()
     }
 }
@@ -620,6 +630,7 @@ fn one_run(
         dictionary_path: dictionary_path.to_path_buf(),
         world_json: serde_json::to_value(&resolved.world_ref)?,
         greedy_gif: false,
+        max_iterations: crate::rl::MAX_ITERATIONS,
     };
     let (report, _) = run_training(&mut env, world, &dir, &tj, &mut |_| {})?;
     let state = &report.state;

@@ -14,7 +14,7 @@ use image::RgbImage;
 use super::ExperimentError;
 use super::episode::action_params_for_world;
 use crate::bovw::{Dictionary, StateEncoder};
-use crate::control::LoopMode;
+use crate::control::{ActionParams, LoopMode};
 use crate::render::{Gpu, Renderer};
 use crate::reward::RewardParams;
 use crate::rl::{Env, EnvBackend, EnvConfig, EnvError};
@@ -127,15 +127,22 @@ pub fn sim_env(
     let encoder = StateEncoder::new(dictionary, params.vision.surf.clone())
         .map_err(|e| ExperimentError::Learning(e.to_string()))?;
     let tracker = Tracker::new(world).map_err(|e| ExperimentError::Learning(e.to_string()))?;
-    let config = EnvConfig {
+    let config = env_config(world, params, mode, gamma);
+    Ok(Env::new(backend, encoder, tracker, config))
+}
+
+/// The environment's configuration in `world`, whatever the backend: the actions' `params`,
+/// `mode`, 6 frames standing before a state, the world's reward shaped with `gamma`, truncated
+/// after 3 lost actions.
+pub fn env_config(world: &World, params: ActionParams, mode: LoopMode, gamma: f64) -> EnvConfig {
+    EnvConfig {
         mode,
         action_params: params,
         settle_frames: 6,
         reward: world.reward.clone(),
         gamma,
         lost_limit: 3,
-    };
-    Ok(Env::new(backend, encoder, tracker, config))
+    }
 }
 
 /// The reward section of a world (re-exported for the CLI).

@@ -25,6 +25,7 @@
 //! `--runs` (and, for `retrieval`, the dictionary world and seed, and the graphics adapter the
 //! views are rendered on).
 
+pub mod aibo_env;
 mod correspondences;
 pub mod dictionary;
 mod episode;

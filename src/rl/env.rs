@@ -13,9 +13,10 @@
 //! ```
 //!
 //! The environment knows the robot only through [`EnvBackend`]: a robot and its zenith source
-//! that reset together. The simulated backend (`experiments::learning::SimBackend`) and the
-//! real robot's live above this module; the state and the reward never see ground truth, which
-//! only `info` carries (in simulation) for logs and evaluation.
+//! that reset together. The simulated backend (`experiments::learning_env::SimBackend`) and the
+//! robot's (`experiments::aibo_env::AiboBackend`) live above this module; the state and the
+//! reward never see ground truth, which only `info` carries (in simulation and against the
+//! lockstep fake robot) for logs and evaluation.
 
 use std::time::Instant;
 
@@ -199,6 +200,11 @@ impl<B: EnvBackend> Env<B> {
     /// The backend.
     pub fn backend(&self) -> &B {
         &self.backend
+    }
+
+    /// The backend, given back (e.g. to shut a robot down).
+    pub fn into_backend(self) -> B {
+        self.backend
     }
 
     /// The backend, mutably (e.g. to render a frame for a picture).
