@@ -25,6 +25,7 @@
 //! `--runs` (and, for `retrieval`, the dictionary world and seed, and the graphics adapter the
 //! views are rendered on).
 
+pub mod aibo_env;
 pub mod chapter4;
 mod correspondences;
 pub mod dictionary;
