@@ -215,4 +215,8 @@ fn the_goal_terminates_an_episode_along_the_route_a_learner_must_find() {
     let cols: Vec<&str> = last.split(',').collect();
     assert_eq!(cols[3], "1.000000", "the goal's reward: {last}");
     assert_eq!(cols[12], "1", "terminated: {last}");
+    assert!(
+        image::open(tmp.path().join("episode.gif")).is_ok(),
+        "episode.gif is an image"
+    );
 }

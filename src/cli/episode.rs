@@ -141,6 +141,7 @@ fn run_episode<B: EnvBackend>(
     let mut log = format!("{LOG_HEADER}\n");
     let mut ret = 0.0;
     let mut frames = vec![info.zenith.clone()];
+    let mut path: Vec<(f64, f64)> = Vec::new();
     let (mut terminated, mut truncated, mut goal) = (false, false, false);
     let mut taken = Vec::new();
     for k in 0.. {
@@ -171,6 +172,11 @@ fn run_episode<B: EnvBackend>(
         log.push_str(&log_row(0, k as u32, action, &step, ret));
         taken.push(a);
         frames.push(step.info.zenith.clone());
+        let zc = &world.zenith_camera;
+        path.extend(step.info.path.iter().map(|g| {
+            let (u, v) = zc.project(g.x_m, g.y_m, 0.0);
+            (u / 2.0, v / 2.0)
+        }));
         terminated = step.terminated;
         truncated = step.truncated;
         goal = step.info.goal_reached;
@@ -201,7 +207,11 @@ fn run_episode<B: EnvBackend>(
         &args.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let _ = frames;
+    let frames: Vec<image::RgbImage> = frames.into_iter().flatten().collect();
+    write_atomic(
+        &args.out.join("episode.gif"),
+        &crate::experiments::learning::episode_gif(&frames, &path, "episode.gif")?,
+    )?;
     if args.json {
         super::print_stdout(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
     } else {

@@ -294,19 +294,27 @@ pub fn greedy_gif<B: EnvBackend>(
     };
     let _ = first;
     let goal_truth = scored_goal(world, steps.last().and_then(|s| s.info.ground_truth));
+    if frames.is_empty() {
+        frames.extend(env.last_zenith().cloned());
+    }
+    let bytes = episode_gif(&frames, &path, "learned.gif")?;
+    Ok((goal || goal_truth, steps.len(), bytes))
+}
+
+/// An animated GIF of zenith frames (one per action), each at half size with the true path so
+/// far (`path_half_px`, in half-size pixels) drawn in yellow, as `drive --frames` draws it.
+pub fn episode_gif(
+    frames: &[image::RgbImage],
+    path_half_px: &[(f64, f64)],
+    name: &str,
+) -> Result<Vec<u8>, ExperimentError> {
+    let fail = |e: &dyn std::fmt::Display| ExperimentError::Learning(format!("{name}: {e}"));
     let mut bytes = Vec::new();
     {
-        let last = env.last_zenith().cloned();
-        let frames: Vec<image::RgbImage> = if frames.is_empty() {
-            last.into_iter().collect()
-        } else {
-            frames
-        };
         let (w, h) = frames.first().map_or((240, 180), |f| {
             ((f.width() / 2) as u16, (f.height() / 2) as u16)
         });
-        let mut encoder = gif::Encoder::new(&mut bytes, w, h, &[])
-            .map_err(|e| ExperimentError::Learning(format!("learned.gif: {e}")))?;
+        let mut encoder = gif::Encoder::new(&mut bytes, w, h, &[]).map_err(|e| fail(&e))?;
         let _ = encoder.set_repeat(gif::Repeat::Infinite);
         let n = frames.len();
         for (k, f) in frames.iter().enumerate() {
@@ -316,16 +324,16 @@ pub fn greedy_gif<B: EnvBackend>(
                 u32::from(h),
                 image::imageops::FilterType::Triangle,
             );
-            let upto = ((k + 1) * path.len()).div_ceil(n.max(1)).min(path.len());
-            crate::sim_robot::draw_path(&mut small, &path[..upto], [255, 230, 0]);
+            let upto = ((k + 1) * path_half_px.len())
+                .div_ceil(n.max(1))
+                .min(path_half_px.len());
+            crate::sim_robot::draw_path(&mut small, &path_half_px[..upto], [255, 230, 0]);
             let mut frame = gif::Frame::from_rgb_speed(w, h, small.as_raw(), 10);
             frame.delay = if k + 1 == n { 200 } else { 50 };
-            encoder
-                .write_frame(&frame)
-                .map_err(|e| ExperimentError::Learning(format!("learned.gif: {e}")))?;
+            encoder.write_frame(&frame).map_err(|e| fail(&e))?;
         }
     }
-    Ok((goal || goal_truth, steps.len(), bytes))
+    Ok(bytes)
 }
 
 /// The zenith frame a step's tracker saw.

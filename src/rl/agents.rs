@@ -122,7 +122,8 @@ impl NacAgent {
         let policy = SoftmaxPolicy::new(basis);
         let n = policy.basis.len();
         self.critic = Some(
-            Nac::new(self.config.nac, n, policy.parameter_len()).with_action_blocks(super::policy::ACTIONS),
+            Nac::new(self.config.nac, n, policy.parameter_len())
+                .with_action_blocks(super::policy::ACTIONS),
         );
         self.policy = Some(policy);
     }
