@@ -152,7 +152,7 @@ impl Nac {
     /// action blocks removed).
     pub fn project(&self, mut w: DVector<f64>) -> DVector<f64> {
         let k = self.action_blocks;
-        if k > 1 && w.len() % k == 0 {
+        if k > 1 && w.len().is_multiple_of(k) {
             let n = w.len() / k;
             for i in 0..n {
                 let mean = (0..k).map(|j| w[j * n + i]).sum::<f64>() / k as f64;
