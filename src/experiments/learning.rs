@@ -425,14 +425,28 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
             vec!["random", "sarsa_lambda", "oracle_q"],
         )
     };
-    let runs = options.runs.unwrap_or(if options.quick { 4 } else { 10 });
-    let fresh = options
-        .fresh_episodes
-        .unwrap_or(if options.quick { 10 } else { 20 });
-    let max_experiments = options
-        .max_experiments
-        .unwrap_or(crate::rl::MAX_EXPERIMENTS);
-    let mode = if options.open_loop {
+    // --smoke (reproduce's pipeline check): one run of one experiment and one fresh episode,
+    // open loop, labelled so; not a result.
+    let smoke = options.smoke;
+    let runs = options.runs.unwrap_or(if smoke {
+        1
+    } else if options.quick {
+        4
+    } else {
+        10
+    });
+    let fresh = options.fresh_episodes.unwrap_or(if smoke {
+        1
+    } else if options.quick {
+        10
+    } else {
+        20
+    });
+    let max_experiments =
+        options
+            .max_experiments
+            .unwrap_or(if smoke { 1 } else { crate::rl::MAX_EXPERIMENTS });
+    let mode = if options.open_loop || smoke {
         LoopMode::Open
     } else {
         LoopMode::Closed
