@@ -153,7 +153,7 @@ fn run_episode<B: EnvBackend>(
             (None, Some(l)) => {
                 let obs = AgentObs {
                     state: &state,
-                    truth: info.ground_truth,
+                    truth: l.visible_truth(info.ground_truth),
                 };
                 if args.greedy {
                     l.greedy(obs)

@@ -275,12 +275,10 @@ pub fn greedy_gif<B: EnvBackend>(
         let (u, v) = zc.project(g.x_m, g.y_m, 0.0);
         (u / 2.0, v / 2.0)
     };
-    let (steps, goal, first) = {
+    let (steps, goal, _) = {
         let mut on_step = |s: &Step, _a: Action| {
             path.extend(s.info.path.iter().map(project));
-            if let Some(z) = env_last_frame(s) {
-                frames.push(z);
-            }
+            frames.extend(s.info.zenith.clone());
         };
         evaluate_episode(
             env,
@@ -292,7 +290,6 @@ pub fn greedy_gif<B: EnvBackend>(
         )
         .map_err(train_error)?
     };
-    let _ = first;
     let goal_truth = scored_goal(world, steps.last().and_then(|s| s.info.ground_truth));
     if frames.is_empty() {
         frames.extend(env.last_zenith().cloned());
@@ -334,11 +331,6 @@ pub fn episode_gif(
         }
     }
     Ok(bytes)
-}
-
-/// The zenith frame a step's tracker saw.
-fn env_last_frame(s: &Step) -> Option<image::RgbImage> {
-    s.info.zenith.clone()
 }
 
 /// Whether ground truth puts the robot's body origin within the reward's goal radius of the

@@ -16,7 +16,6 @@ use super::episode::action_params_for_world;
 use crate::bovw::{Dictionary, StateEncoder};
 use crate::control::{ActionParams, LoopMode};
 use crate::render::{Gpu, Renderer};
-use crate::reward::RewardParams;
 use crate::rl::{Env, EnvBackend, EnvConfig, EnvError};
 use crate::robot::Robot;
 use crate::sim::Simulator;
@@ -143,9 +142,4 @@ pub fn env_config(world: &World, params: ActionParams, mode: LoopMode, gamma: f6
         gamma,
         lost_limit: 3,
     }
-}
-
-/// The reward section of a world (re-exported for the CLI).
-pub fn reward_params(world: &World) -> RewardParams {
-    world.reward.clone()
 }

@@ -353,6 +353,17 @@ impl Learner {
         }
     }
 
+    /// Whether this learner reads ground truth (only the oracle baseline). Callers hand ground
+    /// truth to a learner only when this says so, so no camera learner can ever see it.
+    pub fn reads_ground_truth(&self) -> bool {
+        matches!(self, Learner::OracleQ(_))
+    }
+
+    /// Ground truth as this learner may see it: the oracle's, `None` for every other learner.
+    pub fn visible_truth(&self, truth: Option<GroundTruth>) -> Option<GroundTruth> {
+        truth.filter(|_| self.reads_ground_truth())
+    }
+
     /// Whether the greedy action is meaningful (not for `random`, which is evaluated as it
     /// runs: uniformly).
     pub fn has_greedy(&self) -> bool {
@@ -440,5 +451,35 @@ impl Learner {
             Learner::Nac(agent) => agent.critic.as_ref().map_or(0, |c| c.updates),
             _ => 0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_oracle_is_handed_ground_truth() {
+        let truth = Some(GroundTruth {
+            x_m: 1.0,
+            y_m: 0.5,
+            yaw_rad: 0.3,
+            in_contact: false,
+            contact_onsets: 0,
+        });
+        assert!(
+            Learner::OracleQ(OracleQ::default())
+                .visible_truth(truth)
+                .is_some()
+        );
+        assert!(Learner::Random.visible_truth(truth).is_none());
+        assert!(
+            Learner::SarsaLambda(SarsaLambda::new(4))
+                .visible_truth(truth)
+                .is_none()
+        );
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
+        let nac = NacAgent::new(crate::rl::preset("1").unwrap(), 4, &mut rng);
+        assert!(Learner::Nac(Box::new(nac)).visible_truth(truth).is_none());
     }
 }

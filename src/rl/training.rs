@@ -31,6 +31,7 @@ use sha2::{Digest, Sha256};
 use super::agents::{AgentObs, Learner, NacAgent, OracleQ, SarsaLambda, Transition};
 use super::checkpoint::{self, CheckpointError};
 use super::env::{Env, EnvBackend, EnvError, EnvTiming, Info, Step, TimeLimit};
+use super::policy::ACTIONS;
 use super::presets::preset;
 use crate::control::{Action, LoopMode};
 
@@ -429,7 +430,7 @@ pub fn train<B: EnvBackend>(
         loop {
             let obs = AgentObs {
                 state: &state,
-                truth: info.ground_truth,
+                truth: run.learner.visible_truth(info.ground_truth),
             };
             let (u1, u2): (f64, f64) = (rng.random(), rng.random());
             let action_index = run.learner.act(obs, u1, u2);
@@ -445,7 +446,7 @@ pub fn train<B: EnvBackend>(
                     reward: step.reward,
                     next: AgentObs {
                         state: &step.state,
-                        truth: step.info.ground_truth,
+                        truth: run.learner.visible_truth(step.info.ground_truth),
                     },
                     terminated: step.terminated,
                     truncated: step.truncated,
@@ -554,14 +555,14 @@ pub fn evaluate_episode<B: EnvBackend>(
     loop {
         let obs = AgentObs {
             state: &state,
-            truth: info.ground_truth,
+            truth: learner.visible_truth(info.ground_truth),
         };
         let a = if learner.has_greedy() {
             learner.greedy(obs)
         } else {
-            let mut l = learner.clone();
-            let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-            l.act(obs, u1, u2)
+            // `random`, evaluated as it runs: uniformly (two draws, as `Learner::act` takes).
+            let (u1, _u2): (f64, f64) = (rng.random(), rng.random());
+            ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1)
         };
         let action = Action::from_index(a).expect("0..4");
         let mut step = env.step(action)?;
