@@ -9,12 +9,12 @@
 //!   the tracker lost the robot after the action, or had lost it before              r =  0
 //!   otherwise                                                                       r = F = γ·Φ(s′) − Φ(s)
 //!
-//!   Φ(s) = −( w_d · min(d, d_cap) + w_ϕ · ϕ/π ),    Φ = 0 at terminal states (goal, outside)
+//!   Φ(s) = c − ( w_d · min(d, d_cap) + w_ϕ · ϕ/π ),    Φ = 0 at terminal states (goal, outside)
 //! ```
 //!
 //! with d the tracked distance to the goal, ϕ ∈ [0, π] the angle between the heading and the
-//! line to the goal (Figure 3.10), and γ the learner's discount (passed in; the world file holds
-//! only the weights and the radius). Why:
+//! line to the goal (Figure 3.10), c the offset (default 1, so Φ ∈ [0, 1]) and γ the learner's
+//! discount (passed in; the world file holds only the weights, the offset and the radius). Why:
 //!
 //! - Shaping by a potential (Ng, Harada & Russell 1999) keeps the optimal policy of the task
 //!   "reach the goal, stay inside": along any path that ends in a terminal state the discounted
@@ -23,13 +23,21 @@
 //!   action that brings it nearer or turns it towards the goal: with the defaults (w_d = 1/3 per
 //!   metre, w_ϕ = 0.1) 0.3 m straight at the goal is worth about +0.1, and a quarter turn to face
 //!   it +0.05, small beside the ±1 at the ends.
-//! - The cap d_cap (2.7 m) bounds |Φ| ≤ w_d·d_cap + w_ϕ = 1, so every shaping term, and so every
-//!   reward, lies in [−1, 1] with no clamping (which would break the telescoping).
-//! - A terminal transition is worth exactly its ±1 (its shaping term, −Φ(s) ≥ 0, is reported in
+//! - The cap d_cap (2.7 m) bounds Φ to [0, 1] (w_d·d_cap + w_ϕ = 1 = c), so every shaping
+//!   term, and so every reward, lies in [−1, 1] with no clamping (which would break the
+//!   telescoping).
+//! - The offset c does not change which policy is best, but it sets the sign of what an action
+//!   that changes nothing (a vetoed FORWARD, a push against a wall) earns: γΦ − Φ = −(1 − γ)Φ.
+//!   With Φ ≤ 0 (c = 0) such a step *pays* (1 − γ)|Φ|, about as much as a step of progress at
+//!   γ = 0.8, and a learner that bootstraps (λ < 1) settles on walking into a wall: measured on
+//!   the tuning seeds, NAC's policy went to 95 % FORWARD with 85 % of them vetoed. With Φ ≥ 0
+//!   standing still costs a little, and progress pays.
+//! - A terminal transition is worth exactly its ±1 (its shaping term, −Φ(s) ≤ 0, is reported in
 //!   [`Reward::shaping`] but not added, which keeps the reward in [−1, 1]): the return then
 //!   differs from Ng et al.'s by γ^(T−1)·Φ(s_(T−1)), the potential of the last state before the
-//!   end, which near the goal is small (−0.1 at 0.3 m facing it). A learner that wants the exact
-//!   form adds `shaping` at terminal transitions itself.
+//!   end, which only adds to the goal's +1 (0.9 at 0.3 m facing it) and takes away from the
+//!   workspace's −1 at most Φ < 1, so leaving stays worse than any path that stays inside. A
+//!   learner that wants the exact form adds `shaping` at terminal transitions itself.
 //! - While the tracker reports `lost`, nothing is known of the state: the reward is 0 (and three
 //!   `lost` actions in a row end the experiment as truncated, the learner's rule).
 
@@ -70,7 +78,7 @@ pub fn is_terminal(params: &RewardParams, track: &Track) -> bool {
     goal_reached(params, track) || left_workspace(track)
 }
 
-/// The potential Φ of a tracked state: −(w_d·min(d, d_cap) + w_ϕ·ϕ/π), in [−1, 0] with the
+/// The potential Φ of a tracked state: c − (w_d·min(d, d_cap) + w_ϕ·ϕ/π), in [0, 1] with the
 /// defaults; 0 at terminal states, and 0 where the distance or ϕ is unknown (lost, or the goal
 /// not found).
 pub fn potential(params: &RewardParams, track: &Track) -> f64 {
@@ -79,8 +87,9 @@ pub fn potential(params: &RewardParams, track: &Track) -> f64 {
     }
     match (track.distance_m, track.phi_rad) {
         (Some(d), Some(phi)) => {
-            -(params.distance_weight_per_m * d.min(params.distance_cap_m)
-                + params.heading_weight * phi / std::f64::consts::PI)
+            params.potential_offset
+                - (params.distance_weight_per_m * d.min(params.distance_cap_m)
+                    + params.heading_weight * phi / std::f64::consts::PI)
         }
         _ => 0.0,
     }

@@ -11,6 +11,8 @@ fn tabular_policy(states: usize) -> SoftmaxPolicy {
     SoftmaxPolicy::new(RbfBasis {
         centres: vec![vec![0.0]; states - 1],
         sigma: 1.0,
+        linear: 0,
+        projection: None,
     })
 }
 

@@ -78,8 +78,33 @@ fn the_workspace_penalty_fires_at_its_edge() {
     let r = reward(&p, &before, &outside, 0.99);
     assert!(r.left_workspace && r.value == -1.0, "{r:?}");
     assert!(
-        r.shaping > 0.0,
-        "the terminal shaping term is −Φ(s) ≥ 0: {r:?}"
+        r.shaping < 0.0,
+        "the terminal shaping term is −Φ(s) ≤ 0: {r:?}"
+    );
+}
+
+#[test]
+fn an_action_that_changes_nothing_costs_a_little_and_progress_pays() {
+    // Φ ∈ [0, 1] (the default offset 1): a vetoed FORWARD or a push against a wall earns
+    // γΦ − Φ = −(1 − γ)Φ < 0, so walking into a wall is no local optimum for a learner that
+    // bootstraps; 0.3 m of progress still pays about +0.1.
+    let p = RewardParams::default();
+    for gamma in [0.8, 0.95, 0.99] {
+        for s in [facing(-1.2, 0.0), facing(0.6, 0.85), at(1.2, 0.0, 0.0)] {
+            let r = reward(&p, &s, &s, gamma);
+            assert!(r.value < 0.0 && r.value > -0.21, "γ {gamma}: {r:?}");
+        }
+        let r = reward(&p, &facing(-0.6, 0.85), &facing(-0.3, 0.85), gamma);
+        assert!(r.value > 0.0, "γ {gamma}: {r:?}");
+    }
+    let legacy = RewardParams {
+        potential_offset: 0.0,
+        ..RewardParams::default()
+    };
+    let s = facing(-1.2, 0.0);
+    assert!(
+        reward(&legacy, &s, &s, 0.8).value > 0.0,
+        "with Φ ≤ 0 standing still would pay"
     );
 }
 

@@ -76,6 +76,11 @@ pub struct Args {
     /// runs only, labelled so in the outputs).
     #[arg(long, default_value = "closed", value_parser = ["closed", "open"])]
     pub actions: String,
+    /// learning: the learners, comma-separated, instead of the default set (NAC presets `1`,
+    /// `2`, `3`, `robust`, with `PRESET:key=value` overrides, and the baselines `random`,
+    /// `sarsa_lambda`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`.
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub learners: Vec<String>,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
     pub json: bool,
@@ -107,6 +112,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         fresh_episodes: args.fresh_episodes,
         max_experiments: args.max_experiments,
         open_loop: args.actions == "open",
+        learners: args.learners.clone(),
     };
     let written = run_and_write(experiment, &options, &args.out, &serde_json::Map::new())?;
     if args.json {

@@ -409,7 +409,18 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
             Ok((resolved, w.clone(), dictionary, dpath))
         })
         .collect::<Result<_, ExperimentError>>()?;
-    let (configs, baselines): (Vec<&str>, Vec<&str>) = if options.quick || options.smoke {
+    let chosen: Vec<&str> = options.learners.iter().map(String::as_str).collect();
+    for name in &chosen {
+        if preset(name).is_none() && !matches!(*name, "random" | "sarsa_lambda" | "oracle_q") {
+            return Err(ExperimentError::Learning(format!(
+                "unknown learner `{name}` (NAC presets 1, 2, 3, robust, with PRESET:key=value \
+                 overrides; baselines random, sarsa_lambda, oracle_q)"
+            )));
+        }
+    }
+    let (configs, baselines): (Vec<&str>, Vec<&str>) = if !chosen.is_empty() {
+        chosen.iter().partition(|name| preset(name).is_some())
+    } else if options.quick || options.smoke {
         (vec!["robust"], vec!["random"])
     } else {
         (

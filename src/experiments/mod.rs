@@ -115,6 +115,9 @@ pub struct ExperimentOptions {
     pub max_experiments: Option<u32>,
     /// Open-loop actions (`learning`: tests and smoke runs only).
     pub open_loop: bool,
+    /// The learners (`learning`: NAC presets and baselines by name, as `train --config` takes
+    /// them; empty: the experiment's default set).
+    pub learners: Vec<String>,
 }
 
 impl Default for ExperimentOptions {
@@ -135,6 +138,7 @@ impl Default for ExperimentOptions {
             fresh_episodes: None,
             max_experiments: None,
             open_loop: false,
+            learners: Vec::new(),
         }
     }
 }

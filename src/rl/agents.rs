@@ -56,6 +56,24 @@ pub enum BasisKind {
         /// Actions before the centres are chosen.
         warmup_actions: usize,
     },
+    /// No kernels: `f(x) = [1, x]`, the state itself (nac.md §2.4's structure with the
+    /// identity for the kernels): nothing to place, so no warm-up, and every weight
+    /// generalises over the whole maze.
+    Linear,
+    /// `f(x) = [1, z(x)]`, z the `k` whitened principal components of the states of the first
+    /// `warmup_actions` actions (uniform policy until then, as for `Visited`): a linear policy
+    /// on the directions in which the views differ most, with a critic of 5(k + 1) unknowns
+    /// instead of the linear basis's 5·54.
+    Principal {
+        /// Components.
+        k: usize,
+        /// Actions before the projection is fitted.
+        warmup_actions: usize,
+        /// Whether the policy learns a bias per action (`false`: the bias weights stay 0,
+        /// `SoftmaxPolicy::fixed_bias`; the critic's value basis keeps its constant).
+        #[serde(default)]
+        bias: bool,
+    },
 }
 
 /// A NAC configuration: the critic's hyperparameters and the kernels.
@@ -65,6 +83,9 @@ pub struct NacConfig {
     pub nac: NacParams,
     /// The kernels.
     pub basis: BasisKind,
+    /// The policy's exploration floor ε (`SoftmaxPolicy::floor`; 0: the plain softmax).
+    #[serde(default)]
+    pub floor: f64,
 }
 
 /// A transition kept for later (the warm-up of [`BasisKind::Visited`]).
@@ -112,14 +133,22 @@ impl NacAgent {
             converged_updates: 0,
             forced_updates: 0,
         };
-        if let BasisKind::Random { d, sigma } = config.basis {
-            agent.install(RbfBasis::random(d, state_len, sigma, centres_rng));
+        match config.basis {
+            BasisKind::Random { d, sigma } => {
+                agent.install(RbfBasis::random(d, state_len, sigma, centres_rng))
+            }
+            BasisKind::Linear => agent.install(RbfBasis::linear(state_len)),
+            BasisKind::Visited { .. } | BasisKind::Principal { .. } => {}
         }
         agent
     }
 
     fn install(&mut self, basis: RbfBasis) {
-        let policy = SoftmaxPolicy::new(basis);
+        let mut policy = SoftmaxPolicy::new(basis);
+        if let BasisKind::Principal { bias: false, .. } = self.config.basis {
+            policy = policy.without_bias();
+        }
+        policy = policy.with_floor(self.config.floor);
         let n = policy.basis.len();
         self.critic = Some(
             Nac::new(self.config.nac, n, policy.parameter_len())
@@ -159,8 +188,10 @@ impl NacAgent {
         if self.policy.is_some() {
             return self.feed(&t);
         }
-        let BasisKind::Visited { d, warmup_actions } = self.config.basis else {
-            return None;
+        let warmup_actions = match self.config.basis {
+            BasisKind::Visited { warmup_actions, .. }
+            | BasisKind::Principal { warmup_actions, .. } => warmup_actions,
+            _ => return None,
         };
         self.warmup.push(t);
         if self.warmup.len() < warmup_actions {
@@ -173,7 +204,11 @@ impl NacAgent {
                 states.push(s.next.clone());
             }
         }
-        self.install(RbfBasis::from_visited(&states, d));
+        self.install(match self.config.basis {
+            BasisKind::Principal { k, .. } => RbfBasis::principal(&states, k),
+            BasisKind::Visited { d, .. } => RbfBasis::from_visited(&states, d),
+            _ => return None,
+        });
         // The warm-up ran the uniform policy, which θ = 0 is: its transitions are on-policy.
         let kept = std::mem::take(&mut self.warmup);
         let mut last = None;
@@ -259,7 +294,9 @@ impl SarsaLambda {
 /// bound of the learning experiment. It cheats by design and is labelled so in every output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OracleQ {
-    /// Q, keyed by the cell index and the action (BTreeMap: a deterministic order).
+    /// Q, keyed by the cell index and the action (BTreeMap: a deterministic order; stored as
+    /// a list of `[key, values]` pairs, since JSON keys must be strings).
+    #[serde(with = "cell_table")]
     pub q: std::collections::BTreeMap<(i32, i32, u8), [f64; ACTIONS]>,
     /// Step size (default 0.5).
     pub alpha: f64,
@@ -269,6 +306,27 @@ pub struct OracleQ {
     pub epsilon: f64,
     /// Cell size (metres; default 0.3, one FORWARD).
     pub cell_m: f64,
+}
+
+/// (De)serialises the oracle's table as a list of pairs (JSON object keys must be strings).
+mod cell_table {
+    use std::collections::BTreeMap;
+
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::ACTIONS;
+
+    type Table = BTreeMap<(i32, i32, u8), [f64; ACTIONS]>;
+
+    pub fn serialize<S: Serializer>(table: &Table, s: S) -> Result<S::Ok, S::Error> {
+        table.iter().collect::<Vec<_>>().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Table, D::Error> {
+        Ok(Vec::<((i32, i32, u8), [f64; ACTIONS])>::deserialize(d)?
+            .into_iter()
+            .collect())
+    }
 }
 
 impl Default for OracleQ {
@@ -481,5 +539,16 @@ mod tests {
         let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
         let nac = NacAgent::new(crate::rl::preset("1").unwrap(), 4, &mut rng);
         assert!(Learner::Nac(Box::new(nac)).visible_truth(truth).is_none());
+    }
+
+    #[test]
+    fn a_learned_oracle_survives_a_checkpoint() {
+        let mut oracle = OracleQ::default();
+        oracle.q.insert((-4, 0, 0), [0.5, -0.25, 0.0, 1.0]);
+        oracle.q.insert((3, 2, 1), [0.0, 0.0, -1.0, 0.125]);
+        let learner = Learner::OracleQ(oracle);
+        let json = serde_json::to_string(&learner).expect("the oracle serialises to JSON");
+        let back: Learner = serde_json::from_str(&json).expect("and back");
+        assert_eq!(back, learner);
     }
 }

@@ -30,7 +30,9 @@ pub use checkpoint::{
 };
 pub use env::{Env, EnvBackend, EnvConfig, EnvError, EnvTiming, Info, Step, TimeLimit};
 pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
-pub use policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance};
+pub use policy::{
+    ACTIONS, Projection, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance,
+};
 pub use presets::{PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};
 pub use training::{
     ExperimentResult, LEARNED_STREAK, LEFT_STREAK, LOG_HEADER, LearnerKind, MAX_EXPERIMENTS,

@@ -34,6 +34,11 @@ pub enum StepRule {
     /// θ ← θ + α w / ‖w‖: a step of length α along the natural gradient's direction whatever its
     /// size (the small shaped rewards give small w, which `Normalised` would leave small).
     Unit,
+    /// θ ← θ + √(2α / wᵀF̂w) w: a trust region of α in KL divergence between the policy before
+    /// and after the step (to second order), F̂ the mean ψψᵀ over the critic's samples
+    /// (forgotten with β as A is): nac.md §5.3 (b). The step is the same policy change whatever
+    /// the features' or the reward's scale.
+    Kl,
 }
 
 /// NAC's hyperparameters (Table 2.3's λ, γ, α, ε plus the safeguards).
@@ -121,6 +126,13 @@ pub struct Nac {
     /// the projected w).
     #[serde(default)]
     pub action_blocks: usize,
+    /// Σ ψψᵀ over the samples (advantage_len², row-major), forgotten with β: F̂'s numerator for
+    /// [`StepRule::Kl`] (empty for the other rules).
+    #[serde(default)]
+    pub fisher: Vec<f64>,
+    /// F̂'s denominator: the samples' count, forgotten with β.
+    #[serde(default)]
+    pub fisher_weight: f64,
 }
 
 impl Nac {
@@ -139,7 +151,27 @@ impl Nac {
             updates: 0,
             total_samples: 0,
             action_blocks: 0,
+            fisher: if params.step == StepRule::Kl {
+                vec![0.0; advantage_len * advantage_len]
+            } else {
+                Vec::new()
+            },
+            fisher_weight: 0.0,
         }
+    }
+
+    /// wᵀF̂w, F̂ the mean ψψᵀ over the samples; `None` without samples or statistics.
+    pub fn fisher_quadratic(&self, w: &DVector<f64>) -> Option<f64> {
+        let m = self.advantage_len;
+        if self.fisher.len() != m * m || self.fisher_weight <= 0.0 || w.len() != m {
+            return None;
+        }
+        let mut q = 0.0;
+        for i in 0..m {
+            let row = &self.fisher[i * m..(i + 1) * m];
+            q += w[i] * row.iter().zip(w.iter()).map(|(f, wj)| f * wj).sum::<f64>();
+        }
+        Some(q / self.fisher_weight)
     }
 
     /// The same statistics for a softmax score over `blocks` actions (see `action_blocks`).
@@ -220,6 +252,18 @@ impl Nac {
             }
             self.b[i] += zi * reward;
         }
+        let m = self.advantage_len;
+        if self.fisher.len() == m * m {
+            for (i, pi) in psi.iter().enumerate() {
+                if *pi != 0.0 {
+                    let row = &mut self.fisher[i * m..(i + 1) * m];
+                    for (fij, pj) in row.iter_mut().zip(psi.iter()) {
+                        *fij += pi * pj;
+                    }
+                }
+            }
+            self.fisher_weight += 1.0;
+        }
         self.samples += 1;
         self.total_samples += 1;
     }
@@ -283,8 +327,18 @@ impl Nac {
                 }
                 w * (self.params.alpha / norm)
             }
+            StepRule::Kl => {
+                let q = self.fisher_quadratic(&w)?;
+                if q <= 1e-18 || !q.is_finite() {
+                    return None;
+                }
+                let scale = (2.0 * self.params.alpha / q).sqrt();
+                w * scale
+            }
         };
         let beta = self.params.beta;
+        self.fisher.iter_mut().for_each(|v| *v *= beta);
+        self.fisher_weight *= beta;
         self.a.iter_mut().for_each(|v| *v *= beta);
         self.b.iter_mut().for_each(|v| *v *= beta);
         self.z.iter_mut().for_each(|v| *v *= beta);

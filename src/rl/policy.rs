@@ -22,13 +22,101 @@ use serde::{Deserialize, Serialize};
 /// The number of actions (FORWARD, BACKWARD, LEFT, RIGHT).
 pub const ACTIONS: usize = 4;
 
-/// Shared Gaussian kernels: `f(x) = [1, G_1(x), …, G_d(x)]` (thesis Eq. 3.1's G, plus a bias).
+/// Shared Gaussian kernels: `f(x) = [1, G_1(x), …, G_d(x)]` (thesis Eq. 3.1's G, plus a bias),
+/// optionally with the state itself beside them: `f(x) = [1, x_1, …, x_m, G_1(x), …, G_d(x)]`
+/// (`linear` = m > 0; m = the state's length and no kernels is the linear softmax policy).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RbfBasis {
     /// The kernels' centres x⁽ⁱ⁾, each of the state's length.
     pub centres: Vec<Vec<f64>>,
     /// σ in `exp(−‖x − x⁽ⁱ⁾‖² / σ)` (thesis: 0.75·√2 = 1.06; it plays the role of 2s²).
     pub sigma: f64,
+    /// How many of the state's first components enter f(x) as they are, after the bias (0: the
+    /// thesis's kernels alone).
+    #[serde(default)]
+    pub linear: usize,
+    /// Whitened principal components of visited states, after the linear part and before the
+    /// kernels: `z_i = a_iᵀ(x − mean)` (`None`: none).
+    #[serde(default)]
+    pub projection: Option<Projection>,
+}
+
+/// A whitened principal-component projection `z = A (x − mean)`, fitted on visited states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Projection {
+    /// The states' mean.
+    pub mean: Vec<f64>,
+    /// The axes, each an eigenvector of the states' covariance divided by the square root of
+    /// its eigenvalue (so each z_i has unit variance on the fitted states), largest first.
+    pub axes: Vec<Vec<f64>>,
+}
+
+impl Projection {
+    /// The `k` leading whitened principal components of `states` (fewer where the states
+    /// span fewer directions). Deterministic: the eigenvectors' signs are fixed so that each
+    /// axis's largest component is positive.
+    pub fn fit(states: &[Vec<f64>], k: usize) -> Self {
+        let dim = states.first().map_or(0, Vec::len);
+        let n = states.len().max(1) as f64;
+        let mut mean = vec![0.0; dim];
+        for s in states {
+            for (m, v) in mean.iter_mut().zip(s) {
+                *m += v / n;
+            }
+        }
+        let mut cov = DMatrix::<f64>::zeros(dim, dim);
+        for s in states {
+            let c: Vec<f64> = s.iter().zip(&mean).map(|(v, m)| v - m).collect();
+            for i in 0..dim {
+                for j in 0..dim {
+                    cov[(i, j)] += c[i] * c[j] / n;
+                }
+            }
+        }
+        let eig = nalgebra::SymmetricEigen::new(cov);
+        let mut order: Vec<usize> = (0..dim).collect();
+        order.sort_by(|&a, &b| {
+            eig.eigenvalues[b]
+                .total_cmp(&eig.eigenvalues[a])
+                .then(a.cmp(&b))
+        });
+        let top = order.first().map_or(0.0, |&i| eig.eigenvalues[i]);
+        let axes = order
+            .into_iter()
+            .filter(|&i| eig.eigenvalues[i] > 1e-9 * top.max(1e-12))
+            .take(k)
+            .map(|i| {
+                let col = eig.eigenvectors.column(i);
+                let (mut big, mut sign) = (0.0_f64, 1.0);
+                for v in col.iter() {
+                    if v.abs() > big {
+                        (big, sign) = (v.abs(), v.signum());
+                    }
+                }
+                let scale = sign / eig.eigenvalues[i].sqrt();
+                col.iter().map(|v| v * scale).collect()
+            })
+            .collect();
+        Self { mean, axes }
+    }
+
+    /// Number of components.
+    pub fn len(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// Whether there are no components.
+    pub fn is_empty(&self) -> bool {
+        self.axes.is_empty()
+    }
+
+    /// z = A (x − mean).
+    pub fn project(&self, x: &[f64]) -> impl Iterator<Item = f64> + '_ {
+        let centred: Vec<f64> = x.iter().zip(&self.mean).map(|(v, m)| v - m).collect();
+        self.axes
+            .iter()
+            .map(move |a| a.iter().zip(&centred).map(|(ai, ci)| ai * ci).sum())
+    }
 }
 
 impl RbfBasis {
@@ -45,7 +133,34 @@ impl RbfBasis {
                 c
             })
             .collect();
-        Self { centres, sigma }
+        Self {
+            centres,
+            sigma,
+            linear: 0,
+            projection: None,
+        }
+    }
+
+    /// The basis `f(x) = [1, z(x)]` of `k` whitened principal components of visited states: a
+    /// linear policy on the few directions in which the robot's views differ most.
+    pub fn principal(states: &[Vec<f64>], k: usize) -> Self {
+        Self {
+            centres: Vec::new(),
+            sigma: 1.0,
+            linear: 0,
+            projection: Some(Projection::fit(states, k)),
+        }
+    }
+
+    /// The linear basis `f(x) = [1, x]` for states of length `dim`: no kernels, so no centres
+    /// to place and nothing local: every weight generalises over the whole state space.
+    pub fn linear(dim: usize) -> Self {
+        Self {
+            centres: Vec::new(),
+            sigma: 1.0,
+            linear: dim,
+            projection: None,
+        }
     }
 
     /// Centres chosen among visited states by farthest-point sampling (the first state first,
@@ -89,25 +204,41 @@ impl RbfBasis {
         } else {
             pairs[pairs.len() / 2].max(1e-3)
         };
-        Self { centres, sigma }
+        Self {
+            centres,
+            sigma,
+            linear: 0,
+            projection: None,
+        }
     }
 
-    /// Length of f(x): the kernels plus the bias.
+    /// Length of f(x): the bias, the linear part and the kernels.
     pub fn len(&self) -> usize {
-        self.centres.len() + 1
+        1 + self.linear + self.projection.as_ref().map_or(0, Projection::len) + self.centres.len()
     }
 
-    /// Whether there are no kernels (f(x) is the bias alone).
+    /// Whether f(x) is the bias alone (no linear part, no kernels).
     pub fn is_empty(&self) -> bool {
-        self.centres.is_empty()
+        self.len() == 1
     }
 
-    /// `f(x) = [1, G_1(x), …, G_d(x)]`.
+    /// `f(x) = [1, x_1, …, x_m, z_1(x), …, z_p(x), G_1(x), …, G_d(x)]` (m = `linear`, z the
+    /// projection's components; a shorter state pads the linear part with zeros).
     pub fn features(&self, x: &[f64]) -> DVector<f64> {
         let mut f = DVector::zeros(self.len());
         f[0] = 1.0;
+        for (i, v) in x.iter().take(self.linear).enumerate() {
+            f[1 + i] = *v;
+        }
+        let mut k0 = 1 + self.linear;
+        if let Some(p) = &self.projection {
+            for (i, z) in p.project(x).enumerate() {
+                f[k0 + i] = z;
+            }
+            k0 += p.len();
+        }
         for (i, c) in self.centres.iter().enumerate() {
-            f[i + 1] = (-squared_distance(x, c) / self.sigma).exp();
+            f[k0 + i] = (-squared_distance(x, c) / self.sigma).exp();
         }
         f
     }
@@ -125,6 +256,17 @@ pub struct SoftmaxPolicy {
     pub basis: RbfBasis,
     /// θ, action-major: θ_k is `theta[k·f_len .. (k+1)·f_len]` (length ACTIONS × f_len).
     pub theta: Vec<f64>,
+    /// The bias weights stay at 0 (their score is 0, so neither the critic nor the actor moves
+    /// them): no action can be preferred everywhere, only where the features say so. With
+    /// centred features (principal components) the policy then averages to uniform over the
+    /// states the features were fitted on, and cannot collapse onto one action in every state.
+    #[serde(default)]
+    pub fixed_bias: bool,
+    /// ε of the exploration floor: the policy is (1 − ε)·softmax + ε/4, so every action keeps a
+    /// probability of at least ε/4 in every state and the critic keeps seeing them all (0: the
+    /// plain softmax). The score stays exact: ψ = ((1 − ε)σ_u/π_u)·ψ_softmax.
+    #[serde(default)]
+    pub floor: f64,
 }
 
 impl SoftmaxPolicy {
@@ -134,7 +276,21 @@ impl SoftmaxPolicy {
         Self {
             basis,
             theta: vec![0.0; n],
+            fixed_bias: false,
+            floor: 0.0,
         }
+    }
+
+    /// The same policy with an exploration floor ε ∈ [0, 1) (see `floor`).
+    pub fn with_floor(mut self, floor: f64) -> Self {
+        self.floor = floor.clamp(0.0, 0.999);
+        self
+    }
+
+    /// The same policy with its bias weights fixed at 0 (see `fixed_bias`).
+    pub fn without_bias(mut self) -> Self {
+        self.fixed_bias = true;
+        self
     }
 
     /// Length of θ (and of the score ψ).
@@ -159,25 +315,40 @@ impl SoftmaxPolicy {
     /// π(·|x) from the features: positive, summing to one, finite at any score (the largest
     /// score is subtracted before the exponential).
     pub fn probabilities(&self, f: &DVector<f64>) -> [f64; ACTIONS] {
-        softmax(self.preferences(f))
+        let sigma = softmax(self.preferences(f));
+        if self.floor == 0.0 {
+            return sigma;
+        }
+        sigma.map(|p| (1.0 - self.floor) * p + self.floor / ACTIONS as f64)
     }
 
     /// log π(u|x).
     pub fn log_probability(&self, f: &DVector<f64>, u: usize) -> f64 {
+        if self.floor > 0.0 {
+            return self.probabilities(f)[u].ln();
+        }
         let p = self.preferences(f);
         let max = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let log_sum = p.iter().map(|v| (v - max).exp()).sum::<f64>().ln() + max;
         p[u] - log_sum
     }
 
-    /// The exact score ψ(x, u) = ∇θ log π(u|x): block j is (1[j = u] − π_j(x)) f(x).
+    /// The exact score ψ(x, u) = ∇θ log π(u|x): block j is (1[j = u] − σ_j(x)) f(x), σ the
+    /// softmax, times (1 − ε)σ_u/π_u with a floor ε (its bias entry 0 when the bias is fixed).
     pub fn score(&self, f: &DVector<f64>, u: usize) -> DVector<f64> {
         let n = f.len();
-        let pi = self.probabilities(f);
+        let pi = softmax(self.preferences(f));
+        // With the floor, d log π_u = ((1 − ε)σ_u / π_u) d log σ_u.
+        let scale = if self.floor > 0.0 {
+            let mixed = (1.0 - self.floor) * pi[u] + self.floor / ACTIONS as f64;
+            (1.0 - self.floor) * pi[u] / mixed
+        } else {
+            1.0
+        };
         let mut psi = DVector::zeros(ACTIONS * n);
         for j in 0..ACTIONS {
-            let c = f64::from(u8::from(j == u)) - pi[j];
-            for i in 0..n {
+            let c = scale * (f64::from(u8::from(j == u)) - pi[j]);
+            for i in usize::from(self.fixed_bias)..n {
                 psi[j * n + i] = c * f[i];
             }
         }
@@ -202,10 +373,13 @@ impl SoftmaxPolicy {
         argmax(&self.preferences(f))
     }
 
-    /// θ ← θ + step.
+    /// θ ← θ + step (the bias weights left at 0 when fixed).
     pub fn add(&mut self, step: &DVector<f64>) {
-        for (t, s) in self.theta.iter_mut().zip(step.iter()) {
-            *t += s;
+        let n = self.basis.len();
+        for (i, (t, s)) in self.theta.iter_mut().zip(step.iter()).enumerate() {
+            if !(self.fixed_bias && i % n == 0) {
+                *t += s;
+            }
         }
     }
 }

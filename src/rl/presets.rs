@@ -3,15 +3,31 @@
 //! the corrected softmax score and the ridge solve — the "faithful" mode of nac.md §5.6 — and
 //! `robust`, ours.
 //!
-//! Why `robust` differs (nac.md §1.5, §5.3): with β = 0 and n ≈ 5(d+1) samples per update, a
-//! run of at most 2,000 actions allows about a dozen actor updates, each from one policy's
-//! data alone. `robust` keeps half of the statistics after an update (β = 0.5), updates after as
-//! many fresh samples as the critic has unknowns, normalises the step (α w / max(1, ‖w‖)) so
-//! that the reward's scale cannot throw θ far, uses λ = 0.9 (under aliased camera states the
-//! gradient of small λ depends on a Markov value fit, and is flipped at λ = 0 in Bartlett's
-//! counterexample), γ = 0.95, and places 12 kernels on states the robot has seen (σ by the
-//! median heuristic) instead of random unit vectors, whose activations on 53 dimensions are
-//! nearly constant. Every preset starts from θ = 0 and knows nothing of the maze.
+//! Why `robust` differs (nac.md §1.5, §5.3), each choice measured in open loop on the tuning
+//! seeds (`experiments::learning::TUNING_SEEDS`, 900–903; README, "Learning"):
+//!
+//! - **Kernels on visited states**: 12 centres by farthest-point sampling among the states of
+//!   the first 40 actions, σ by the median heuristic, instead of random unit vectors, whose
+//!   activations on 53 dimensions are nearly constant (the thesis presets' policy stays
+//!   uniform). A linear policy on the whole state (`basis=linear`, 270 critic unknowns) never
+//!   got enough samples per update and did not learn; 8 principal components
+//!   (`basis=principal`) learned on some seeds only.
+//! - **A KL trust region for the step** (`step=kl`, α = 0.05 nats per update, nac.md §5.3 (b)):
+//!   the shaped rewards are small, so `α w` barely moved θ and `α w/‖w‖` moved it by amounts
+//!   that meant different things in different directions; a bounded change of the policy per
+//!   update is what makes a few dozen updates in 2,000 actions enough.
+//! - **An exploration floor** (`floor`: 20 % of the choices uniform): without it the policy
+//!   became deterministic in a state before the critic had seen the other actions there, and
+//!   stayed so (a run walked FORWARD into a wall 99 times an experiment, every one vetoed, ψ ≈ 0,
+//!   nothing left to learn from). Evaluation is greedy and does not see the floor.
+//! - **λ = 0.2, γ = 0.95**: with the shaped reward most of the signal is one step away, and a
+//!   bootstrapped critic estimates it with far less variance than λ = 0.9 (which did not learn).
+//! - **β = 0.5**: half of the statistics kept after an update (with β = 0 and n ≈ 5(d+1)
+//!   samples per update, 2,000 actions allow about a dozen updates, each from one policy's data
+//!   alone); updates after half as many fresh samples as the critic has unknowns, forced at
+//!   1.5 times as many.
+//!
+//! Every preset starts from θ = 0 and knows nothing of the maze.
 
 use std::f64::consts::PI;
 
@@ -30,7 +46,7 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// The configuration of `NAME[:KEY=VALUE,…]`: a preset (`1`, `2`, `3`, `robust`) with
 /// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
 /// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
-/// (`plain`|`normalised`), `d` (kernels), `warmup` (actions before visited centres are placed)
+/// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed)
 /// and `sigma` (random centres). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
@@ -50,14 +66,39 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             "ridge" => c.nac.ridge = x.filter(|x| *x >= 0.0)?,
             "min_samples" => c.nac.min_samples_factor = x.filter(|x| *x > 0.0)?,
             "max_samples" => c.nac.max_samples_factor = x.filter(|x| *x > 0.0)?,
+            "basis" => {
+                c.basis = match v {
+                    "linear" => BasisKind::Linear,
+                    "visited" => BasisKind::Visited {
+                        d: 12,
+                        warmup_actions: 40,
+                    },
+                    "principal" => BasisKind::Principal {
+                        k: 8,
+                        warmup_actions: 40,
+                        bias: true,
+                    },
+                    "random" => BasisKind::Random {
+                        d: THESIS_KERNELS,
+                        sigma: THESIS_SIGMA,
+                    },
+                    _ => return None,
+                }
+            }
             "step" => {
                 c.nac.step = match v {
                     "plain" => StepRule::Plain,
                     "normalised" => StepRule::Normalised,
                     "unit" => StepRule::Unit,
+                    "kl" => StepRule::Kl,
                     _ => return None,
                 }
             }
+            "floor" => c.floor = x.filter(|x| (0.0..1.0).contains(x))?,
+            "bias" => match (&mut c.basis, v) {
+                (BasisKind::Principal { bias, .. }, "0" | "1") => *bias = v == "1",
+                _ => return None,
+            },
             "d" | "warmup" | "sigma" => {
                 let n = x.filter(|x| *x > 0.0)?;
                 c.basis = match (c.basis, k) {
@@ -73,6 +114,23 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
                     (BasisKind::Visited { d, .. }, "warmup") => BasisKind::Visited {
                         d,
                         warmup_actions: n as usize,
+                    },
+                    (
+                        BasisKind::Principal {
+                            warmup_actions,
+                            bias,
+                            ..
+                        },
+                        "d",
+                    ) => BasisKind::Principal {
+                        k: n as usize,
+                        warmup_actions,
+                        bias,
+                    },
+                    (BasisKind::Principal { k, bias, .. }, "warmup") => BasisKind::Principal {
+                        k,
+                        warmup_actions: n as usize,
+                        bias,
                     },
                     _ => return None,
                 }
@@ -90,6 +148,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             d: THESIS_KERNELS,
             sigma: THESIS_SIGMA,
         },
+        floor: 0.0,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -97,21 +156,63 @@ fn base_preset(name: &str) -> Option<NacConfig> {
         "3" => thesis(0.1, 0.8, 0.3),
         "robust" => NacConfig {
             nac: NacParams {
-                lambda: 0.9,
+                lambda: 0.2,
                 gamma: 0.95,
-                alpha: 1.0,
+                alpha: 0.05,
                 epsilon_rad: 5.0 * PI / 180.0,
                 beta: 0.5,
                 ridge: 1e-4,
                 min_samples_factor: 0.5,
                 max_samples_factor: 1.5,
-                step: StepRule::Normalised,
+                step: StepRule::Kl,
             },
             basis: BasisKind::Visited {
                 d: 12,
                 warmup_actions: 40,
             },
+            floor: 0.2,
         },
         _ => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_presets_and_their_overrides_parse_and_bad_ones_are_refused() {
+        for name in PRESETS {
+            assert!(preset(name).is_some(), "{name}");
+        }
+        let robust = preset("robust").unwrap();
+        assert_eq!(robust.nac.step, StepRule::Kl);
+        assert!(robust.floor > 0.0);
+        let thesis = preset("1").unwrap();
+        assert_eq!((thesis.nac.lambda, thesis.nac.gamma), (0.2, 0.99));
+        assert_eq!((thesis.nac.step, thesis.floor), (StepRule::Plain, 0.0));
+        let c = preset("robust:basis=principal,d=6,bias=0,floor=0.1,step=unit,lambda=1").unwrap();
+        assert_eq!(
+            c.basis,
+            BasisKind::Principal {
+                k: 6,
+                warmup_actions: 40,
+                bias: false
+            }
+        );
+        assert_eq!((c.floor, c.nac.step, c.nac.lambda), (0.1, StepRule::Unit, 1.0));
+        assert_eq!(preset("2:basis=linear").unwrap().basis, BasisKind::Linear);
+        for bad in [
+            "4",
+            "robust:floor=1",
+            "robust:bias=0",
+            "robust:basis=grid",
+            "robust:step=huge",
+            "robust:lambda=2",
+            "robust:nonsense=1",
+            "robust:alpha",
+        ] {
+            assert!(preset(bad).is_none(), "{bad} is refused");
+        }
+    }
 }

@@ -108,6 +108,12 @@ pub struct RewardParams {
     /// Distances beyond this count as this in Φ, which keeps |Φ| ≤ 1 and so every reward in
     /// [−1, 1] (default: 2.7 m, enough for the T-maze's start, 2.55 m from the goal).
     pub distance_cap_m: f64,
+    /// The constant in Φ = offset − (w_d·min(d, d_cap) + w_ϕ·ϕ/π) (default: 1, so Φ ∈ [0, 1]
+    /// before a terminal state). It does not change which policy is best, but it sets the
+    /// sign of what an action that changes nothing earns, γΦ − Φ = −(1 − γ)Φ: with Φ ≥ 0 a
+    /// step spent against a wall costs a little; with Φ ≤ 0 (offset 0) it would pay, and a
+    /// learner that bootstraps finds walking into walls a local optimum.
+    pub potential_offset: f64,
 }
 
 impl Default for RewardParams {
@@ -117,6 +123,7 @@ impl Default for RewardParams {
             distance_weight_per_m: 1.0 / 3.0,
             heading_weight: 0.1,
             distance_cap_m: 2.7,
+            potential_offset: 1.0,
         }
     }
 }

@@ -566,6 +566,15 @@ fn reward(w: &World) -> Check {
     non_negative("reward.distance_weight_per_m", r.distance_weight_per_m)?;
     non_negative("reward.heading_weight", r.heading_weight)?;
     non_negative("reward.distance_cap_m", r.distance_cap_m)?;
+    if !(0.0..=1.0).contains(&r.potential_offset) {
+        return fail(
+            "reward.potential_offset",
+            format!(
+                "must lie in [0, 1] (so that every reward lies in [−1, 1]), got {}",
+                r.potential_offset
+            ),
+        );
+    }
     let most = r.distance_weight_per_m * r.distance_cap_m + r.heading_weight;
     if most > 1.0 + 1e-9 {
         return fail(
