@@ -35,10 +35,16 @@ fn principal_components_are_whitened_uncorrelated_and_deterministic() {
         let mean = z.iter().map(|v| v[i]).sum::<f64>() / z.len() as f64;
         let var = z.iter().map(|v| (v[i] - mean).powi(2)).sum::<f64>() / z.len() as f64;
         assert!(mean.abs() < 1e-9, "component {i} is centred: {mean}");
-        assert!((var - 1.0).abs() < 1e-6, "component {i} has unit variance: {var}");
+        assert!(
+            (var - 1.0).abs() < 1e-6,
+            "component {i} has unit variance: {var}"
+        );
         for j in 0..i {
             let c = z.iter().map(|v| v[i] * v[j]).sum::<f64>() / z.len() as f64;
-            assert!(c.abs() < 1e-6, "components {i} and {j} are uncorrelated: {c}");
+            assert!(
+                c.abs() < 1e-6,
+                "components {i} and {j} are uncorrelated: {c}"
+            );
         }
     }
     // The first axis is the large direction (x0 − x1), the second the small one (x2 + x3).
@@ -46,7 +52,11 @@ fn principal_components_are_whitened_uncorrelated_and_deterministic() {
     assert!(a0[0].abs() > 5.0 * a0[2].abs() && a0[0] * a0[1] < 0.0);
     let a1 = &p.axes[1];
     assert!(a1[2].abs() > 5.0 * a1[0].abs() && a1[2] * a1[3] > 0.0);
-    assert_eq!(Projection::fit(&s, 3), p, "the same states give the same projection");
+    assert_eq!(
+        Projection::fit(&s, 3),
+        p,
+        "the same states give the same projection"
+    );
 }
 
 #[test]
@@ -141,7 +151,10 @@ fn a_fixed_bias_keeps_the_policy_uniform_on_average_over_centred_features() {
     for f in &fs {
         for u in 0..ACTIONS {
             let psi = policy.score(f, u);
-            assert!((0..ACTIONS).all(|j| psi[j * n] == 0.0), "no score on a bias");
+            assert!(
+                (0..ACTIONS).all(|j| psi[j * n] == 0.0),
+                "no score on a bias"
+            );
         }
     }
     // Any step, even one that pushes every bias: the biases stay 0, and the mean preference of

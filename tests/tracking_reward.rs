@@ -94,8 +94,13 @@ fn an_action_that_changes_nothing_costs_a_little_and_progress_pays() {
             let r = reward(&p, &s, &s, gamma);
             assert!(r.value < 0.0 && r.value > -0.21, "γ {gamma}: {r:?}");
         }
+    }
+    // At the discounts of the robust preset and the thesis's first two, 0.3 m of progress pays
+    // (at the thesis's γ = 0.8 the cost of a step, 0.2·Φ′, can equal it: 1/(1 − γ) = 5 steps
+    // is a short horizon for this shaping).
+    for gamma in [0.95, 0.99] {
         let r = reward(&p, &facing(-0.6, 0.85), &facing(-0.3, 0.85), gamma);
-        assert!(r.value > 0.0, "γ {gamma}: {r:?}");
+        assert!(r.value > 0.05, "γ {gamma}: {r:?}");
     }
     let legacy = RewardParams {
         potential_offset: 0.0,

@@ -200,7 +200,10 @@ mod tests {
                 bias: false
             }
         );
-        assert_eq!((c.floor, c.nac.step, c.nac.lambda), (0.1, StepRule::Unit, 1.0));
+        assert_eq!(
+            (c.floor, c.nac.step, c.nac.lambda),
+            (0.1, StepRule::Unit, 1.0)
+        );
         assert_eq!(preset("2:basis=linear").unwrap().basis, BasisKind::Linear);
         for bad in [
             "4",
