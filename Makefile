@@ -3,15 +3,23 @@
 #              out/train, resuming a killed run (running it again continues it, or shows the
 #              finished run), and ends with a line that says the outcome and where the files are
 #   make test  runs the whole test suite
-# Both install what they need on a fresh Debian/Ubuntu machine (run as root).
+#   make python        makes a virtual environment ($(VENV), default .venv) with the Python
+#                      package aibo_nav (built from python/ by maturin) and Gymnasium
+#   make python-test   that, with pytest and Ray, then runs the Python suite (python/tests)
+#                      against the cargo-built `aibo-nav`
+# They install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 OUT ?= out/train
 CONFIG ?= robust
-SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config
+SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config \
+	python3 python3-venv
+VENV ?= .venv
+PYTHON ?= python3
+TARGET_DIR := $(or $(CARGO_TARGET_DIR),$(CURDIR)/target)
 
-.PHONY: run demo test deps system-packages rust
+.PHONY: run demo test python python-test deps system-packages rust
 
 SEED ?= 0
 
@@ -27,6 +35,18 @@ demo: deps
 
 test: deps
 	cargo test --workspace
+
+# The wheel is built by pip through maturin (python/pyproject.toml), into the cargo target folder.
+python: deps
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)/bin/python -m pip install "./python"
+	@echo "aibo_nav installed in $(VENV): $(VENV)/bin/python python/examples/random_agent.py"
+
+python-test: python
+	$(VENV)/bin/python -m pip install --quiet "./python[test]"
+	cargo build --bin aibo-nav
+	cd python && AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(abspath $(VENV))/bin/python -m pytest -q
 
 deps: system-packages rust
 

@@ -1,5 +1,6 @@
 //! `aibo-nav experiment NAME [--quick] [--runs N] [--seed S] [--out DIR] [--world W]
-//! [--world-dictionary W2] [--dictionary-seed S]`: one of the thesis's
+//! [--world-dictionary W2] [--dictionary-seed S]` (and, for `learning`, `--shard K/N` and
+//! `--merge DIR`: `experiments::learning_shard`): one of the thesis's
 //! chapter-4 experiments in simulation, with ground truth. Prints a markdown table beside the
 //! thesis's figures (or, with `--json`, the JSON) and writes `DIR/NAME.json` with
 //! `{"ours", "thesis", "criterion", "timing"}` (the control experiments: the layout their issue
@@ -11,9 +12,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use clap::builder::PossibleValuesParser;
 
+use crate::experiments::learning_shard::{self, Shard, run_shard};
 use crate::experiments::{
     EVALUATION_SEED, EXPERIMENTS, Experiment, ExperimentOptions, TUNING_SEEDS,
     disjoint_from_tuning, find,
@@ -76,6 +78,17 @@ pub struct Args {
     /// runs only, labelled so in the outputs).
     #[arg(long, default_value = "closed", value_parser = ["closed", "open"])]
     pub actions: String,
+    /// learning: run only slice K of N of the (learner, world, run) grid (K in 1..N; runs
+    /// j with j mod N = K − 1) and write its results under DIR/shard-K-of-N/ (shard.json and
+    /// the runs' folders; never a learning.json). `--merge DIR` then writes the report.
+    #[arg(long, value_name = "K/N", conflicts_with = "merge")]
+    pub shard: Option<Shard>,
+    /// learning: merge the finished slices in DIR (DIR/shard-K-of-N/shard.json) into
+    /// DIR/learning.json and DIR/learning.png, equal to the unsliced run's (timing aside);
+    /// exits 1 naming the missing slices, if any. The grid comes from the slices: no other
+    /// flag is taken.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "runs", "out", "world", "dictionary", "fresh_episodes", "max_experiments", "seed", "actions"])]
+    pub merge: Option<PathBuf>,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
     pub json: bool,
@@ -84,6 +97,15 @@ pub struct Args {
 /// Runs `experiment`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let experiment = find(&args.name).context("unknown experiment")?;
+    if (args.shard.is_some() || args.merge.is_some()) && experiment.name != "learning" {
+        bail!(
+            "--shard and --merge slice the learning experiment only, not {}",
+            experiment.name
+        );
+    }
+    if let Some(dir) = &args.merge {
+        return merge(experiment, dir, args.json);
+    }
     // Resolved here too, to refuse a bad world before the run and to record which one it was.
     let first_world = args
         .world
@@ -108,8 +130,27 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_experiments: args.max_experiments,
         open_loop: args.actions == "open",
     };
+    if let Some(shard) = args.shard {
+        let done = run_shard(&options, shard, &args.out)?;
+        if args.json {
+            super::print_stdout(&done.json_text)?;
+        } else {
+            super::print_stdout(&format!(
+                "slice {shard}: {} of the grid's {} runs; wrote {}\n",
+                done.runs,
+                done.jobs_total,
+                done.file.display()
+            ))?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let written = run_and_write(experiment, &options, &args.out, &serde_json::Map::new())?;
-    if args.json {
+    print_written(&written, args.json)
+}
+
+/// Prints what [`run_and_write`] or a merge wrote: the JSON, or the table and the files.
+fn print_written(written: &Written, json: bool) -> anyhow::Result<ExitCode> {
+    if json {
         super::print_stdout(&written.json_text)?;
     } else {
         let mut text = format!("{}\n", written.markdown);
@@ -119,6 +160,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         super::print_stdout(&text)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--merge DIR`: the slices' report, written into DIR as an unsliced run writes it.
+fn merge(experiment: &Experiment, dir: &Path, json: bool) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let merged = learning_shard::merge(dir)?;
+    let written = write_report(
+        experiment,
+        merged.report,
+        &merged.world_fields,
+        merged.seed,
+        started,
+        dir,
+        &serde_json::Map::new(),
+    )?;
+    print_written(&written, json)
 }
 
 /// What [`run_and_write`] wrote.
@@ -147,12 +204,35 @@ pub fn run_and_write(
     let started = Instant::now();
     let report =
         (experiment.run)(options).with_context(|| format!("experiment {}", experiment.name))?;
+    write_report(
+        experiment,
+        report,
+        &world_ref.json_fields(),
+        options.seed,
+        started,
+        out,
+        extra,
+    )
+}
+
+/// Writes `report` as [`run_and_write`] does: `out/NAME.json` with the world's keys
+/// (`world_fields`), the seed's keys, `extra` and `timing.total_s` since `started`, and the
+/// experiment's files.
+fn write_report(
+    experiment: &Experiment,
+    report: crate::experiments::ExperimentReport,
+    world_fields: &serde_json::Map<String, serde_json::Value>,
+    seed: u64,
+    started: Instant,
+    out: &Path,
+    extra: &serde_json::Map<String, serde_json::Value>,
+) -> anyhow::Result<Written> {
     let mut json = report.json;
     // The whole run, for every experiment (the experiments measure their parts).
     json["timing"]["total_s"] = serde_json::json!(started.elapsed().as_secs_f64());
     if let Some(object) = json.as_object_mut() {
-        object.extend(world_ref.json_fields());
-        object.extend(seed_fields(options.seed));
+        object.extend(world_fields.clone());
+        object.extend(seed_fields(seed));
         object.extend(extra.clone());
     }
     std::fs::create_dir_all(out).with_context(|| format!("{}", out.display()))?;

@@ -81,7 +81,26 @@ pub enum Command {
 
 /// Parses the command line, runs the command, reports an error once.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    ExitCode::from(main_from(std::env::args_os()))
+}
+
+/// [`main`] on the arguments `args` (the program's name first), returning the exit status (0
+/// success, 1 an error reported on stderr, 2 a usage error; `--help` and `--version` print and
+/// return 0) instead of exiting: the `aibo-nav` command of the Python package runs it in the
+/// interpreter's process.
+pub fn main_from<I, T>(args: I) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to stdout with status 0, usage errors to stderr with 2.
+            let _ = e.print();
+            return u8::try_from(e.exit_code()).unwrap_or(2);
+        }
+    };
     let result = match cli.command {
         Command::CheckWorld(args) => check_world::run(args),
         Command::Worlds(args) => worlds::run(args),
@@ -101,10 +120,11 @@ pub fn main() -> ExitCode {
         Command::Episode(args) => episode::run(args),
     };
     match result {
-        Ok(code) => code,
+        Ok(code) if code == ExitCode::SUCCESS => 0,
+        Ok(_) => 1,
         Err(err) => {
             eprintln!("error: {err:#}");
-            ExitCode::FAILURE
+            1
         }
     }
 }

@@ -367,32 +367,92 @@ impl<B: EnvBackend> Env<B> {
 
 /// One (learner, world, run) of the experiment.
 #[derive(Debug, Clone)]
-struct Job {
-    config: String,
-    world_index: usize,
-    run: usize,
-    seed: u64,
+pub(crate) struct Job {
+    pub(crate) config: String,
+    pub(crate) world_index: usize,
+    pub(crate) run: usize,
+    pub(crate) seed: u64,
 }
 
 /// One run's result.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct RunResult {
-    config: String,
-    world: String,
-    seed: u64,
-    outcome: String,
-    experiments_to_learn: Option<usize>,
-    returns: Vec<f64>,
-    goal_reached: Vec<bool>,
-    fresh_goals: usize,
-    fresh_episodes: usize,
-    actions: u64,
-    wall_s: f64,
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RunResult {
+    pub(crate) config: String,
+    pub(crate) world: String,
+    pub(crate) seed: u64,
+    pub(crate) outcome: String,
+    pub(crate) experiments_to_learn: Option<usize>,
+    pub(crate) returns: Vec<f64>,
+    pub(crate) goal_reached: Vec<bool>,
+    pub(crate) fresh_goals: usize,
+    pub(crate) fresh_episodes: usize,
+    pub(crate) actions: u64,
+    pub(crate) wall_s: f64,
 }
 
-/// `experiment learning`.
-pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
-    let started = Instant::now();
+/// What the experiment's (learner, world, run) grid is, without the dictionaries: everything
+/// its report depends on besides the runs' results (a shard records it, so that a merge needs
+/// nothing else).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct GridSpec {
+    /// The worlds as given (`--world`), in order.
+    pub(crate) world_args: Vec<PathBuf>,
+    /// Their names.
+    pub(crate) world_names: Vec<String>,
+    /// The NAC presets learned.
+    pub(crate) configs: Vec<String>,
+    /// The baselines.
+    pub(crate) baselines: Vec<String>,
+    /// Runs per (learner, world).
+    pub(crate) runs: usize,
+    /// Fresh episodes per run.
+    pub(crate) fresh_episodes: usize,
+    /// Experiments per run.
+    pub(crate) max_experiments: u32,
+    /// `closed` or `open`.
+    pub(crate) actions: String,
+    /// The first run's seed.
+    pub(crate) first_seed: u64,
+}
+
+impl GridSpec {
+    fn mode(&self) -> LoopMode {
+        if self.actions == "open" {
+            LoopMode::Open
+        } else {
+            LoopMode::Closed
+        }
+    }
+
+    /// Every job of the grid, in the order the report lists their runs: learner (presets, then
+    /// baselines), world, run.
+    pub(crate) fn jobs(&self) -> Vec<Job> {
+        let mut jobs = Vec::new();
+        for name in self.configs.iter().chain(&self.baselines) {
+            for wi in 0..self.world_names.len() {
+                for run in 0..self.runs {
+                    jobs.push(Job {
+                        config: name.clone(),
+                        world_index: wi,
+                        run,
+                        seed: self.first_seed + run as u64,
+                    });
+                }
+            }
+        }
+        jobs
+    }
+}
+
+/// The grid with what its runs need: each world resolved, with its dictionary and that
+/// dictionary's file.
+pub(crate) struct Grid {
+    pub(crate) spec: GridSpec,
+    pub(crate) loaded: Vec<(ResolvedWorld, PathBuf, Dictionary, PathBuf)>,
+}
+
+/// The grid of `options` (see [`run_experiment`]): worlds and dictionaries resolved.
+pub(crate) fn plan(options: &ExperimentOptions) -> Result<Grid, ExperimentError> {
     let mut worlds: Vec<PathBuf> = options.worlds.clone();
     if worlds.is_empty() {
         worlds.push(options.world.clone());
@@ -443,43 +503,46 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     } else {
         LoopMode::Closed
     };
-    let first_seed = options.seed;
-    let mut jobs = Vec::new();
-    for name in configs.iter().chain(&baselines) {
-        for wi in 0..loaded.len() {
-            for run in 0..runs {
-                jobs.push(Job {
-                    config: name.to_string(),
-                    world_index: wi,
-                    run,
-                    seed: first_seed + run as u64,
-                });
-            }
-        }
-    }
-    let out_root = options
-        .out
-        .clone()
-        .unwrap_or_else(|| std::env::temp_dir().join("aibo-nav-learning"))
-        .join("learning-runs");
-    let gpu = crate::render::request_device()?;
+    let spec = GridSpec {
+        world_args: worlds,
+        world_names: loaded.iter().map(|l| l.0.world.name.clone()).collect(),
+        configs: configs.iter().map(|c| c.to_string()).collect(),
+        baselines: baselines.iter().map(|c| c.to_string()).collect(),
+        runs,
+        fresh_episodes: fresh,
+        max_experiments,
+        actions: mode_name(mode).into(),
+        first_seed: options.seed,
+    };
+    Ok(Grid { spec, loaded })
+}
+
+/// Runs `jobs` of `grid` in parallel (rayon) on `gpu`, each resumable in
+/// `out_root/CONFIG-WORLD-RUN`; the results in the jobs' order.
+pub(crate) fn run_jobs(
+    grid: &Grid,
+    jobs: &[Job],
+    out_root: &Path,
+    gpu: &Gpu,
+) -> Result<Vec<RunResult>, ExperimentError> {
+    let spec = &grid.spec;
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let bar = std::sync::Mutex::new(super::progress_bar("learning"));
     let results: Vec<Result<RunResult, ExperimentError>> = jobs
         .par_iter()
         .map(|job| {
-            let (resolved, _, dictionary, dpath) = &loaded[job.world_index];
+            let (resolved, _, dictionary, dpath) = &grid.loaded[job.world_index];
             let r = one_run(
                 job,
                 resolved,
                 dictionary,
                 dpath,
-                &gpu,
-                &out_root,
-                mode,
-                max_experiments,
-                fresh,
+                gpu,
+                out_root,
+                spec.mode(),
+                spec.max_experiments,
+                spec.fresh_episodes,
             );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             if let Ok(mut b) = bar.lock() {
@@ -488,15 +551,47 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
             r
         })
         .collect();
-    let results: Vec<RunResult> = results.into_iter().collect::<Result<_, _>>()?;
+    results.into_iter().collect()
+}
+
+/// `experiment learning`.
+pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentError> {
+    let started = Instant::now();
+    let grid = plan(options)?;
+    let out_root = options
+        .out
+        .clone()
+        .unwrap_or_else(|| std::env::temp_dir().join("aibo-nav-learning"))
+        .join("learning-runs");
+    let gpu = crate::render::request_device()?;
+    let results = run_jobs(&grid, &grid.spec.jobs(), &out_root, &gpu)?;
+    let wall = started.elapsed().as_secs_f64();
+    report(&grid.spec, &results, wall)
+}
+
+/// The experiment's report (learning.json, the markdown table, learning.png) from the results
+/// of every run of the grid, in the grid's order; `wall_s` only goes to `timing`.
+pub(crate) fn report(
+    spec: &GridSpec,
+    results: &[RunResult],
+    wall_s: f64,
+) -> Result<ExperimentReport, ExperimentError> {
+    let configs: Vec<&str> = spec.configs.iter().map(String::as_str).collect();
+    let baselines: Vec<&str> = spec.baselines.iter().map(String::as_str).collect();
+    let mode = spec.mode();
+    let (first_seed, runs, fresh, max_experiments) = (
+        spec.first_seed,
+        spec.runs,
+        spec.fresh_episodes,
+        spec.max_experiments,
+    );
     let group = |names: &[&str]| -> Vec<Value> {
         let mut rows = Vec::new();
         for name in names {
-            for (resolved, _, _, _) in &loaded {
-                let world = &resolved.world;
+            for world_name in &spec.world_names {
                 let rs: Vec<&RunResult> = results
                     .iter()
-                    .filter(|r| r.config == *name && r.world == world.name)
+                    .filter(|r| r.config == *name && r.world == *world_name)
                     .collect();
                 let count = |o: &str| rs.iter().filter(|r| r.outcome == o).count();
                 let learned = count("learned");
@@ -510,7 +605,7 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
                 });
                 rows.push(json!({
                     "name": name,
-                    "world": world.name,
+                    "world": world_name,
                     "runs": rs.len(),
                     "learned": learned,
                     "spent_all_time": count("spent_all_time"),
@@ -576,15 +671,8 @@ pub fn run_experiment(options: &ExperimentOptions) -> Result<ExperimentReport, E
     if mode == LoopMode::Open {
         markdown.push_str("\nOPEN-LOOP actions: a test/smoke mode, not the learning experiment.\n");
     }
-    let png = learning_png(
-        &results,
-        &loaded
-            .iter()
-            .map(|l| l.0.world.name.clone())
-            .collect::<Vec<_>>(),
-        max_experiments,
-    )?;
-    let wall = started.elapsed().as_secs_f64();
+    let png = learning_png(results, &spec.world_names, max_experiments)?;
+    let wall = wall_s;
     let json = json!({
         "configs": configs_json,
         "baselines": baselines_json,

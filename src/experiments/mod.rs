@@ -36,6 +36,7 @@ mod forward_matching;
 pub mod ground_truth;
 pub mod learning;
 pub mod learning_env;
+pub mod learning_shard;
 mod paths;
 mod retrieval;
 pub mod sim_run;

@@ -146,6 +146,7 @@ pub struct Env<B: EnvBackend> {
     running: bool,
     timing: EnvTiming,
     last_zenith: Option<RgbImage>,
+    last_observation: Option<Observation>,
 }
 
 impl<B: EnvBackend> std::fmt::Debug for Env<B> {
@@ -184,6 +185,7 @@ impl<B: EnvBackend> Env<B> {
             running: false,
             timing: EnvTiming::default(),
             last_zenith: None,
+            last_observation: None,
         }
     }
 
@@ -215,6 +217,12 @@ impl<B: EnvBackend> Env<B> {
     /// The zenith frame of the last reset or step (for pictures).
     pub fn last_zenith(&self) -> Option<&RgbImage> {
         self.last_zenith.as_ref()
+    }
+
+    /// The observation the last reset's or step's state was computed from (its camera frame
+    /// and IR readings: what an agent learning from pixels sees).
+    pub fn last_observation(&self) -> Option<&Observation> {
+        self.last_observation.as_ref()
     }
 
     /// Time spent so far.
@@ -322,6 +330,7 @@ impl<B: EnvBackend> Env<B> {
             observation = self.backend.robot().next_observation()?;
         }
         let state = self.encoder.encode(&observation);
+        self.last_observation = Some(observation);
         self.timing.state_s += started.elapsed().as_secs_f64();
         Ok(state)
     }
