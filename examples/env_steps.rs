@@ -6,6 +6,7 @@ use std::time::Instant;
 use aibo_nav::{
     control::{Action, LoopMode},
     experiments::{learning_env::sim_env, resolve_dictionary},
+    rl::{MAX_ITERATIONS, TimeLimit},
     world,
 };
 
@@ -22,16 +23,20 @@ fn main() -> anyhow::Result<()> {
     let gpu = aibo_nav::render::request_device()?;
     let mut env = sim_env(&w.world, &w.assets, dictionary, mode, 0.95, &gpu)?;
     env.reset(0, 0)?;
+    // Gymnasium's TimeLimit, as the Python registration applies it.
+    let mut limit = TimeLimit::new(MAX_ITERATIONS);
     // LEFT, RIGHT, FORWARD, BACKWARD: the robot stays near the start, the episode goes on.
     let cycle = [2, 3, 0, 1];
     let (mut stepping_s, mut experiment) = (0.0, 0);
     for k in 0..steps {
         let started = Instant::now();
-        let step = env.step(Action::from_index(cycle[k % 4]).expect("0..4"))?;
+        let mut step = env.step(Action::from_index(cycle[k % 4]).expect("0..4"))?;
+        limit.apply(&mut step);
         stepping_s += started.elapsed().as_secs_f64();
         if step.terminated || step.truncated {
             experiment += 1;
             env.reset(0, experiment)?;
+            limit.reset();
         }
     }
     println!(

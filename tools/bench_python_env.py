@@ -24,18 +24,22 @@ CYCLE = [2, 3, 0, 1]  # LEFT, RIGHT, FORWARD, BACKWARD: the episode goes on near
 
 def single(mode: str, steps: int) -> float:
     env = gym.make("AiboNav/TMaze-v0", action_mode=mode)
+    core = env.unwrapped._core
     env.reset(seed=0)
-    stepping, resets = 0.0, 0
+    stepping, in_rust, resets = 0.0, 0.0, 0
     for k in range(steps):
         started = time.perf_counter()
         _, _, terminated, truncated, _ = env.step(CYCLE[k % 4])
         stepping += time.perf_counter() - started
+        in_rust += core.last_step_s
         if terminated or truncated:
             resets += 1
             env.reset()
     env.close()
+    binding = stepping - in_rust
     print(f"python: {steps} {mode} steps in {stepping:.2f} s: {steps / stepping:.1f} steps/s "
-          f"({resets} resets)")
+          f"({resets} resets); rl::Env::step {in_rust:.2f} s of it, the binding and Gymnasium's "
+          f"wrappers {binding * 1e3 / steps:.3f} ms a step ({100 * binding / stepping:.2f} %)")
     return steps / stepping
 
 

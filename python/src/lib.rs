@@ -55,6 +55,8 @@ pub struct SimEnv {
     gamma: f64,
     state_len: usize,
     live: Option<Live>,
+    /// Wall-clock seconds of the last `Env::step` (the binding's benchmark; not a result).
+    last_step_s: f64,
 }
 
 /// What the first reset builds.
@@ -217,6 +219,7 @@ impl SimEnv {
             gamma,
             state_len: words + 3,
             live: None,
+            last_step_s: 0.0,
         })
     }
 
@@ -252,7 +255,13 @@ impl SimEnv {
                 "step called before reset: call reset first",
             ));
         };
-        let step = py.detach(|| live.env.step(a)).map_err(env_error)?;
+        let (step, seconds) = py.detach(|| {
+            let started = std::time::Instant::now();
+            let step = live.env.step(a);
+            (step, started.elapsed().as_secs_f64())
+        });
+        self.last_step_s = seconds;
+        let step = step.map_err(env_error)?;
         Ok((
             state_bytes(py, &step.state),
             step.reward,
@@ -294,6 +303,13 @@ impl SimEnv {
     fn close(&mut self, py: Python<'_>) {
         let live = self.live.take();
         py.detach(move || drop(live));
+    }
+
+    /// Wall-clock seconds the last step spent in `rl::Env::step` (for measuring the binding's
+    /// own cost, `tools/bench_python_env.py`; not a result).
+    #[getter]
+    fn last_step_s(&self) -> f64 {
+        self.last_step_s
     }
 
     /// Values in a state (dictionary words + 3).
