@@ -6,7 +6,7 @@
 #   make python        makes a virtual environment ($(VENV), default .venv) with the Python
 #                      package aibo_nav (built from python/ by maturin) and Gymnasium
 #   make python-test   that, with pytest and Ray, then runs the Python suite (python/tests)
-#                      against the cargo-built `aibo-nav`
+#                      against the cargo-built `aibo-nav` (VENV=DIR for another venv)
 # They install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
@@ -40,12 +40,14 @@ test: deps
 python: deps
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(VENV)/bin/python -m pip install "./python"
+	$(VENV)/bin/python -m pip install "./python$(PYTHON_EXTRAS)"
 	@echo "aibo_nav installed in $(VENV): $(VENV)/bin/python python/examples/random_agent.py"
 
+# The CLI the suite compares against is the binary `cargo test` builds (built here by building
+# one integration test: nothing to do after `make test`).
+python-test: PYTHON_EXTRAS = [test]
 python-test: python
-	$(VENV)/bin/python -m pip install --quiet "./python[test]"
-	cargo build --bin aibo-nav
+	cargo test --no-run --test learning_shard_merge
 	cd python && AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(abspath $(VENV))/bin/python -m pytest -q
 
 deps: system-packages rust
