@@ -1,4 +1,4 @@
-# aibo-nav: the two commands of the README's quick start, and the system packages they need.
+# aibo-nav: the commands of the README's quick start, and the system packages they need.
 #   make run   trains in the default simulated T-maze (NAC, the `robust` preset, seed 0) into
 #              out/train, resuming a killed run (running it again continues it, or shows the
 #              finished run), and ends with a line that says the outcome and where the files are
@@ -44,11 +44,12 @@ python: deps
 	@echo "aibo_nav installed in $(VENV): $(VENV)/bin/python python/examples/random_agent.py"
 
 # The CLI the suite compares against is the binary `cargo test` builds (built here by building
-# one integration test: nothing to do after `make test`).
+# one integration test: nothing to do after `make test`). Run from the repository root, so
+# that `import aibo_nav` is the installed wheel, not the source folder python/aibo_nav.
 python-test: PYTHON_EXTRAS = [test]
 python-test: python
 	cargo test --no-run --test learning_shard_merge
-	cd python && AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(abspath $(VENV))/bin/python -m pytest -q
+	AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(VENV)/bin/python -m pytest -q python/tests
 
 deps: system-packages rust
 

@@ -50,6 +50,15 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[
     return result
 
 
+def pytest_report_header() -> list[str]:
+    import aibo_nav
+
+    return [
+        f"aibo_nav {aibo_nav.__version__} from {Path(aibo_nav.__file__).parent}",
+        f"aibo-nav CLI: {' '.join(aibo_nav_command())}; dictionary cache: {_CACHE}",
+    ]
+
+
 @pytest.fixture(scope="session")
 def cache_dir() -> Path:
     return Path(_CACHE)

@@ -5,6 +5,7 @@ method gives the episodes of single environments."""
 from __future__ import annotations
 
 import threading
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -32,28 +33,31 @@ def test_render_returns_the_zenith_frame_and_close_frees_the_renderer() -> None:
 
 
 def test_other_threads_run_while_rust_steps() -> None:
-    env = gym.make("AiboNav/TMaze-v0", action_mode="open")
-    env.reset(seed=0)
-    inside = threading.Event()
-    spins = []
+    core = aibo_nav.AiboNavEnv(action_mode="open")._core
+    core.reset(0, 0)
+    windows: list[tuple[float, float]] = []
+    started = threading.Event()
 
     def steps() -> None:
-        inside.set()
-        for a in [1, 0, 1, 0]:
-            env.step(a)
+        started.set()
+        for a in [1, 0, 1, 0, 1, 0]:
+            t0 = time.perf_counter()
+            core.step(a)
+            windows.append((t0, time.perf_counter()))
 
     worker = threading.Thread(target=steps)
     worker.start()
-    inside.wait()
-    n = 0
+    started.wait()
+    stamps = []
     while worker.is_alive():
-        n += 1
+        stamps.append(time.perf_counter())
+        time.sleep(0.0005)  # gives the GIL back at once: this thread never holds it long
     worker.join()
-    spins.append(n)
-    env.close()
-    # With the GIL held through each step, this loop could only run between steps, a few
-    # hundred turns at most; released, it runs all the while (millions of turns).
-    assert spins[0] > 20_000, spins
+    core.close()
+    # A thread can run Python only while the GIL is free: with the GIL held through a step no
+    # stamp could fall inside a step (2 ms margins for the call's own Python-side edges).
+    inside = sum(1 for s in stamps for t0, t1 in windows if t0 + 0.002 < s < t1 - 0.002)
+    assert inside >= 5, (inside, len(stamps), [round(t1 - t0, 4) for t0, t1 in windows])
 
 
 def test_async_vector_env_with_spawn_equals_single_environments() -> None:
