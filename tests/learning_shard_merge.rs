@@ -2,7 +2,8 @@
 //! slice writes `DIR/shard-K-of-N/` and never a `learning.json`; a merge with a slice missing
 //! exits 1 naming it and writes nothing; the merge of all slices equals the unsliced run's
 //! `learning.json` and `learning.png` (timing aside); slices of another grid are refused (a
-//! tiny grid: 2 learners × 1 world × 2 runs of one open-loop experiment, the test mode).
+//! tiny grid: 2 learners × 1 world × 1 run of one open-loop experiment, the test mode, in 3
+//! slices, one of them empty).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -16,7 +17,7 @@ fn cache() -> PathBuf {
 const GRID: [&str; 12] = [
     "--quick",
     "--runs",
-    "2",
+    "1",
     "--fresh-episodes",
     "1",
     "--max-experiments",
@@ -91,12 +92,17 @@ fn the_merge_of_all_slices_equals_the_unsliced_run_and_names_missing_slices() {
         let file: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert_eq!(file["format"], "aibo-nav-learning-shard", "{k}");
     }
-    // Slice 1 of 3 holds jobs 0 and 3 of the 4, slice 3 job 2.
+    // Slice 1 of 3 holds job 0 of the 2 (robust), slice 3 none: an empty slice is a slice too.
     let one: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(sweep.join("shard-1-of-3/shard.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(one["jobs"], serde_json::json!([0, 3]));
+    assert_eq!(one["jobs"], serde_json::json!([0]));
+    let three: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(sweep.join("shard-3-of-3/shard.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(three["jobs"], serde_json::json!([]));
     assert!(sweep.join("shard-1-of-3/learning-runs").is_dir());
 
     let o = merge(&sweep);
@@ -135,7 +141,7 @@ fn the_merge_of_all_slices_equals_the_unsliced_run_and_names_missing_slices() {
     let merged: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(sweep.join("learning.json")).unwrap())
             .unwrap();
-    assert_eq!(merged["runs"].as_array().unwrap().len(), 4);
+    assert_eq!(merged["runs"].as_array().unwrap().len(), 2);
     assert_eq!(merged["timing"]["shards"].as_array().unwrap().len(), 3);
 
     // A slice of another grid (another first seed) is refused, naming its file.
@@ -167,6 +173,13 @@ fn bad_slices_and_empty_folders_are_refused_with_the_reason() {
     assert_eq!(o.status.code(), Some(1));
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("no slices"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = merge(&tmp.path().join("no-sweep-here"));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("no-sweep-here: no such folder"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

@@ -51,6 +51,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         ours, flags = argv, []
     parser = argparse.ArgumentParser(
         prog="sweep_ray.py",
+        usage="%(prog)s [--address ADDR] [--shards N] [--max-retries N] [--num-cpus N] "
+        "--out DIR [-- LEARNING FLAGS]",
         description=__doc__.split("\n\n")[0],
         epilog="Flags after -- go to `aibo-nav experiment learning` (see its --help).",
     )

@@ -9,6 +9,7 @@ Every environment runs its actions open loop (the test mode) unless a test says 
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import subprocess
@@ -18,7 +19,10 @@ from pathlib import Path
 
 import pytest
 
-_CACHE = os.environ.get("AIBO_NAV_TEST_CACHE") or tempfile.mkdtemp(prefix="aibo-nav-test-cache-")
+_CACHE = os.environ.get("AIBO_NAV_TEST_CACHE")
+if not _CACHE:
+    _CACHE = tempfile.mkdtemp(prefix="aibo-nav-test-cache-")
+    atexit.register(shutil.rmtree, _CACHE, True)
 os.environ["XDG_CACHE_HOME"] = _CACHE
 
 REPO = Path(__file__).resolve().parents[2]

@@ -108,6 +108,12 @@ pub enum ShardError {
         /// What was wrong.
         why: &'static str,
     },
+    /// The folder to merge does not exist.
+    #[error("{}: no such folder (the sweep's --out)", dir.display())]
+    NoFolder {
+        /// The folder.
+        dir: PathBuf,
+    },
     /// The folder holds no `shard-K-of-N` folder.
     #[error(
         "{}: no slices (shard-K-of-N folders) to merge: run `aibo-nav experiment learning --shard K/N --out {}` first",
@@ -267,6 +273,11 @@ pub struct Merged {
 /// Merges the finished slices in `dir` (see the module docs); names the missing ones.
 pub fn merge(dir: &Path) -> Result<Merged, ShardError> {
     let started = Instant::now();
+    if !dir.is_dir() {
+        return Err(ShardError::NoFolder {
+            dir: dir.to_path_buf(),
+        });
+    }
     let entries = fs::read_dir(dir).map_err(|source| ExperimentError::File {
         path: dir.to_path_buf(),
         source,
