@@ -78,6 +78,11 @@ pub struct Args {
     /// runs only, labelled so in the outputs).
     #[arg(long, default_value = "closed", value_parser = ["closed", "open"])]
     pub actions: String,
+    /// learning: the learners, comma-separated, instead of the default set (NAC presets `1`,
+    /// `2`, `3`, `robust`, with `PRESET:key=value` overrides, and the baselines `random`,
+    /// `sarsa_lambda`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`.
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub learners: Vec<String>,
     /// learning: run only slice K of N of the (learner, world, run) grid (K in 1..N; runs
     /// j with j mod N = K − 1) and write its results under DIR/shard-K-of-N/ (shard.json and
     /// the runs' folders; never a learning.json). `--merge DIR` then writes the report.
@@ -87,7 +92,7 @@ pub struct Args {
     /// DIR/learning.json and DIR/learning.png, equal to the unsliced run's (timing aside);
     /// exits 1 naming the missing slices, if any. The grid comes from the slices: no other
     /// flag is taken.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "runs", "out", "world", "dictionary", "fresh_episodes", "max_experiments", "seed", "actions"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "runs", "out", "world", "dictionary", "fresh_episodes", "max_experiments", "seed", "actions", "learners"])]
     pub merge: Option<PathBuf>,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
@@ -129,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         fresh_episodes: args.fresh_episodes,
         max_experiments: args.max_experiments,
         open_loop: args.actions == "open",
+        learners: args.learners.clone(),
     };
     if let Some(shard) = args.shard {
         let done = run_shard(&options, shard, &args.out)?;
