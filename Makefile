@@ -1,17 +1,25 @@
-# aibo-nav: the two commands of the README's quick start, and the system packages they need.
+# aibo-nav: the commands of the README's quick start, and the system packages they need.
 #   make run   trains in the default simulated T-maze (NAC, the `robust` preset, seed 0) into
 #              out/train, resuming a killed run (running it again continues it, or shows the
 #              finished run), and ends with a line that says the outcome and where the files are
 #   make test  runs the whole test suite
-# Both install what they need on a fresh Debian/Ubuntu machine (run as root).
+#   make python        makes a virtual environment ($(VENV), default .venv) with the Python
+#                      package aibo_nav (built from python/ by maturin) and Gymnasium
+#   make python-test   that, with pytest and Ray, then runs the Python suite (python/tests)
+#                      against the cargo-built `aibo-nav` (VENV=DIR for another venv)
+# They install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 OUT ?= out/train
 CONFIG ?= robust
-SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config
+SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config \
+	python3 python3-venv
+VENV ?= .venv
+PYTHON ?= python3
+TARGET_DIR := $(or $(CARGO_TARGET_DIR),$(CURDIR)/target)
 
-.PHONY: run demo test deps system-packages rust
+.PHONY: run demo test python python-test deps system-packages rust
 
 SEED ?= 0
 
@@ -27,6 +35,21 @@ demo: deps
 
 test: deps
 	cargo test --workspace
+
+# The wheel is built by pip through maturin (python/pyproject.toml), into the cargo target folder.
+python: deps
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)/bin/python -m pip install "./python$(PYTHON_EXTRAS)"
+	@echo "aibo_nav installed in $(VENV): $(VENV)/bin/python python/examples/random_agent.py"
+
+# The CLI the suite compares against is the binary `cargo test` builds (built here by building
+# one integration test: nothing to do after `make test`). Run from the repository root, so
+# that `import aibo_nav` is the installed wheel, not the source folder python/aibo_nav.
+python-test: PYTHON_EXTRAS = [test]
+python-test: python
+	cargo test --no-run --test learning_shard_merge
+	AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(VENV)/bin/python -m pytest -q python/tests
 
 deps: system-packages rust
 
