@@ -24,13 +24,19 @@ fn each_vision_experiment_writes_its_json_beside_the_thesis() {
         ),
         (
             "forward-matching",
-            &["correspondence_pct", "inlier_precision_pct", "estimates"][..],
+            &[
+                "correspondence_pct",
+                "inlier_precision_pct",
+                "inlier_precision_best_of_3x3_depths_pct",
+                "estimates",
+            ][..],
         ),
         (
             "turn-matching",
             &[
                 "correspondence_pct",
                 "inlier_precision_pct",
+                "inlier_precision_best_of_3x3_depths_pct",
                 "steering_sign_right_pct",
             ][..],
         ),
@@ -61,6 +67,24 @@ fn each_vision_experiment_writes_its_json_beside_the_thesis() {
                 v["ours"]
             );
         }
+        // Precision with the keypoint's own depth, and beside it the best of the 3 × 3 depths
+        // (over the correspondences with any of those depths known, as the figures were
+        // computed before: not always higher, since it may judge more of them).
+        let (own, best) = match name {
+            "correspondences" => (
+                &v["ours"]["exhaustive"]["precision_pct"],
+                &v["ours"]["exhaustive"]["precision_best_of_3x3_depths_pct"],
+            ),
+            _ => (
+                &v["ours"]["inlier_precision_pct"],
+                &v["ours"]["inlier_precision_best_of_3x3_depths_pct"],
+            ),
+        };
+        for p in [own, best] {
+            let p = p.as_f64().unwrap_or(f64::NAN);
+            assert!((0.0..=100.0).contains(&p), "{name}: {own} {best}");
+        }
+        assert!(stdout.contains("best of 3 × 3 depths"), "{name}: {stdout}");
         // Every share is of the pairs it judged (RANSAC's count once exceeded the pairs).
         for e in v["ours"]["estimates"].as_array().into_iter().flatten() {
             let share = e["within_3_deg_pct"].as_f64().unwrap();

@@ -1,19 +1,26 @@
 //! Guards match precision against ground truth on rendered frames: ≥ 90 % of the final inliers,
 //! pooled over forward pairs (the thesis's estimator, 10 Hz) and over turning pairs (30 Hz), lie
 //! within 2 px of where the true motion puts them (A's keypoint lifted with the depth readback,
-//! moved with the true camera poses, projected into B).
+//! moved with the true camera poses, projected into B). The depth is the keypoint's own pixel's;
+//! the best of the 3 × 3 depths about it is printed beside it (no correspondence is worse by it,
+//! and it judges those whose own pixel has no depth too).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use aibo_nav::experiments::ground_truth::{match_errors_px, precision_counts};
+use aibo_nav::experiments::ground_truth::{PrecisionCounts, match_errors_px, precision_counts};
 use aibo_nav::experiments::sim_run::{intrinsics, record, rendering_robot};
 use aibo_nav::robot::WalkCommand;
 use aibo_nav::vision::{FrameFeatures, Motion, VisionModule, VisionParams};
 use aibo_nav::world::World;
 
-fn pooled_precision(forward: f32, turn: f32, motion: Motion, stride: usize) -> (f64, usize, usize) {
+fn pooled_precision(
+    forward: f32,
+    turn: f32,
+    motion: Motion,
+    stride: usize,
+) -> (PrecisionCounts, usize) {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
     let world = World::load(repo.join("worlds/tmaze.ron")).unwrap();
     let camera = intrinsics(&world);
@@ -28,7 +35,7 @@ fn pooled_precision(forward: f32, turn: f32, motion: Motion, stride: usize) -> (
     })
     .unwrap();
     let mut kept: BTreeMap<u32, Arc<FrameFeatures>> = BTreeMap::new();
-    let (mut good, mut known, mut pairs) = (0usize, 0usize, 0usize);
+    let (mut counts, mut pairs) = (PrecisionCounts::default(), 0usize);
     for f in frames.iter().skip(20).step_by(stride) {
         let step = module.step(&f.observation, motion).unwrap();
         kept.insert(f.observation.frame, step.frame.clone());
@@ -43,12 +50,10 @@ fn pooled_precision(forward: f32, turn: f32, motion: Motion, stride: usize) -> (
             &frames[a].world_from_camera,
             &f.world_from_camera,
         );
-        let (within, n) = precision_counts(&errors, 2.0);
-        good += within;
-        known += n;
+        counts += precision_counts(&errors, 2.0);
         pairs += 1;
     }
-    (good as f64 / known.max(1) as f64, known, pairs)
+    (counts, pairs)
 }
 
 #[test]
@@ -57,11 +62,17 @@ fn inliers_land_where_the_true_motion_puts_them() {
         ("walking forward", 1.0, 0.0, Motion::Forward, 3),
         ("turning in place", 0.0, 0.25, Motion::Turn, 1),
     ] {
-        let (p, n, pairs) = pooled_precision(forward, turn, motion, stride);
+        let (counts, pairs) = pooled_precision(forward, turn, motion, stride);
+        let (p, n) = (counts.precision(), counts.known);
         println!(
-            "{name}: {:.1} % of {n} inliers of {pairs} pairs within 2 px",
-            100.0 * p
+            "{name}: {:.1} % of {n} inliers of {pairs} pairs within 2 px with their own depth; \
+             {:.1} % of {} with the best of the 3 × 3 depths",
+            100.0 * p,
+            100.0 * counts.precision_best_of_3x3(),
+            counts.known_best_of_3x3
         );
+        assert!(counts.known_best_of_3x3 >= n, "{counts:?}");
+        assert!(counts.within_best_of_3x3 >= counts.within, "{counts:?}");
         assert!(n >= 1000, "{name}: only {n} inliers checked");
         assert!(p >= 0.9, "{name}: precision {p}");
     }

@@ -3,8 +3,12 @@
 //! place at 30 Hz): the vanishing points of both estimators and the steering estimates, rounded
 //! to 0.01 px, against insta snapshots in `snapshots/vision/`. The frames come from the
 //! simulator with the noise off; `AIBO_NAV_UPDATE_SNAPSHOTS=1 cargo test --test vision_snapshots`
-//! renders them again (look at them, and at the snapshot changes, before committing).
+//! renders them again (look at them, and at the snapshot changes, before committing); any other
+//! value (`0` included) leaves the committed frames alone, as the render snapshots do.
 
+mod common;
+
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
 use aibo_nav::robot::{GrayFrame, Observation, WalkCommand};
@@ -115,7 +119,7 @@ fn estimates(motion: Motion, estimator: EstimatorKind, names: &[String]) -> Valu
 
 #[test]
 fn vanishing_points_and_steering_on_committed_frames_match_their_snapshots() {
-    if std::env::var_os("AIBO_NAV_UPDATE_SNAPSHOTS").is_some() {
+    if common::snapshot::update_requested() {
         regenerate();
     }
     let forward: Vec<String> = (0..FORWARD)
@@ -139,4 +143,58 @@ fn vanishing_points_and_steering_on_committed_frames_match_their_snapshots() {
             estimates(Motion::Turn, EstimatorKind::Thesis, &turn)
         );
     });
+}
+
+#[test]
+fn only_update_snapshots_1_regenerates_the_committed_frames() {
+    use common::snapshot::update_requested_by;
+    assert!(update_requested_by(Some(OsStr::new("1"))));
+    for value in ["0", "", "true", "yes", " 1", "1 ", "01", "2"] {
+        assert!(
+            !update_requested_by(Some(OsStr::new(value))),
+            "AIBO_NAV_UPDATE_SNAPSHOTS={value:?} must not regenerate"
+        );
+    }
+    assert!(!update_requested_by(None));
+}
+
+#[test]
+fn a_run_with_update_snapshots_0_leaves_the_committed_frames_untouched() {
+    // The snapshot test itself, run again by this test binary with the variable set to 0: it
+    // must compare, not render (a regeneration rewrites every frame, which moves its mtime).
+    let frames: Vec<PathBuf> = std::fs::read_dir(frames_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension() == Some(OsStr::new("png")))
+        .collect();
+    assert_eq!(frames.len(), FORWARD + TURN, "{frames:?}");
+    let stamps = || -> Vec<std::time::SystemTime> {
+        frames
+            .iter()
+            .map(|p| std::fs::metadata(p).unwrap().modified().unwrap())
+            .collect()
+    };
+    let before = stamps();
+    let output = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "vanishing_points_and_steering_on_committed_frames_match_their_snapshots",
+        ])
+        .env(common::snapshot::UPDATE_VAR, "0")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // The filter matched the test (a renamed test would otherwise pass vacuously).
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("1 passed"), "{stdout}");
+    assert_eq!(
+        stamps(),
+        before,
+        "AIBO_NAV_UPDATE_SNAPSHOTS=0 rewrote the frames"
+    );
 }

@@ -24,7 +24,7 @@ use crate::vision::{
     nearest_two_both_ways_grouped, nearest_two_both_ways_trees,
 };
 
-use super::ground_truth::{match_errors_px, precision_counts};
+use super::ground_truth::{PrecisionCounts, match_errors_px, precision_counts};
 use super::sim_run::{SimFrame, intrinsics, record, rendering_robot};
 use super::{
     ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
@@ -182,6 +182,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 format!("{share:.1} %"),
                 "–".to_string(),
                 "–".to_string(),
+                "–".to_string(),
             ]);
         }
         let st = &stats[i];
@@ -190,13 +191,19 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             format!("{:.2} ms", st.ms_per_pair()),
             format!("{:.1} %", pct(st.mean_ratio())),
             super::stats::share_with_interval(st.same, st.compared),
-            super::stats::share_with_interval(st.correct, st.known),
+            super::stats::share_with_interval(st.precision.within, st.precision.known),
+            super::stats::share_with_interval(
+                st.precision.within_best_of_3x3,
+                st.precision.known_best_of_3x3,
+            ),
         ]);
     }
     let markdown = format!(
         "Table 4.1, correspondences ({} frame pairs: {pairs_each} walking, {pairs_each} turning; \
          true nearest neighbours: the share of queries whose nearest neighbour is exhaustive \
-         search's over the same descriptors; intervals: 95 % Wilson)\n\n{}",
+         search's over the same descriptors; precision: within 2 px of where the true motion puts \
+         the keypoint lifted with its own pixel's depth, and beside it with the best of the \
+         3 × 3 depths about it, an optimistic bound; intervals: 95 % Wilson)\n\n{}",
         pairs.len(),
         table(
             &[
@@ -204,7 +211,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 "time per pair",
                 "correspondences",
                 "true nearest neighbours found",
-                "precision (2 px)"
+                "precision (2 px, own depth)",
+                "precision (2 px, best of 3 × 3 depths)"
             ],
             &rows
         ),
@@ -215,7 +223,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     });
     let criterion = "at least the thesis's share of correspondences with each method, at a tenth \
                      of its time (≤ 12.0 ms exhaustive, ≤ 3.65 ms KD-tree per pair); precision of \
-                     the correspondences against the depth readback, within 2 px";
+                     the correspondences against the depth readback, within 2 px (the keypoint's \
+                     own depth; the best of the 3 × 3 depths beside it)";
     Ok(ExperimentReport {
         markdown,
         json: standard_json(ours, thesis, criterion, timing),
@@ -250,8 +259,8 @@ struct Stats {
     same: usize,
     compared: usize,
     ratio_sum: f64,
-    correct: usize,
-    known: usize,
+    /// Correct and checked correspondences (own depth, and the best of the 3 × 3).
+    precision: PrecisionCounts,
     seconds: f64,
 }
 
@@ -278,18 +287,12 @@ impl Stats {
             &a.world_from_camera,
             &b.world_from_camera,
         );
-        let (within, n) = precision_counts(&errors, 2.0);
-        self.correct += within;
-        self.known += n;
+        self.precision += precision_counts(&errors, 2.0);
         self.seconds += seconds;
     }
 
     fn mean_ratio(&self) -> f64 {
         self.ratio_sum / self.pairs.max(1) as f64
-    }
-
-    fn precision(&self) -> f64 {
-        self.correct as f64 / self.known.max(1) as f64
     }
 
     fn true_nn_share(&self) -> f64 {
@@ -301,11 +304,16 @@ impl Stats {
     }
 
     fn json(&self) -> serde_json::Value {
+        let p = &self.precision;
         json!({
             "correspondence_pct": pct(self.mean_ratio()),
-            "precision_pct": pct(self.precision()),
-            "precision_ci95_pct": super::stats::wilson_pct(self.correct, self.known),
-            "checked_correspondences": self.known,
+            "precision_pct": pct(p.precision()),
+            "precision_ci95_pct": super::stats::wilson_pct(p.within, p.known),
+            "checked_correspondences": p.known,
+            "precision_best_of_3x3_depths_pct": pct(p.precision_best_of_3x3()),
+            "precision_best_of_3x3_depths_ci95_pct":
+                super::stats::wilson_pct(p.within_best_of_3x3, p.known_best_of_3x3),
+            "checked_correspondences_best_of_3x3_depths": p.known_best_of_3x3,
             "true_nearest_neighbour_pct": pct(self.true_nn_share()),
             "true_nearest_neighbour_ci95_pct": super::stats::wilson_pct(self.same, self.compared),
         })

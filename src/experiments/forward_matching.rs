@@ -7,7 +7,8 @@
 //! Three estimates per pair: the thesis's vanishing point of the pair alone (Table 3.1), its
 //! average over the last h pairs (Table 2.2, what the controller uses), and the derotated RANSAC
 //! focus over its baseline of one gait period. Match precision: the final inliers of each pair
-//! against the depth readback, within 2 px.
+//! against the depth readback, within 2 px (the keypoint's own depth; the best of the 3 × 3
+//! depths about it beside it, `ground_truth::MatchError`).
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -17,7 +18,7 @@ use serde_json::json;
 use crate::robot::WalkCommand;
 use crate::vision::{Estimate, EstimatorKind, FrameFeatures, Motion, VisionModule, VisionParams};
 
-use super::ground_truth::{match_errors_px, precision_counts, true_heading_rad};
+use super::ground_truth::{PrecisionCounts, match_errors_px, precision_counts, true_heading_rad};
 use super::sim_run::{intrinsics, record, rendering_robot};
 use super::{
     ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
@@ -62,7 +63,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     // The thesis's module compares each of its frames with the one before.
     let mut previous: Option<Arc<FrameFeatures>> = None;
     let mut pair_starts: VecDeque<usize> = VecDeque::new();
-    let (mut ratio_sum, mut correct, mut known, mut refused) = (0.0f64, 0usize, 0usize, 0usize);
+    let (mut ratio_sum, mut refused) = (0.0f64, 0usize);
+    let mut precision = PrecisionCounts::default();
     let mut errors_deg: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut ransac_refused = 0usize;
     let mut ms = 0.0f64;
@@ -104,9 +106,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             &frames[a].world_from_camera,
             &f.world_from_camera,
         );
-        let (within, n) = precision_counts(&errors, 2.0);
-        correct += within;
-        known += n;
+        precision += precision_counts(&errors, 2.0);
         match &step.estimate {
             Estimate::Heading { point, ex_rad, .. } => {
                 let truth = true_heading_rad(&frames[a].world_from_camera, &f.world_from_camera);
@@ -157,9 +157,15 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     let ours = json!({
         "pairs": pairs,
         "correspondence_pct": pct(ratio_sum / pairs as f64),
-        "inlier_precision_pct": pct(correct as f64 / known.max(1) as f64),
-        "inlier_precision_ci95_pct": super::stats::wilson_pct(correct, known),
-        "checked_inliers": known,
+        "inlier_precision_pct": pct(precision.precision()),
+        "inlier_precision_ci95_pct": super::stats::wilson_pct(precision.within, precision.known),
+        "checked_inliers": precision.known,
+        "inlier_precision_best_of_3x3_depths_pct": pct(precision.precision_best_of_3x3()),
+        "inlier_precision_best_of_3x3_depths_ci95_pct": super::stats::wilson_pct(
+            precision.within_best_of_3x3,
+            precision.known_best_of_3x3
+        ),
+        "checked_inliers_best_of_3x3_depths": precision.known_best_of_3x3,
         "refused_pairs": refused,
         "ransac_refused_pairs": ransac_refused,
         "history_len": h,
@@ -175,6 +181,7 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             super::stats::share_with_interval(73, 80)
         ),
         "–".to_string(),
+        "–".to_string(),
     ]];
     for i in 0..3 {
         rows.push(vec![
@@ -186,20 +193,26 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 super::stats::share_with_interval(right(&errors_deg[i]), judged[i]),
                 median(&errors_deg[i])
             ),
-            super::stats::share_with_interval(correct, known),
+            super::stats::share_with_interval(precision.within, precision.known),
+            super::stats::share_with_interval(
+                precision.within_best_of_3x3,
+                precision.known_best_of_3x3,
+            ),
         ]);
     }
     let markdown = format!(
         "Table 4.2, matching while walking forward (pairs {STRIDE} frames apart, 10 Hz; per-pair \
-         and averaged vanishing points in separate rows; a refused pair counts as wrong; \
-         intervals: 95 % Wilson)\n\n{}",
+         and averaged vanishing points in separate rows; a refused pair counts as wrong; inlier \
+         precision with the keypoint's own depth, and beside it with the best of the 3 × 3 depths \
+         about it, an optimistic bound; intervals: 95 % Wilson)\n\n{}",
         table(
             &[
                 "",
                 "pairs",
                 "correspondences",
                 "vanishing points within 3° of the truth",
-                "inlier precision (2 px)"
+                "inlier precision (2 px, own depth)",
+                "inlier precision (2 px, best of 3 × 3 depths)"
             ],
             &rows
         )

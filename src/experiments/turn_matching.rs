@@ -1,6 +1,7 @@
 //! Table 4.4: matching while turning — 125 consecutive frame pairs (30 Hz) of a turn in place,
 //! the share of correspondences, and the steering estimate (Table 3.3) against the truth. Match
-//! precision: the final inliers against the depth readback, within 2 px.
+//! precision: the final inliers against the depth readback, within 2 px (the keypoint's own
+//! depth; the best of the 3 × 3 depths about it beside it).
 //!
 //! Thesis (§4.4): 125 images, 85.7 % correspondences, taken during its turn control (§2.2.2),
 //! in which the head first turns to the goal direction and then holds the view while the body
@@ -36,7 +37,7 @@ use crate::vision::{
     CorrespondenceParams, Estimate, FrameFeatures, Motion, VisionModule, VisionParams,
 };
 
-use super::ground_truth::{match_errors_px, precision_counts, yaw_change_rad};
+use super::ground_truth::{PrecisionCounts, match_errors_px, precision_counts, yaw_change_rad};
 use super::sim_run::{SimFrame, intrinsics, record_with_head, rendering_robot};
 use super::{
     ExperimentError, ExperimentOptions, ExperimentReport, load_world, pct, standard_json, table,
@@ -54,9 +55,8 @@ const START_PAN_RAD: f32 = 60.0 * std::f32::consts::PI / 180.0;
 /// What one condition gave.
 struct Condition {
     ratio: f64,
-    precision: f64,
-    correct: usize,
-    checked: usize,
+    /// Own depth, and the best of the 3 × 3 depths.
+    precision: PrecisionCounts,
     refused: usize,
     right_sign: usize,
     signed: usize,
@@ -138,12 +138,19 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
     let json_of = |c: &Condition| {
         json!({
             "correspondence_pct": pct(c.ratio),
-            "inlier_precision_pct": pct(c.precision),
-            "checked_inliers": c.checked,
+            "inlier_precision_pct": pct(c.precision.precision()),
+            "checked_inliers": c.precision.known,
+            "inlier_precision_best_of_3x3_depths_pct": pct(c.precision.precision_best_of_3x3()),
+            "inlier_precision_best_of_3x3_depths_ci95_pct": super::stats::wilson_pct(
+                c.precision.within_best_of_3x3,
+                c.precision.known_best_of_3x3
+            ),
+            "checked_inliers_best_of_3x3_depths": c.precision.known_best_of_3x3,
             "refused_pairs": c.refused,
             "steering_sign_right_pct": pct(c.right_sign as f64 / c.signed.max(1) as f64),
             "steering_sign_right_ci95_pct": super::stats::wilson_pct(c.right_sign, c.signed),
-            "inlier_precision_ci95_pct": super::stats::wilson_pct(c.correct, c.checked),
+            "inlier_precision_ci95_pct":
+                super::stats::wilson_pct(c.precision.within, c.precision.known),
             "median_delta_ex_over_delta_yaw": c.gain,
         })
     };
@@ -151,7 +158,8 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
         "pairs": pairs,
         "turn_command": TURN,
         "correspondence_pct": pct(held.ratio),
-        "inlier_precision_pct": pct(held.precision),
+        "inlier_precision_pct": pct(held.precision.precision()),
+        "inlier_precision_best_of_3x3_depths_pct": pct(held.precision.precision_best_of_3x3()),
         "steering_sign_right_pct": pct(swept.right_sign as f64 / swept.signed.max(1) as f64),
         "head_holding_the_view": json_of(&held),
         "head_still": json_of(&swept),
@@ -168,13 +176,15 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
             "85.7 %".to_string(),
             "–".to_string(),
             "–".to_string(),
+            "–".to_string(),
         ],
         vec![
             "ours, head holding the view".to_string(),
             pairs.to_string(),
             format!("{:.1} %", pct(held.ratio)),
             "–".to_string(),
-            format!("{:.1} %", pct(held.precision)),
+            format!("{:.1} %", pct(held.precision.precision())),
+            format!("{:.1} %", pct(held.precision.precision_best_of_3x3())),
         ],
         vec![
             "ours, head still".to_string(),
@@ -185,40 +195,49 @@ pub fn run(options: &ExperimentOptions) -> Result<ExperimentReport, ExperimentEr
                 pct(swept.right_sign as f64 / swept.signed.max(1) as f64),
                 swept.gain
             ),
-            format!("{:.1} %", pct(swept.precision)),
+            format!("{:.1} %", pct(swept.precision.precision())),
+            format!("{:.1} %", pct(swept.precision.precision_best_of_3x3())),
         ],
         vec![
             "diagnostic: robot standing still (the measure's ceiling here)".to_string(),
             pairs.to_string(),
             format!("{:.1} %", pct(standing_c.ratio)),
             "–".to_string(),
-            format!("{:.1} %", pct(standing_c.precision)),
+            format!("{:.1} %", pct(standing_c.precision.precision())),
+            format!("{:.1} %", pct(standing_c.precision.precision_best_of_3x3())),
         ],
         vec![
             "diagnostic: robot standing, head panning (image motion, no gait)".to_string(),
             pairs.to_string(),
             format!("{:.1} %", pct(panning_c.ratio)),
             "–".to_string(),
-            format!("{:.1} %", pct(panning_c.precision)),
+            format!("{:.1} %", pct(panning_c.precision.precision())),
+            format!("{:.1} %", pct(panning_c.precision.precision_best_of_3x3())),
         ],
         vec![
             "diagnostic: head holding the view, no ratio test (mutual only)".to_string(),
             pairs.to_string(),
             format!("{:.1} %", pct(held_no_ratio.ratio)),
             "–".to_string(),
-            format!("{:.1} %", pct(held_no_ratio.precision)),
+            format!("{:.1} %", pct(held_no_ratio.precision.precision())),
+            format!(
+                "{:.1} %",
+                pct(held_no_ratio.precision.precision_best_of_3x3())
+            ),
         ],
     ];
     let markdown = format!(
         "Table 4.4, matching while turning in place (consecutive frames, 30 Hz; body turning at \
-         {TURN} of the walk's top rate)\n\n{}",
+         {TURN} of the walk's top rate; inlier precision with the keypoint's own depth, and \
+         beside it with the best of the 3 × 3 depths about it, an optimistic bound)\n\n{}",
         table(
             &[
                 "",
                 "pairs",
                 "correspondences",
                 "steering sign",
-                "inlier precision (2 px)"
+                "inlier precision (2 px, own depth)",
+                "inlier precision (2 px, best of 3 × 3 depths)"
             ],
             &rows
         )
@@ -245,7 +264,8 @@ fn evaluate(
     let camera = &params.camera;
     let mut module = VisionModule::new(params.clone())?;
     let mut previous: Option<Arc<FrameFeatures>> = None;
-    let (mut ratio_sum, mut correct, mut known, mut pairs) = (0.0f64, 0usize, 0usize, 0usize);
+    let (mut ratio_sum, mut pairs) = (0.0f64, 0usize);
+    let mut precision = PrecisionCounts::default();
     let (mut right_sign, mut signed, mut refused) = (0usize, 0usize, 0usize);
     let mut gains = Vec::new();
     for f in frames {
@@ -264,9 +284,7 @@ fn evaluate(
                 &a.world_from_camera,
                 &f.world_from_camera,
             );
-            let (within, n) = precision_counts(&errors, 2.0);
-            correct += within;
-            known += n;
+            precision += precision_counts(&errors, 2.0);
             let dyaw = yaw_change_rad(&a.world_from_camera, &f.world_from_camera);
             match &step.estimate {
                 Estimate::Steering(s) => {
@@ -286,9 +304,7 @@ fn evaluate(
     }
     Ok(Condition {
         ratio: ratio_sum / pairs.max(1) as f64,
-        precision: correct as f64 / known.max(1) as f64,
-        correct,
-        checked: known,
+        precision,
         refused,
         right_sign,
         signed,

@@ -11,6 +11,17 @@ use image::{DynamicImage, GenericImageView, GrayImage};
 /// The environment variable that regenerates references.
 pub const UPDATE_VAR: &str = "AIBO_NAV_UPDATE_SNAPSHOTS";
 
+/// Whether a value of [`UPDATE_VAR`] asks for regeneration: exactly `1`, nothing else (unset,
+/// empty, `0`, `true`, ` 1` all leave the references alone).
+pub fn update_requested_by(value: Option<&std::ffi::OsStr>) -> bool {
+    value.is_some_and(|v| v == "1")
+}
+
+/// Whether this run regenerates references (`AIBO_NAV_UPDATE_SNAPSHOTS=1`).
+pub fn update_requested() -> bool {
+    update_requested_by(std::env::var_os(UPDATE_VAR).as_deref())
+}
+
 /// How far a rendering may stray from its reference.
 #[derive(Debug, Clone, Copy)]
 pub struct Tolerance {
@@ -39,7 +50,7 @@ fn reference_path(name: &str) -> PathBuf {
 /// Compares `actual` with `snapshots/NAME.png` (or writes it when asked to).
 pub fn assert_snapshot(name: &str, actual: &DynamicImage, tolerance: Tolerance) {
     let path = reference_path(name);
-    if std::env::var(UPDATE_VAR).is_ok_and(|v| v == "1") {
+    if update_requested() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         actual.save(&path).unwrap();
         eprintln!("{}: reference written", path.display());
