@@ -3,6 +3,8 @@
 #              out/train, resuming a killed run (running it again continues it, or shows the
 #              finished run), and ends with a line that says the outcome and where the files are
 #   make test  runs the whole test suite
+#   make mutants  mutation testing of the estimators and controllers (tools/mutants; hours on
+#              two cores, not part of make test; needs `cargo install cargo-mutants --locked`)
 # Both install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
@@ -11,7 +13,7 @@ OUT ?= out/train
 CONFIG ?= robust
 SYSTEM_PACKAGES := mesa-vulkan-drivers libvulkan1 ca-certificates curl build-essential pkg-config
 
-.PHONY: run demo test deps system-packages rust
+.PHONY: run demo test mutants deps system-packages rust
 
 SEED ?= 0
 
@@ -27,6 +29,12 @@ demo: deps
 
 test: deps
 	cargo test --workspace
+
+# Not part of `test`: every mutant is a rebuild (README, "Mutation testing"; TESTING.md).
+# GROUPS="control steering" runs some; the default is every group but the learner's (rl).
+mutants: deps
+	@command -v cargo-mutants >/dev/null 2>&1 || cargo install cargo-mutants --locked
+	tools/mutants $(GROUPS)
 
 deps: system-packages rust
 

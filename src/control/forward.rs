@@ -165,6 +165,95 @@ mod tests {
         assert!(cmd.turn > 0.0 && cmd.forward < 0.0, "{cmd:?}");
     }
 
+    /// Table 3.2 without the integral (ki = 0), so each command is the formula's exactly.
+    fn proportional(max_forward: f32, max_turn: f32, k0: f32) -> ForwardParams {
+        ForwardParams {
+            k0,
+            max_forward,
+            max_turn,
+            ki_per_s: 0.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_turn_scales_with_vdamax_and_the_speed_with_vdxmax() {
+        let e_n = -10.0f32 / 90.0;
+        for (sense, sign) in [(WalkSense::Forward, 1.0f32), (WalkSense::Backward, -1.0)] {
+            let mut c = ForwardController::new(proportional(0.6, 0.5, 1.0), sense);
+            // Straight at the start: vdxMAX·k0, no turn.
+            assert_eq!(c.command(), WalkCommand::new(sign * 0.6, 0.0, 0.0));
+            let cmd = c.update(Some((-10f32).to_radians()), 1.0 / 30.0);
+            assert!(
+                (cmd.turn - sign * 0.5 * e_n).abs() < 1e-6,
+                "{sense:?}: {cmd:?}"
+            );
+            assert!(
+                (cmd.forward - sign * 0.6 * (1.0 - e_n.abs())).abs() < 1e-6,
+                "{sense:?}: {cmd:?}"
+            );
+            assert_eq!(cmd.strafe, 0.0);
+        }
+        // k0 scales both: twice the gain, twice the turn; the speed stays within vdxMAX.
+        let mut c = ForwardController::new(proportional(0.6, 0.5, 2.0), WalkSense::Forward);
+        let cmd = c.update(Some((-10f32).to_radians()), 1.0 / 30.0);
+        assert!((cmd.turn - 0.5 * 2.0 * e_n).abs() < 1e-6, "{cmd:?}");
+        assert_eq!(cmd.forward, 0.6, "k0·(1 − |eN|) > 1 is clamped to vdxMAX");
+    }
+
+    #[test]
+    fn the_error_is_clamped_to_the_half_field_of_view() {
+        let params = proportional(1.0, 1.0, 1.0);
+        let limit = params.max_error_rad;
+        for sign in [1.0f32, -1.0] {
+            let mut at_limit = ForwardController::new(params, WalkSense::Forward);
+            let mut beyond = ForwardController::new(params, WalkSense::Forward);
+            let a = at_limit.update(Some(sign * limit), 1.0 / 30.0);
+            let b = beyond.update(Some(sign * 3.0 * limit), 1.0 / 30.0);
+            assert_eq!(a, b);
+            let e_n = sign * limit.to_degrees() / 90.0;
+            assert!((a.turn - e_n).abs() < 1e-6 && (a.forward - (1.0 - e_n.abs())).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_integral_accumulates_with_dt_and_stays_within_its_bound() {
+        let params = ForwardParams {
+            ki_per_s: 2.0,
+            integral_limit: 0.1,
+            ..Default::default()
+        };
+        let ex = (-10f32).to_radians();
+        let e_n = -10.0f32 / 90.0;
+        let mut c = ForwardController::new(params, WalkSense::Forward);
+        // ki·eN·dt per update: a longer step integrates more.
+        let one = c.update(Some(ex), 0.1);
+        assert!((one.turn - (e_n + 2.0 * e_n * 0.1)).abs() < 1e-6, "{one:?}");
+        let two = c.update(Some(ex), 0.2);
+        assert!((two.turn - (e_n + 2.0 * e_n * 0.3)).abs() < 1e-6, "{two:?}");
+        // Held at its bound however long the error lasts, on both sides.
+        for _ in 0..100 {
+            c.update(Some(ex), 0.1);
+        }
+        assert!(
+            (c.command().turn - (e_n - 0.1)).abs() < 1e-6,
+            "{:?}",
+            c.command()
+        );
+        for _ in 0..200 {
+            c.update(Some(-ex), 0.1);
+        }
+        assert!(
+            (c.command().turn - (-e_n + 0.1)).abs() < 1e-6,
+            "{:?}",
+            c.command()
+        );
+        // Walking backward the integral's share turns the other way, as the proportional one.
+        let mut b = ForwardController::new(params, WalkSense::Backward);
+        let cmd = b.update(Some(ex), 0.1);
+        assert!((cmd.turn + (e_n + 2.0 * e_n * 0.1)).abs() < 1e-6, "{cmd:?}");
+    }
+
     #[test]
     fn without_a_new_error_the_last_command_holds() {
         let params = ForwardParams {

@@ -189,6 +189,32 @@ mod tests {
     }
 
     #[test]
+    fn the_turn_rate_ramps_to_the_command_at_the_angular_acceleration() {
+        let p = OdometryParams::default();
+        let mut o = WalkOdometry::new(p);
+        // 6 rad/s² for 0.05 s: 0.3 rad/s towards 0.5 × 2.03 rad/s, then there and no further.
+        o.advance(0.05, 0.0, 0.5);
+        assert!((o.turn_rate_rad_per_s() - 0.3).abs() < 1e-9, "{o:?}");
+        o.advance(0.05, 0.0, 0.5);
+        assert!((o.turn_rate_rad_per_s() - 0.6).abs() < 1e-9, "{o:?}");
+        for _ in 0..10 {
+            o.advance(0.05, 0.0, 0.5);
+        }
+        assert!((o.turn_rate_rad_per_s() - 0.5 * p.max_turn_rad_per_s).abs() < 1e-9);
+        // Turning in place walks nowhere.
+        assert_eq!((o.distance_m(), o.speed_m_per_s()), (0.0, 0.0));
+        // A command beyond −1 is the walk's full rate clockwise, reached in time.
+        o.advance(2.0, 0.0, -3.0);
+        assert!(
+            (o.turn_rate_rad_per_s() + p.max_turn_rad_per_s).abs() < 1e-9,
+            "{o:?}"
+        );
+        // And a stop ramps down at the same rate.
+        o.advance(0.1, 0.0, 0.0);
+        assert!((o.turn_rate_rad_per_s() + p.max_turn_rad_per_s - 0.6).abs() < 1e-9);
+    }
+
+    #[test]
     fn backward_walks_count_negative() {
         let mut o = WalkOdometry::new(OdometryParams::default());
         for _ in 0..60 {

@@ -313,6 +313,245 @@ mod tests {
         }
     }
 
+    fn with_ir(o: &Observation, near_mm: f32, far_mm: f32) -> Observation {
+        let mut o = o.clone();
+        o.ir.near_mm = near_mm;
+        o.ir.far_mm = far_mm;
+        o
+    }
+
+    /// A controller in body_follow: the head reached its lead of `target_deg` (clamped).
+    fn following(target_deg: f64, params: TurnParams) -> TurnController {
+        let mut t = TurnController::new(target_deg.to_radians(), params, ViewingPose::turning());
+        let lead = target_deg.clamp(-80.0, 80.0) as f32;
+        t.update(&obs(lead, 12.0), None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::BodyFollow);
+        t
+    }
+
+    fn angles(c: &TurnCommands) -> (f32, f32, f32) {
+        c.head.to_angles_rad()
+    }
+
+    #[test]
+    fn the_depth_is_the_near_ir_then_the_far_ir_then_the_default() {
+        let t = TurnController::new(0.5, TurnParams::default(), ViewingPose::turning());
+        let o = obs(0.0, 12.0);
+        let close = |d: f64, want: f64| (d - want).abs() < 1e-6;
+        // The near IR saw something (below 96 % of its 500 mm maximum).
+        assert!(close(
+            t.depth_m(&with_ir(&o, 300.0, 1500.0)),
+            0.3 - IR_BEHIND_CAMERA_M
+        ));
+        assert!(close(
+            t.depth_m(&with_ir(&o, 470.0, 900.0)),
+            0.47 - IR_BEHIND_CAMERA_M
+        ));
+        // Below its minimum it reads its minimum.
+        assert!(close(
+            t.depth_m(&with_ir(&o, 20.0, 1500.0)),
+            0.05 - IR_BEHIND_CAMERA_M
+        ));
+        // The near IR at its maximum (or broken): the far one, if it saw something.
+        assert!(close(
+            t.depth_m(&with_ir(&o, 490.0, 900.0)),
+            0.9 - IR_BEHIND_CAMERA_M
+        ));
+        assert!(close(
+            t.depth_m(&with_ir(&o, f32::NAN, 900.0)),
+            0.9 - IR_BEHIND_CAMERA_M
+        ));
+        assert!(close(
+            t.depth_m(&with_ir(&o, 500.0, 1400.0)),
+            1.4 - IR_BEHIND_CAMERA_M
+        ));
+        // Both at their maximum: the lab around, the parameter's depth.
+        assert!(close(t.depth_m(&with_ir(&o, 500.0, 1450.0)), 3.0));
+        assert!(close(t.depth_m(&with_ir(&o, 500.0, f32::NAN)), 3.0));
+        let t = TurnController::new(
+            0.5,
+            TurnParams {
+                far_depth_m: 2.0,
+                ..Default::default()
+            },
+            ViewingPose::turning(),
+        );
+        assert!(close(t.depth_m(&with_ir(&o, 500.0, 1500.0)), 2.0));
+    }
+
+    #[test]
+    fn the_rotation_is_the_geometrys_inversion_of_the_image_and_head_motion() {
+        let params = TurnParams::default();
+        let mut t = following(40.0, params);
+        let dt = 1.0 / 30.0;
+        let depth = 0.3 - IR_BEHIND_CAMERA_M;
+        // The head still at 40°: dθ = Δex / K_θ at the IR's depth.
+        let a = with_ir(&obs(40.0, 12.0), 300.0, 1500.0);
+        t.update(&a, Some((0.02, 0.0)), dt);
+        let want = params.geometry.body_rotation_rad(a.head, 0.02, 0.0, depth);
+        assert!(
+            (t.rotation_rad() - want).abs() < 1e-9,
+            "{} {want}",
+            t.rotation_rad()
+        );
+        // The head panned 1° right over the next pair: its part is taken out at the pair's mean
+        // pose.
+        let b = with_ir(&obs(39.0, 12.0), 300.0, 1500.0);
+        t.update(&b, Some((0.02, 0.0)), dt);
+        let mid = HeadAngles {
+            tilt_rad: 0.0,
+            pan_rad: 39.5f32.to_radians(),
+            nod_rad: 12f32.to_radians(),
+        };
+        let d_pan = (b.head.pan_rad - a.head.pan_rad) as f64;
+        let second = params.geometry.body_rotation_rad(mid, 0.02, d_pan, depth);
+        assert!((t.rotation_rad() - want - second).abs() < 1e-9);
+        assert!(
+            second > want,
+            "a head panning right explains less of the scene's motion"
+        );
+    }
+
+    #[test]
+    fn a_refused_pair_extrapolates_the_last_rate_halving_it_and_holds_the_body() {
+        let mut t = following(40.0, TurnParams::default());
+        let dt = 1.0 / 30.0;
+        let c = t.update(&obs(40.0, 12.0), Some((0.02, 0.0)), dt);
+        assert!(c.walk.turn > 0.0);
+        let measured = t.rotation_rad();
+        let rate = measured / dt;
+        let c = t.update(&obs(40.0, 12.0), None, 0.05);
+        assert_eq!(c.walk, WalkCommand::STOP);
+        assert_eq!(t.extrapolated_pairs(), 1);
+        assert!((t.rotation_rad() - measured - rate * 0.05).abs() < 1e-9);
+        let before = t.rotation_rad();
+        t.update(&obs(40.0, 12.0), None, 0.05);
+        assert_eq!(t.extrapolated_pairs(), 2);
+        assert!((t.rotation_rad() - before - 0.5 * rate * 0.05).abs() < 1e-9);
+        // An estimate again: the body turns again, the count stays.
+        let c = t.update(&obs(40.0, 12.0), Some((0.02, 0.0)), dt);
+        assert!(c.walk.turn > 0.0);
+        assert_eq!(t.extrapolated_pairs(), 2);
+    }
+
+    #[test]
+    fn the_nod_counters_the_vertical_image_motion_within_its_range() {
+        let dt = 1.0 / 30.0;
+        let nod0 = ViewingPose::turning().nod_rad;
+        // The scene moved down by 0.01 rad while the nod encoder stayed: nod down by as much.
+        let mut t = following(40.0, TurnParams::default());
+        let c = t.update(&obs(40.0, 12.0), Some((0.0, 0.01)), dt);
+        assert!(
+            (angles(&c).2 - (nod0 - 0.01)).abs() < 1e-4,
+            "{:?}",
+            angles(&c)
+        );
+        // The nod itself moved by as much as the scene did: nothing left to counter.
+        let mut t = following(40.0, TurnParams::default());
+        let moved = obs(40.0, 12.0 + 0.01f32.to_degrees());
+        t.update(&obs(40.0, 12.0), Some((0.0, 0.0)), dt);
+        let c = t.update(&moved, Some((0.0, 0.01)), dt);
+        assert!((angles(&c).2 - nod0).abs() < 1e-4, "{:?}", angles(&c));
+        // Clamped to the joint's range.
+        let mut t = following(40.0, TurnParams::default());
+        let c = t.update(&obs(40.0, 12.0), Some((0.0, 2.0)), dt);
+        assert!(
+            (angles(&c).2 - HEAD_NOD_RANGE_RAD.0).abs() < 1e-4,
+            "{:?}",
+            angles(&c)
+        );
+        // Off: the nod holds the viewing pose.
+        let params = TurnParams {
+            nod_compensation: false,
+            ..Default::default()
+        };
+        let mut t = following(40.0, params);
+        let c = t.update(&obs(40.0, 12.0), Some((0.0, 0.01)), dt);
+        assert!((angles(&c).2 - nod0).abs() < 1e-4, "{:?}", angles(&c));
+    }
+
+    #[test]
+    fn the_head_lead_waits_for_every_joint() {
+        let mut t = TurnController::new(
+            30f64.to_radians(),
+            TurnParams::default(),
+            ViewingPose::turning(),
+        );
+        for (pan, nod, tilt) in [(28.5, 12.0, 0.0), (30.0, 13.5, 0.0), (30.0, 12.0, -1.5)] {
+            let mut o = obs(pan, nod);
+            o.head.tilt_rad = f32::to_radians(tilt);
+            let c = t.update(&o, None, 1.0 / 30.0);
+            assert_eq!(t.phase(), TurnPhase::HeadLead, "{pan} {nod} {tilt}");
+            assert_eq!(c.walk, WalkCommand::STOP);
+            assert!((angles(&c).1 - 30f32.to_radians()).abs() < 1e-4);
+        }
+        let mut o = obs(29.5, 12.5);
+        o.head.tilt_rad = (-0.5f32).to_radians();
+        t.update(&o, None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::BodyFollow);
+    }
+
+    #[test]
+    fn the_body_turns_with_the_pan_at_least_at_the_least_command() {
+        let dt = 1.0 / 30.0;
+        let p = TurnParams::default();
+        // Turn ∝ pan (full speed from 45°): the head holding 22.5° is half speed.
+        let mut t = following(22.5, p);
+        let c = t.update(&obs(22.5, 12.0), Some((0.0, 0.0)), dt);
+        assert!((c.walk.turn - 0.5).abs() < 1e-4, "{:?}", c.walk);
+        assert_eq!((c.walk.forward, c.walk.strafe), (0.0, 0.0));
+        // The last degree: a head nearly centred still turns the body at min_turn, towards the
+        // target, on either side.
+        for target in [1.0, -1.0] {
+            let mut t = following(target, p);
+            let c = t.update(&obs(target as f32, 12.0), Some((0.0, 0.0)), dt);
+            assert!(
+                (c.walk.turn - target as f32 * p.min_turn).abs() < 1e-6,
+                "{:?}",
+                c.walk
+            );
+        }
+    }
+
+    #[test]
+    fn the_pan_target_leads_the_remaining_turn_by_a_frame_of_the_rate() {
+        let dt = 1.0 / 30.0;
+        let mut t = following(40.0, TurnParams::default());
+        let c = t.update(&obs(40.0, 12.0), Some((0.02, 0.0)), dt);
+        let rate = t.rotation_rad() / dt;
+        let want = 40f64.to_radians() - t.rotation_rad() - rate * dt;
+        assert!(
+            (angles(&c).1 as f64 - want).abs() < 1e-4,
+            "{:?} {want}",
+            angles(&c)
+        );
+        // Beyond the clamp the head waits at ±80°.
+        let mut t = following(170.0, TurnParams::default());
+        let c = t.update(&obs(80.0, 12.0), Some((0.0, 0.0)), dt);
+        assert!((angles(&c).1 - 80f32.to_radians()).abs() < 1e-4);
+        let mut t = following(-170.0, TurnParams::default());
+        let c = t.update(&obs(-80.0, 12.0), Some((0.0, 0.0)), dt);
+        assert!((angles(&c).1 + 80f32.to_radians()).abs() < 1e-4);
+    }
+
+    #[test]
+    fn aligned_centres_the_head_and_stays_stopped() {
+        // A target within the tolerance is aligned as soon as the head lead ends.
+        let mut t = TurnController::new(
+            0.2f64.to_radians(),
+            TurnParams::default(),
+            ViewingPose::turning(),
+        );
+        let c = t.update(&obs(0.2, 12.0), None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::Aligned);
+        assert_eq!(c.walk, WalkCommand::STOP);
+        let (_, pan, nod) = angles(&c);
+        assert!(pan.abs() < 1e-6 && (nod - ViewingPose::turning().nod_rad).abs() < 1e-4);
+        let c = t.update(&obs(0.0, 12.0), Some((0.3, 0.1)), 1.0 / 30.0);
+        assert_eq!((t.phase(), c.walk), (TurnPhase::Aligned, WalkCommand::STOP));
+        assert_eq!(t.rotation_rad(), 0.0);
+    }
+
     #[test]
     fn the_head_leads_then_the_body_follows_towards_it() {
         let mut t = TurnController::new(

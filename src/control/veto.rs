@@ -115,4 +115,28 @@ mod tests {
         assert!(vetoed);
         assert_eq!(guarded, WalkCommand::new(0.0, 0.0, 0.2));
     }
+
+    #[test]
+    fn the_threshold_is_strict_and_a_guarded_free_command_passes_unchanged() {
+        let v = CollisionVeto::new(VetoParams {
+            near_threshold_mm: 200.0,
+        });
+        let fwd = WalkCommand::new(0.3, -0.1, 0.2);
+        // "Closer than" the threshold: at it, the way is free.
+        assert!(v.check(&obs(200.0), fwd).is_none());
+        assert_eq!(
+            v.check(&obs(199.5), fwd).map(|x| x.near_mm),
+            Some(199.5),
+            "the reading that vetoed is reported"
+        );
+        assert!(
+            v.check(&obs(180.0), fwd).is_some(),
+            "the threshold is the parameter's"
+        );
+        assert_eq!(v.guard(&obs(250.0), fwd), (fwd, false));
+        assert_eq!(
+            v.guard(&obs(150.0), fwd),
+            (WalkCommand::new(0.0, -0.1, 0.2), true)
+        );
+    }
 }
