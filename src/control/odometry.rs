@@ -189,6 +189,55 @@ mod tests {
     }
 
     #[test]
+    fn each_step_integrates_the_ramp_then_the_hold_exactly() {
+        let p = OdometryParams::default();
+        let mut o = WalkOdometry::new(p);
+        // From rest, 0.1 s at full forward: 0.5 m/s² ramps to 0.05 m/s, a triangle.
+        o.advance(0.1, 1.0, 0.0);
+        assert!((o.speed_m_per_s() - 0.05).abs() < 1e-12, "{o:?}");
+        assert!((o.distance_m() - 0.5 * 0.05 * 0.1).abs() < 1e-12, "{o:?}");
+        // Close to the top speed: the ramp takes 0.02 s of the 0.1, then 0.16 m/s holds.
+        o.advance(0.2, 1.0, 0.0);
+        assert!((o.speed_m_per_s() - 0.15).abs() < 1e-12, "{o:?}");
+        let before = o.distance_m();
+        o.advance(0.1, 1.0, 0.0);
+        assert!((o.speed_m_per_s() - p.max_forward_m_per_s).abs() < 1e-12);
+        let want = 0.5 * (0.15 + 0.16) * 0.02 + 0.16 * 0.08;
+        assert!((o.distance_m() - before - want).abs() < 1e-12, "{o:?}");
+        // Forward and backward have their own top speeds; commands beyond ±1 are clamped.
+        o.advance(10.0, 3.0, 0.0);
+        assert_eq!(o.speed_m_per_s(), p.max_forward_m_per_s);
+        o.advance(10.0, -3.0, 0.0);
+        assert!((o.speed_m_per_s() + p.max_backward_m_per_s).abs() < 1e-12);
+        o.advance(10.0, -0.5, 0.0);
+        assert!((o.speed_m_per_s() + 0.5 * p.max_backward_m_per_s).abs() < 1e-12);
+        // A zero time step changes nothing.
+        let still = o.clone();
+        o.advance(0.0, 1.0, 1.0);
+        assert_eq!(o, still);
+    }
+
+    #[test]
+    fn the_stopping_distance_and_the_stop_decision() {
+        let p = OdometryParams::default();
+        let mut o = WalkOdometry::new(p);
+        o.advance(10.0, 1.0, 0.0);
+        // v²/(2a) at 0.16 m/s and 0.5 m/s²: 2.56 cm.
+        assert!((o.stopping_distance_m() - 0.0256).abs() < 1e-12);
+        let walked = o.distance_m();
+        // Stop when walked + v²/(2a) + v·dt/2 reaches the extent, not a hair before.
+        let dt = 1.0 / 30.0;
+        let reach = walked + o.stopping_distance_m() + 0.5 * o.speed_m_per_s() * dt;
+        assert!(o.should_stop(reach, dt));
+        assert!(!o.should_stop(reach + 1e-9, dt));
+        // Backward counts by magnitude.
+        let mut b = WalkOdometry::new(p);
+        b.advance(10.0, -1.0, 0.0);
+        let reach = b.distance_m().abs() + b.stopping_distance_m() - 0.5 * b.speed_m_per_s() * dt;
+        assert!(b.should_stop(reach, dt) && !b.should_stop(reach + 1e-9, dt));
+    }
+
+    #[test]
     fn the_turn_rate_ramps_to_the_command_at_the_angular_acceleration() {
         let p = OdometryParams::default();
         let mut o = WalkOdometry::new(p);
@@ -221,6 +270,26 @@ mod tests {
             o.advance(1.0 / 30.0, -1.0, 0.0);
         }
         assert!(o.distance_m() < -0.25 && o.speed_m_per_s() < -0.15);
+    }
+
+    #[test]
+    fn a_hold_of_nothing_is_no_hold() {
+        let p = OdometryParams::default();
+        let none = NominalHold {
+            frames: 0,
+            magnitude: 0.0,
+        };
+        let (max, accel, dt) = (p.max_forward_m_per_s, p.accel_m_per_s2, 1.0 / 30.0);
+        assert_eq!(nominal_hold(0.0, max, accel, 0.5, dt), none);
+        assert_eq!(nominal_hold(0.3, max, accel, 0.0, dt), none);
+        assert_eq!(nominal_hold(0.3, max, accel, -0.5, dt), none);
+        assert_eq!(nominal_hold(0.3, max, accel, 0.5, 0.0), none);
+        // The sign of the extent is the caller's: the hold is the same either way.
+        assert_eq!(
+            nominal_hold(-0.3, max, accel, 0.5, dt),
+            nominal_hold(0.3, max, accel, 0.5, dt)
+        );
+        assert!(nominal_hold(0.3, max, accel, 0.5, dt).frames > 0);
     }
 
     #[test]
