@@ -293,6 +293,32 @@ mod tests {
     }
 
     #[test]
+    fn a_hold_is_the_fewest_frames_that_reach_the_extent() {
+        let p = OdometryParams::default();
+        // Half speed (0.08 m/s) for one frame of 0.5 s covers 0.04 m exactly (the ramp, 0.16 s,
+        // fits in it): one frame, at the magnitude asked, not two at a lower one.
+        let extent = p.max_forward_m_per_s / 4.0;
+        let hold = nominal_hold(extent, p.max_forward_m_per_s, p.accel_m_per_s2, 0.5, 0.5);
+        assert_eq!(
+            hold,
+            NominalHold {
+                frames: 1,
+                magnitude: 0.5
+            }
+        );
+        // A hair more needs a second frame, at a magnitude lowered to cover it exactly.
+        let hold = nominal_hold(
+            extent * 1.01,
+            p.max_forward_m_per_s,
+            p.accel_m_per_s2,
+            0.5,
+            0.5,
+        );
+        assert_eq!(hold.frames, 2);
+        assert!((hold.magnitude - 0.2525).abs() < 1e-6, "{hold:?}");
+    }
+
+    #[test]
     fn nominal_holds_cover_the_extent_exactly() {
         let p = OdometryParams::default();
         let dt = 1.0 / 30.0;

@@ -365,6 +365,14 @@ mod tests {
             t.depth_m(&with_ir(&o, 500.0, 1400.0)),
             1.4 - IR_BEHIND_CAMERA_M
         ));
+        // "Below 96 % of the maximum" is strict: at the edge a reading counts as the maximum.
+        let near_edge = 0.96 * IR_NEAR_RANGE_MM.1;
+        let far_edge = 0.96 * IR_FAR_RANGE_MM.1;
+        assert!(close(
+            t.depth_m(&with_ir(&o, near_edge, 900.0)),
+            0.9 - IR_BEHIND_CAMERA_M
+        ));
+        assert!(close(t.depth_m(&with_ir(&o, near_edge, far_edge)), 3.0));
         // Both at their maximum: the lab around, the parameter's depth.
         assert!(close(t.depth_m(&with_ir(&o, 500.0, 1450.0)), 3.0));
         assert!(close(t.depth_m(&with_ir(&o, 500.0, f32::NAN)), 3.0));
