@@ -500,6 +500,40 @@ mod tests {
     }
 
     #[test]
+    fn settled_means_strictly_within_the_tolerance() {
+        // Binary fractions, so that each joint's distance to its target is exactly 0.125 rad.
+        let params = TurnParams {
+            head_settled_rad: 0.125,
+            ..Default::default()
+        };
+        let pose = ViewingPose {
+            tilt_rad: 0.0,
+            nod_rad: 0.25,
+        };
+        let at = |tilt_rad: f32, pan_rad: f32, nod_rad: f32| {
+            let mut o = obs(0.0, 0.0);
+            o.head = HeadAngles {
+                tilt_rad,
+                pan_rad,
+                nod_rad,
+            };
+            o
+        };
+        for o in [
+            at(0.0, 0.625, 0.25),
+            at(0.0, 0.5, 0.375),
+            at(-0.125, 0.5, 0.25),
+        ] {
+            let mut t = TurnController::new(0.5, params, pose);
+            t.update(&o, None, 1.0 / 30.0);
+            assert_eq!(t.phase(), TurnPhase::HeadLead, "{:?}", o.head);
+        }
+        let mut t = TurnController::new(0.5, params, pose);
+        t.update(&at(-0.0625, 0.5625, 0.3125), None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::BodyFollow);
+    }
+
+    #[test]
     fn the_body_turns_with_the_pan_at_least_at_the_least_command() {
         let dt = 1.0 / 30.0;
         let p = TurnParams::default();
