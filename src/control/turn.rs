@@ -393,10 +393,20 @@ mod tests {
         let mut t = following(40.0, params);
         let dt = 1.0 / 30.0;
         let depth = 0.3 - IR_BEHIND_CAMERA_M;
-        // The head still at 40°: dθ = Δex / K_θ at the IR's depth.
-        let a = with_ir(&obs(40.0, 12.0), 300.0, 1500.0);
+        // The head still at 40° (the neck tilted down from the lead's 0 to −0.2 rad): dθ = Δex
+        // / K_θ at the IR's depth, at the pair's mean pose.
+        let tilted = |pan_deg: f32| {
+            let mut o = with_ir(&obs(pan_deg, 12.0), 300.0, 1500.0);
+            o.head.tilt_rad = -0.2;
+            o
+        };
+        let a = tilted(40.0);
         t.update(&a, Some((0.02, 0.0)), dt);
-        let want = params.geometry.body_rotation_rad(a.head, 0.02, 0.0, depth);
+        let mid_a = HeadAngles {
+            tilt_rad: -0.1,
+            ..a.head
+        };
+        let want = params.geometry.body_rotation_rad(mid_a, 0.02, 0.0, depth);
         assert!(
             (t.rotation_rad() - want).abs() < 1e-9,
             "{} {want}",
@@ -404,11 +414,11 @@ mod tests {
         );
         // The head panned 1° right over the next pair: its part is taken out at the pair's mean
         // pose.
-        let b = with_ir(&obs(39.0, 12.0), 300.0, 1500.0);
+        let b = tilted(39.0);
         t.update(&b, Some((0.02, 0.0)), dt);
         let mid = HeadAngles {
-            tilt_rad: 0.0,
-            pan_rad: 39.5f32.to_radians(),
+            tilt_rad: -0.2,
+            pan_rad: 0.5 * (a.head.pan_rad + b.head.pan_rad),
             nod_rad: 12f32.to_radians(),
         };
         let d_pan = (b.head.pan_rad - a.head.pan_rad) as f64;
@@ -426,8 +436,10 @@ mod tests {
         let dt = 1.0 / 30.0;
         let c = t.update(&obs(40.0, 12.0), Some((0.02, 0.0)), dt);
         assert!(c.walk.turn > 0.0);
+        let rate = t.rotation_rad() / dt;
+        // A pair with no time between its frames measures a rotation, not a rate.
+        t.update(&obs(40.0, 12.0), Some((0.01, 0.0)), 0.0);
         let measured = t.rotation_rad();
-        let rate = measured / dt;
         let c = t.update(&obs(40.0, 12.0), None, 0.05);
         assert_eq!(c.walk, WalkCommand::STOP);
         assert_eq!(t.extrapolated_pairs(), 1);
@@ -530,6 +542,14 @@ mod tests {
         }
         let mut t = TurnController::new(0.5, params, pose);
         t.update(&at(-0.0625, 0.5625, 0.3125), None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::BodyFollow);
+        // A pose with the neck tilted: the tilt is measured from it.
+        let leaning = ViewingPose {
+            tilt_rad: -0.25,
+            nod_rad: 0.25,
+        };
+        let mut t = TurnController::new(0.5, params, leaning);
+        t.update(&at(-0.25, 0.5, 0.25), None, 1.0 / 30.0);
         assert_eq!(t.phase(), TurnPhase::BodyFollow);
     }
 
