@@ -612,6 +612,17 @@ mod tests {
         let c = t.update(&obs(0.0, 12.0), Some((0.3, 0.1)), 1.0 / 30.0);
         assert_eq!((t.phase(), c.walk), (TurnPhase::Aligned, WalkCommand::STOP));
         assert_eq!(t.rotation_rad(), 0.0);
+        // Aligned means strictly within the tolerance: a target exactly at it is still turned.
+        let params = TurnParams {
+            tolerance_rad: 0.125,
+            ..Default::default()
+        };
+        let mut t = TurnController::new(0.125, params, ViewingPose::turning());
+        let mut o = obs(0.0, 12.0);
+        o.head.pan_rad = 0.125;
+        let c = t.update(&o, None, 1.0 / 30.0);
+        assert_eq!(t.phase(), TurnPhase::BodyFollow);
+        assert!(c.walk.turn > 0.0);
     }
 
     #[test]
