@@ -7,6 +7,8 @@
 #                      package aibo_nav (built from python/ by maturin) and Gymnasium
 #   make python-test   that, with pytest and Ray, then runs the Python suite (python/tests)
 #                      against the cargo-built `aibo-nav` (VENV=DIR for another venv)
+#   make mutants  mutation testing of the estimators and controllers (tools/mutants; hours on
+#              two cores, not part of make test; needs `cargo install cargo-mutants --locked`)
 # They install what they need on a fresh Debian/Ubuntu machine (run as root).
 
 SHELL := /bin/bash
@@ -19,7 +21,7 @@ VENV ?= .venv
 PYTHON ?= python3
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),$(CURDIR)/target)
 
-.PHONY: run demo test python python-test deps system-packages rust
+.PHONY: run demo test python python-test mutants deps system-packages rust
 
 SEED ?= 0
 
@@ -50,6 +52,12 @@ python-test: PYTHON_EXTRAS = [test]
 python-test: python
 	cargo test --no-run --test learning_shard_merge
 	AIBO_NAV_BIN=$(TARGET_DIR)/debug/aibo-nav $(VENV)/bin/python -m pytest -q python/tests
+
+# Not part of `test`: every mutant is a rebuild (README, "Mutation testing"; TESTING.md).
+# GROUPS="control steering" runs some; the default is every group but the learner's (rl).
+mutants: deps
+	@command -v cargo-mutants >/dev/null 2>&1 || cargo install cargo-mutants --locked
+	tools/mutants $(GROUPS)
 
 deps: system-packages rust
 
