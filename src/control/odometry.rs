@@ -230,6 +230,14 @@ mod tests {
         let reach = walked + o.stopping_distance_m() + 0.5 * o.speed_m_per_s() * dt;
         assert!(o.should_stop(reach, dt));
         assert!(!o.should_stop(reach + 1e-9, dt));
+        // v²/(2a) with another acceleration limit (at the default 0.5 m/s², 2a = 1).
+        let slow = OdometryParams {
+            accel_m_per_s2: 0.2,
+            ..p
+        };
+        let mut s = WalkOdometry::new(slow);
+        s.advance(10.0, 1.0, 0.0);
+        assert!((s.stopping_distance_m() - 0.0256 / 0.4).abs() < 1e-12);
         // Backward counts by magnitude.
         let mut b = WalkOdometry::new(p);
         b.advance(10.0, -1.0, 0.0);
