@@ -231,6 +231,138 @@ fn median(values: &mut [f32]) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vision::Keypoint;
+
+    /// Features at `points`, keypoint k with the k-th unit descriptor: only keypoints of the
+    /// same index match (distance 0, every other √2, beyond the window's distance cap).
+    fn features(points: &[[f32; 2]]) -> Features {
+        let n = points.len();
+        assert!(n <= 64);
+        let mut descriptors = vec![0.0; n * 64];
+        for k in 0..n {
+            descriptors[k * 64 + k] = 1.0;
+        }
+        Features {
+            width: 208,
+            height: 160,
+            keypoints: points
+                .iter()
+                .map(|&[x, y]| Keypoint {
+                    x,
+                    y,
+                    scale: 2.0,
+                    orientation_rad: 0.0,
+                    response: 1.0,
+                    laplacian_sign: 1,
+                    octave: 0,
+                })
+                .collect(),
+            descriptors,
+            descriptor_len: 64,
+        }
+    }
+
+    /// A pair whose keypoint k moves by `motions[k]` (pixels, image coordinates), and the
+    /// correspondences k ↔ k.
+    fn pair(motions: &[[f32; 2]]) -> (Features, Features, Vec<Correspondence>) {
+        let a: Vec<[f32; 2]> = (0..motions.len())
+            .map(|k| [30.0 + 37.0 * (k % 4) as f32, 30.0 + 29.0 * (k / 4) as f32])
+            .collect();
+        let b: Vec<[f32; 2]> = a
+            .iter()
+            .zip(motions)
+            .map(|(p, m)| [p[0] + m[0], p[1] + m[1]])
+            .collect();
+        let c = (0..motions.len() as u32)
+            .map(|k| Correspondence {
+                a: k,
+                b: k,
+                dist2: 0.0,
+            })
+            .collect();
+        (features(&a), features(&b), c)
+    }
+
+    fn steer(motions: &[[f32; 2]], params: &SteeringParams) -> Result<Steering, SteeringRefusal> {
+        let (fa, fb, c) = pair(motions);
+        let camera = CameraIntrinsics::default();
+        estimate(
+            &fa,
+            &fb,
+            &c,
+            &CorrespondenceParams::default(),
+            &camera,
+            params,
+        )
+    }
+
+    /// A motion of `len` px at `angle` rad, counter-clockwise on screen.
+    fn at(angle: f32, len: f32) -> [f32; 2] {
+        [len * angle.cos(), -len * angle.sin()]
+    }
+
+    #[test]
+    fn fewer_vectors_than_the_minimum_are_refused_and_the_minimum_is_enough() {
+        let p = SteeringParams::default();
+        let shift = [5.0, -2.0];
+        assert_eq!(
+            steer(&[shift; 2], &p),
+            Err(SteeringRefusal::TooFewVectors { vectors: 2, min: 3 })
+        );
+        let s = steer(&[shift; 3], &p).unwrap();
+        assert!(
+            (s.dx_px - 5.0).abs() < 1e-5 && (s.dy_px + 2.0).abs() < 1e-5,
+            "{s:?}"
+        );
+        // angle = atan2(−dy, dx): up and to the right on screen.
+        assert!((s.angle_rad - 2f32.atan2(5.0)).abs() < 1e-5, "{s:?}");
+        assert!((s.magnitude_px - 29f32.sqrt()).abs() < 1e-5);
+        assert_eq!((s.confidence, s.inliers.len()), (1.0, 3));
+        // The scene moved right: Δex > 0, and up: Δey < 0. The angles' changes differ a little
+        // across the image (atan): the median is one of them, near the mean.
+        assert!(s.delta_ex_rad > 0.0 && s.delta_ey_rad < 0.0, "{s:?}");
+        let near = |m: f32, mean: f32| (m - mean).abs() < 0.05 * mean.abs();
+        assert!(near(s.median_delta_ex_rad, s.delta_ex_rad), "{s:?}");
+        assert!(near(s.median_delta_ey_rad, s.delta_ey_rad), "{s:?}");
+    }
+
+    #[test]
+    fn a_dominant_bin_of_exactly_min_confidence_counts_and_ties_go_to_the_lower_bin() {
+        let p = SteeringParams::default();
+        // Five vectors in five bins (of 25): each bin holds 1/5, exactly min_confidence.
+        let angles = [0.1f32, 1.4, 2.7, 4.0, 5.3];
+        let motions: Vec<[f32; 2]> = angles.iter().map(|&a| at(a, 5.0)).collect();
+        let s = steer(&motions, &p).unwrap();
+        assert_eq!(s.confidence, 0.2);
+        // The tie goes to the lowest bin, [0, 0.25): only the vector at 0.1 rad is similar.
+        assert_eq!(s.inliers.len(), 1, "{s:?}");
+        assert!((s.angle_rad - 0.1).abs() < 1e-4, "{s:?}");
+        // A sixth bin: 1/6 of the vectors in the fullest, below the minimum.
+        let mut six = motions.clone();
+        six.push(at(3.3, 5.0));
+        match steer(&six, &p) {
+            Err(SteeringRefusal::NoDominantAngle { confidence, min }) => {
+                assert!((confidence - 1.0 / 6.0).abs() < 1e-6 && min == 0.2)
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn angles_wrap_around_the_circle() {
+        let p = SteeringParams::default();
+        // Just below and just above the +u axis: bins 24 and 0, similar across the wrap.
+        let motions = [at(-0.05, 5.0), at(-0.05, 5.0), at(0.05, 5.0), at(2.0, 5.0)];
+        let s = steer(&motions, &p).unwrap();
+        assert_eq!(s.confidence, 0.5, "{s:?}");
+        assert_eq!(s.inliers.len(), 3, "{s:?}");
+        assert!(s.angle_rad.abs() < 0.05 && s.dy_px.abs() < 0.2, "{s:?}");
+        // Pointing left, the angles ±π meet in the middle bin's neighbours.
+        let left = [at(3.1, 5.0), at(-3.1, 5.0), at(3.12, 5.0)];
+        let s = steer(&left, &p).unwrap();
+        assert_eq!(s.inliers.len(), 3, "{s:?}");
+        assert!((s.dx_px + 5.0).abs() < 0.01, "{s:?}");
+    }
 
     #[test]
     fn the_median_ignores_a_minority_of_far_matches() {
