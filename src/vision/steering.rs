@@ -357,6 +357,11 @@ mod tests {
         assert_eq!(s.confidence, 0.5, "{s:?}");
         assert_eq!(s.inliers.len(), 3, "{s:?}");
         assert!(s.angle_rad.abs() < 0.05 && s.dy_px.abs() < 0.2, "{s:?}");
+        // An angle of exactly 0 is in the first bin, not the last: here it breaks the tie
+        // between the first (0 and 0.1 rad) and the last (−0.08 rad twice).
+        let zero = [at(0.0, 5.0), at(0.1, 5.0), at(-0.08, 5.0), at(-0.08, 5.0)];
+        let s = steer(&zero, &p).unwrap();
+        assert_eq!((s.confidence, s.inliers.len()), (0.5, 4), "{s:?}");
         // Pointing left, the angles ±π meet in the middle bin's neighbours.
         let left = [at(3.1, 5.0), at(-3.1, 5.0), at(3.12, 5.0)];
         let s = steer(&left, &p).unwrap();
