@@ -336,11 +336,19 @@ fn report_markdown(c: &ReportContext<'_>) -> String {
             );
             continue;
         };
-        let criterion = d
-            .json
-            .get("criterion")
-            .and_then(Value::as_str)
-            .unwrap_or(t.criterion);
+        let criterion = match d.json.get("criterion") {
+            Some(Value::String(c)) => c.clone(),
+            Some(Value::Object(fields)) => format!(
+                "{} — {}",
+                t.criterion,
+                fields
+                    .iter()
+                    .map(|(k, v)| format!("`{k}` = {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            _ => t.criterion.to_string(),
+        };
         s += &format!("**Criterion:** {criterion}\n\n");
         s += &format!(
             "**Ours** (`{}`, [{}.json]({}.json)):\n\n{}\n",
