@@ -81,11 +81,16 @@ impl Size {
             }
             Size::Quick => {
                 "`--quick`: every experiment's quick size (forward-control 10 runs per mode, \
-                 turn-control 5 per angle and mode, 20–25 pairs; 100 pairs for Table 4.1)"
+                 turn-control 5 per angle and mode, 20–25 pairs, 25 and 50 words; learning: \
+                 `robust` and `random`, 4 closed-loop runs each on the T-maze, 10 fresh \
+                 episodes per run). The learning dominates: up to 8 × 2,000 actions"
             }
             Size::Full => {
                 "`--full`: the thesis's run counts (forward-control 50 runs per mode, \
-                 turn-control 20 per angle and mode, 80 and 125 pairs, 100 for Table 4.1)"
+                 turn-control 20 per angle and mode, 80 and 125 pairs, 100 for Table 4.1, \
+                 25–200 words; learning: presets 1, 2, 3, `robust` and the three baselines, 10 \
+                 closed-loop runs each in both worlds, 20 fresh episodes per run: up to 140 × \
+                 2,000 actions, about 28 hours of one core at 0.36 s an action)"
             }
         }
     }
