@@ -166,3 +166,150 @@ fn a_fixed_bias_keeps_the_policy_uniform_on_average_over_centred_features() {
         assert!(mean.abs() < 1e-9, "action {k}'s mean preference {mean}");
     }
 }
+
+/// φ or ψ with a zero inserted after each block of `n`.
+fn padded(v: &DVector<f64>, n: usize) -> DVector<f64> {
+    let mut out = Vec::new();
+    for block in v.as_slice().chunks(n) {
+        out.extend_from_slice(block);
+        out.push(0.0);
+    }
+    DVector::from_vec(out)
+}
+
+#[test]
+fn a_grown_critic_equals_one_that_always_had_the_feature_at_zero() {
+    let basis = RbfBasis::from_visited(&states(50, 4), 5);
+    let policy = SoftmaxPolicy::new(basis).with_floor(0.2);
+    let n = policy.basis.len();
+    let params = NacParams {
+        step: StepRule::Kl,
+        ..NacParams::thesis(0.5, 0.95, 0.05)
+    };
+    let mut small = Nac::new(params, n, policy.parameter_len()).with_action_blocks(ACTIONS);
+    let mut big = Nac::new(params, n + 1, ACTIONS * (n + 1)).with_action_blocks(ACTIONS);
+    let s = states(30, 5);
+    for (t, x) in s.windows(2).enumerate() {
+        let (f, f2) = (policy.basis.features(&x[0]), policy.basis.features(&x[1]));
+        let psi = policy.score(&f, t % ACTIONS);
+        let r = 0.1 * t as f64 - 1.0;
+        small.observe(&f, &psi, r, Some(&f2));
+        big.observe(&padded(&f, n), &padded(&psi, n), r, Some(&padded(&f2, n)));
+        if t == 10 {
+            small.w_prev = Some((0..small.advantage_len).map(|i| i as f64).collect());
+            big.w_prev = Some(
+                padded(&DVector::from_vec(small.w_prev.clone().unwrap()), n)
+                    .as_slice()
+                    .to_vec(),
+            );
+        }
+    }
+    small.insert_feature();
+    assert_eq!(
+        (small.value_len, small.advantage_len),
+        (n + 1, ACTIONS * (n + 1))
+    );
+    assert_eq!(small.a, big.a);
+    assert_eq!(
+        (&small.b, &small.z, &small.w_prev),
+        (&big.b, &big.z, &big.w_prev)
+    );
+    assert_eq!(small.fisher, big.fisher);
+    // And it keeps learning: the next sample lands where the big critic's does.
+    let mut grown = policy.clone();
+    grown.add_centre(s[29].clone());
+    let (f, f2) = (grown.basis.features(&s[3]), grown.basis.features(&s[29]));
+    let psi = grown.score(&f, 1);
+    small.observe(&f, &psi, 0.5, Some(&f2));
+    big.observe(&f, &psi, 0.5, Some(&f2));
+    assert_eq!(small.a, big.a);
+}
+
+#[test]
+fn a_new_centre_leaves_the_policy_unchanged_and_covers_its_state() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let s = states(60, 7);
+    let mut policy = SoftmaxPolicy::new(RbfBasis::from_visited(&s[..30], 4));
+    policy.theta = (0..policy.parameter_len())
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    let before: Vec<[f64; ACTIONS]> = s
+        .iter()
+        .map(|x| policy.probabilities(&policy.basis.features(x)))
+        .collect();
+    let n = policy.basis.len();
+    let far = vec![9.0; 6];
+    assert!(
+        policy.basis.kernels(&far).all(|g| g < 1e-6),
+        "no kernel covers it"
+    );
+    policy.add_centre(far.clone());
+    assert_eq!(policy.parameter_len(), ACTIONS * (n + 1));
+    assert!((policy.basis.kernels(&far).last().unwrap() - 1.0).abs() < 1e-12);
+    for (x, p) in s.iter().zip(&before) {
+        assert_eq!(&policy.probabilities(&policy.basis.features(x)), p);
+    }
+}
+
+#[test]
+fn a_growing_learner_adds_a_kernel_for_a_new_view_and_stops_at_its_limit() {
+    use aibo_nav::rl::{AgentObs, Learner, NacAgent, Transition, preset};
+    let config = preset("robust:warmup=10,d=3,grow=5,novelty=0.3").unwrap();
+    assert_eq!((config.grow, config.novelty), (5, 0.3));
+    assert_eq!(
+        preset("robust:grow=4").unwrap().novelty,
+        aibo_nav::rl::DEFAULT_NOVELTY
+    );
+    assert!(preset("robust:grow=2.5").is_none() && preset("robust:novelty=1").is_none());
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut learner = Learner::Nac(Box::new(NacAgent::new(config, 6, &mut rng)));
+    let near = states(12, 9);
+    let mut far: Vec<Vec<f32>> = Vec::new();
+    for k in 0..6 {
+        far.push((0..6).map(|i| if i == k { 40.0 } else { 0.0 }).collect());
+    }
+    let kernels = |l: &Learner| match l {
+        Learner::Nac(a) => a.policy.as_ref().map(|p| p.basis.centres.len()),
+        _ => None,
+    };
+    let as32 = |x: &Vec<f64>| x.iter().map(|&v| v as f32).collect::<Vec<f32>>();
+    let step = |l: &mut Learner, a: &[f32], b: &[f32]| {
+        l.learn(
+            Transition {
+                obs: AgentObs {
+                    state: a,
+                    truth: None,
+                },
+                action: 0,
+                reward: -0.1,
+                next: AgentObs {
+                    state: b,
+                    truth: None,
+                },
+                terminated: false,
+                truncated: false,
+            },
+            0.5,
+            0.5,
+        );
+    };
+    for w in near.windows(2).take(10) {
+        step(&mut learner, &as32(&w[0]), &as32(&w[1]));
+    }
+    assert_eq!(kernels(&learner), Some(3), "the warm-up placed d centres");
+    // A view like the warm-up's adds nothing; a view far from every centre adds one.
+    step(&mut learner, &as32(&near[10]), &as32(&near[11]));
+    assert_eq!(kernels(&learner), Some(3));
+    step(&mut learner, &as32(&near[11]), &far[0]);
+    assert_eq!(kernels(&learner), Some(4));
+    for k in 1..6 {
+        step(&mut learner, &far[k - 1], &far[k]);
+    }
+    assert_eq!(kernels(&learner), Some(5), "never beyond `grow`");
+    if let Learner::Nac(a) = &learner {
+        let c = a.critic.as_ref().unwrap();
+        assert_eq!(c.value_len, 6);
+        assert_eq!(c.advantage_len, ACTIONS * 6);
+        assert!(c.a.iter().chain(&c.b).all(|v| v.is_finite()));
+    }
+}

@@ -86,6 +86,17 @@ pub struct NacConfig {
     /// The policy's exploration floor ε (`SoftmaxPolicy::floor`; 0: the plain softmax).
     #[serde(default)]
     pub floor: f64,
+    /// Kernels grown online (0: off): a state whose strongest kernel is below `novelty`
+    /// becomes a new centre, up to `grow` kernels in all; θ and the critic's statistics gain
+    /// zero coordinates for it (see [`SoftmaxPolicy::add_centre`], [`Nac::insert_feature`]).
+    /// Visited centres are chosen from the first actions' states, which in closed loop never
+    /// reach the junction: its views then have no kernel, their features vanish and the policy
+    /// there is the bias alone, the action that pays elsewhere (FORWARD into the wall).
+    #[serde(default)]
+    pub grow: usize,
+    /// The strongest kernel's activation below which a state is new (with `grow`).
+    #[serde(default)]
+    pub novelty: f64,
 }
 
 /// A transition kept for later (the warm-up of [`BasisKind::Visited`]).
@@ -112,6 +123,9 @@ pub struct NacAgent {
     pub converged_updates: u32,
     /// Forced updates.
     pub forced_updates: u32,
+    /// Kernels added online (`NacConfig::grow`).
+    #[serde(default)]
+    pub grown: u32,
 }
 
 fn to_f64(state: &[f32]) -> Vec<f64> {
@@ -132,6 +146,7 @@ impl NacAgent {
             warmup: Vec::new(),
             converged_updates: 0,
             forced_updates: 0,
+            grown: 0,
         };
         match config.basis {
             BasisKind::Random { d, sigma } => {
@@ -165,7 +180,31 @@ impl NacAgent {
         }
     }
 
+    /// Adds `x` as a kernel centre where no kernel covers it (see `NacConfig::grow`).
+    fn grow_at(&mut self, x: &[f64]) {
+        let (grow, novelty) = (self.config.grow, self.config.novelty);
+        let (Some(policy), Some(critic)) = (self.policy.as_mut(), self.critic.as_mut()) else {
+            return;
+        };
+        if grow == 0 || policy.basis.centres.len() >= grow || policy.basis.centres.is_empty() {
+            return;
+        }
+        let strongest = policy
+            .basis
+            .kernels(x)
+            .fold(0.0f64, |m, g| if g > m { g } else { m });
+        if strongest < novelty {
+            policy.add_centre(x.to_vec());
+            critic.insert_feature();
+            self.grown += 1;
+        }
+    }
+
     fn feed(&mut self, t: &StoredTransition) -> Option<UpdateReason> {
+        self.grow_at(&t.state);
+        if !t.terminated {
+            self.grow_at(&t.next);
+        }
         let (policy, critic) = (self.policy.as_mut()?, self.critic.as_mut()?);
         let f = policy.basis.features(&t.state);
         let psi = policy.score(&f, t.action);

@@ -33,7 +33,7 @@ pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
 pub use policy::{
     ACTIONS, Projection, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance,
 };
-pub use presets::{PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};
+pub use presets::{DEFAULT_NOVELTY, PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};
 pub use training::{
     ExperimentResult, LEARNED_STREAK, LEFT_STREAK, LOG_HEADER, LearnerKind, MAX_EXPERIMENTS,
     MAX_ITERATIONS, Progress, RunIdentity, RunOutcome, RunReport, RunState, TrainError,

@@ -196,6 +196,49 @@ impl Nac {
         w
     }
 
+    /// Makes room for a new last feature of φ (the value basis) and of each of the
+    /// `action_blocks` blocks of ψ (a kernel added to a softmax policy): every statistic gains
+    /// zero rows and columns there, which is what it would hold had the feature been 0 in every
+    /// sample so far. Panics unless ψ is `action_blocks` blocks of φ's length.
+    pub fn insert_feature(&mut self) {
+        let (n, k) = (self.value_len, self.action_blocks.max(1));
+        assert_eq!(self.advantage_len, k * n, "ψ is {k} blocks of φ's length");
+        // Old coordinate → new: the value block then each action block gains one at its end.
+        let map = |i: usize| if i < n { i } else { i + 1 + (i - n) / n };
+        let amap = |i: usize| i + i / n;
+        let (old, new) = (self.dim(), self.dim() + 1 + k);
+        let mut a = vec![0.0; new * new];
+        for i in 0..old {
+            for j in 0..old {
+                a[map(i) * new + map(j)] = self.a[i * old + j];
+            }
+        }
+        let grow = |v: &[f64], m: &dyn Fn(usize) -> usize, len: usize| {
+            let mut out = vec![0.0; len];
+            for (i, x) in v.iter().enumerate() {
+                out[m(i)] = *x;
+            }
+            out
+        };
+        self.a = a;
+        self.b = grow(&self.b, &map, new);
+        self.z = grow(&self.z, &map, new);
+        let m_new = k * (n + 1);
+        self.w_prev = self.w_prev.as_ref().map(|w| grow(w, &amap, m_new));
+        if !self.fisher.is_empty() {
+            let m = self.advantage_len;
+            let mut f = vec![0.0; m_new * m_new];
+            for i in 0..m {
+                for j in 0..m {
+                    f[amap(i) * m_new + amap(j)] = self.fisher[i * m + j];
+                }
+            }
+            self.fisher = f;
+        }
+        self.value_len = n + 1;
+        self.advantage_len = m_new;
+    }
+
     /// The critic's dimension n.
     pub fn dim(&self) -> usize {
         self.value_len + self.advantage_len

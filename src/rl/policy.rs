@@ -212,6 +212,13 @@ impl RbfBasis {
         }
     }
 
+    /// The kernels' activations G_i(x), in centre order.
+    pub fn kernels<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        self.centres
+            .iter()
+            .map(move |c| (-squared_distance(x, c) / self.sigma).exp())
+    }
+
     /// Length of f(x): the bias, the linear part and the kernels.
     pub fn len(&self) -> usize {
         1 + self.linear + self.projection.as_ref().map_or(0, Projection::len) + self.centres.len()
@@ -237,8 +244,8 @@ impl RbfBasis {
             }
             k0 += p.len();
         }
-        for (i, c) in self.centres.iter().enumerate() {
-            f[k0 + i] = (-squared_distance(x, c) / self.sigma).exp();
+        for (i, g) in self.kernels(x).enumerate() {
+            f[k0 + i] = g;
         }
         f
     }
@@ -371,6 +378,19 @@ impl SoftmaxPolicy {
     /// The most probable action (ties to the lowest number).
     pub fn greedy(&self, f: &DVector<f64>) -> usize {
         argmax(&self.preferences(f))
+    }
+
+    /// A new kernel at `centre`, last in f(x), with weight 0 for every action: the policy is
+    /// unchanged wherever the new kernel is 0, and each action's block of θ grows by one.
+    pub fn add_centre(&mut self, centre: Vec<f64>) {
+        let n = self.basis.len();
+        let mut theta = Vec::with_capacity(ACTIONS * (n + 1));
+        for block in self.theta.chunks(n) {
+            theta.extend_from_slice(block);
+            theta.push(0.0);
+        }
+        self.theta = theta;
+        self.basis.centres.push(centre);
     }
 
     /// θ ← θ + step (the bias weights left at 0 when fixed).

@@ -40,13 +40,18 @@ pub const THESIS_KERNELS: usize = 20;
 /// The thesis's σ = 0.75·√2 = 1.06 (§3.5).
 pub const THESIS_SIGMA: f64 = 1.06;
 
+/// The strongest kernel's activation below which `grow` adds a state as a centre, unless
+/// `novelty` says otherwise: e^(−1), a state farther from every centre than the median spacing
+/// of the visited centres (σ's median heuristic).
+pub const DEFAULT_NOVELTY: f64 = 0.367_879_441_171_442_33;
+
 /// The preset names, in order.
 pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 
 /// The configuration of `NAME[:KEY=VALUE,…]`: a preset (`1`, `2`, `3`, `robust`) with
 /// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
 /// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
-/// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed)
+/// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) and `novelty` (the activation below which a state is new)
 /// and `sigma` (random centres). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
@@ -95,6 +100,13 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
                 }
             }
             "floor" => c.floor = x.filter(|x| (0.0..1.0).contains(x))?,
+            "grow" => {
+                c.grow = x.filter(|x| *x >= 0.0 && x.fract() == 0.0)? as usize;
+                if c.novelty == 0.0 {
+                    c.novelty = DEFAULT_NOVELTY;
+                }
+            }
+            "novelty" => c.novelty = x.filter(|x| *x > 0.0 && *x < 1.0)?,
             "bias" => match (&mut c.basis, v) {
                 (BasisKind::Principal { bias, .. }, "0" | "1") => *bias = v == "1",
                 _ => return None,
@@ -149,6 +161,8 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             sigma: THESIS_SIGMA,
         },
         floor: 0.0,
+        grow: 0,
+        novelty: 0.0,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -171,6 +185,8 @@ fn base_preset(name: &str) -> Option<NacConfig> {
                 warmup_actions: 40,
             },
             floor: 0.2,
+            grow: 0,
+            novelty: 0.0,
         },
         _ => return None,
     })
