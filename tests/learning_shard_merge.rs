@@ -194,3 +194,37 @@ fn bad_slices_and_empty_folders_are_refused_with_the_reason() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn fresh_episodes_are_kept_per_run_and_not_redone_on_a_resumed_experiment() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("grid");
+    ok(&learning(&GRID, &dir), "the first run");
+    let records = files_named(&dir, "fresh.json");
+    assert_eq!(records.len(), 2, "one record per run: {records:?}");
+    // Mark every kept episode a success: a resumed experiment that reads its records (and
+    // does not play the episodes again) reports 100 %.
+    for r in &records {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r).unwrap()).unwrap();
+        assert_eq!(v["goals"].as_array().unwrap().len(), 1, "{}", r.display());
+        v["goals"] = serde_json::json!([true]);
+        std::fs::write(r, v.to_string()).unwrap();
+    }
+    let o = learning(&GRID, &dir);
+    ok(&o, "the resumed run");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for group in ["configs", "baselines"] {
+        assert_eq!(v[group][0]["fresh_success_rate"], 1.0, "{group}: {v}");
+    }
+    // More episodes asked for: the kept one stays, the new one is played and added.
+    let mut more = GRID;
+    more[4] = "2";
+    ok(&learning(&more, &dir), "two fresh episodes");
+    for r in &records {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r).unwrap()).unwrap();
+        let goals = v["goals"].as_array().unwrap();
+        assert_eq!((goals.len(), &goals[0]), (2, &serde_json::json!(true)));
+    }
+}

@@ -706,6 +706,36 @@ pub(crate) fn report(
     })
 }
 
+/// The fresh greedy episodes of one finished run, episode by episode (`DIR/fresh.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct FreshRecord {
+    /// The evaluation seed the episodes reset with.
+    eval_seed: u64,
+    /// The run's actions when it finished (which policy was evaluated).
+    run_actions: u64,
+    /// Whether episode e reached the goal, by ground truth.
+    goals: Vec<bool>,
+}
+
+impl FreshRecord {
+    /// The record at `path`; `None` if missing or unreadable (the episodes are then redone).
+    fn load(path: &Path) -> Option<Self> {
+        serde_json::from_slice(&fs::read(path).ok()?).ok()
+    }
+
+    /// Written whole to a temporary file, then renamed over `path`.
+    fn save(&self, path: &Path) -> Result<(), ExperimentError> {
+        let tmp = path.with_extension("json.tmp");
+        let file = |source| ExperimentError::File {
+            path: path.to_path_buf(),
+            source,
+        };
+        fs::write(&tmp, serde_json::to_vec_pretty(self)?).map_err(file)?;
+        fs::rename(&tmp, path).map_err(file)?;
+        Ok(())
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn one_run(
     job: &Job,
@@ -747,9 +777,20 @@ fn one_run(
     };
     let (report, _) = run_training(&mut env, world, &dir, &tj, &mut |_| {})?;
     let state = &report.state;
-    let mut fresh_goals = 0;
     let eval_seed = EVALUATION_SEED_OFFSET + job.seed;
-    for e in 0..fresh {
+    // Each fresh episode's result is kept in DIR/fresh.json as it ends, so that an
+    // interrupted experiment resumes its evaluation where it stopped; the results belong to
+    // this finished run's policy (its seed and action count) and are redone otherwise.
+    let fresh_path = dir.join("fresh.json");
+    let mut record = FreshRecord::load(&fresh_path)
+        .filter(|r| r.eval_seed == eval_seed && r.run_actions == state.total_actions)
+        .unwrap_or(FreshRecord {
+            eval_seed,
+            run_actions: state.total_actions,
+            goals: Vec::new(),
+        });
+    record.goals.truncate(fresh);
+    for e in record.goals.len()..fresh {
         let (steps, _, _) = evaluate_episode(
             &mut env,
             &state.learner,
@@ -759,10 +800,13 @@ fn one_run(
             &mut |_, _| {},
         )
         .map_err(train_error)?;
-        if scored_goal(world, steps.last().and_then(|s| s.info.ground_truth)) {
-            fresh_goals += 1;
-        }
+        record.goals.push(scored_goal(
+            world,
+            steps.last().and_then(|s| s.info.ground_truth),
+        ));
+        record.save(&fresh_path)?;
     }
+    let fresh_goals = record.goals.iter().filter(|g| **g).count();
     let experiments_to_learn =
         (state.outcome == Some(RunOutcome::Learned)).then_some(state.results.len());
     Ok(RunResult {

@@ -27,6 +27,13 @@
 //!   alone); updates after half as many fresh samples as the critic has unknowns, forced at
 //!   1.5 times as many.
 //!
+//! - **No online growth** (`grow`, off): the closed-loop runs' visited centres come from the
+//!   lower stem only (the first 40 actions never reach the junction), so growing kernels where
+//!   the robot goes later looked like the cure for a run that walked into the junction's wall.
+//!   It is not: σ by the median heuristic (≈ 1.0 for these histograms) makes every kernel
+//!   broad, every state has a kernel above e⁻¹, and `grow=24` added one kernel in 480
+//!   closed-loop actions (tuning seed 900), the run identical to the plain one until then.
+//!
 //! Every preset starts from θ = 0 and knows nothing of the maze.
 
 use std::f64::consts::PI;
