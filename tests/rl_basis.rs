@@ -306,6 +306,26 @@ fn a_growing_learner_adds_a_kernel_for_a_new_view_and_stops_at_its_limit() {
         step(&mut learner, &far[k - 1], &far[k]);
     }
     assert_eq!(kernels(&learner), Some(5), "never beyond `grow`");
+    // sigma_scale narrows the visited kernels: the same warm-up, half the σ.
+    let sigma = |spec: &str| {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let mut l = Learner::Nac(Box::new(NacAgent::new(preset(spec).unwrap(), 6, &mut rng)));
+        for w in near.windows(2).take(10) {
+            step(&mut l, &as32(&w[0]), &as32(&w[1]));
+        }
+        match &l {
+            Learner::Nac(a) => a.policy.as_ref().unwrap().basis.sigma,
+            _ => unreachable!(),
+        }
+    };
+    let (wide, narrow) = (
+        sigma("robust:warmup=10,d=3"),
+        sigma("robust:warmup=10,d=3,sigma_scale=0.5"),
+    );
+    assert!(
+        (narrow - 0.5 * wide).abs() < 1e-12,
+        "{narrow} is half of {wide}"
+    );
     if let Learner::Nac(a) = &learner {
         let c = a.critic.as_ref().unwrap();
         assert_eq!(c.value_len, 6);

@@ -97,6 +97,14 @@ pub struct NacConfig {
     /// The strongest kernel's activation below which a state is new (with `grow`).
     #[serde(default)]
     pub novelty: f64,
+    /// A factor on the visited kernels' σ (the median heuristic's): below 1, narrower kernels
+    /// that tell nearer views apart.
+    #[serde(default = "one")]
+    pub sigma_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// A transition kept for later (the warm-up of [`BasisKind::Visited`]).
@@ -245,7 +253,11 @@ impl NacAgent {
         }
         self.install(match self.config.basis {
             BasisKind::Principal { k, .. } => RbfBasis::principal(&states, k),
-            BasisKind::Visited { d, .. } => RbfBasis::from_visited(&states, d),
+            BasisKind::Visited { d, .. } => {
+                let mut basis = RbfBasis::from_visited(&states, d);
+                basis.sigma *= self.config.sigma_scale;
+                basis
+            }
             _ => return None,
         });
         // The warm-up ran the uniform policy, which θ = 0 is: its transitions are on-policy.

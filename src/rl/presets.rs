@@ -58,7 +58,7 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// The configuration of `NAME[:KEY=VALUE,…]`: a preset (`1`, `2`, `3`, `robust`) with
 /// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
 /// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
-/// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) and `novelty` (the activation below which a state is new)
+/// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) `novelty` (the activation below which a state is new) and `sigma_scale` (a factor on the visited kernels' σ)
 /// and `sigma` (random centres). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
@@ -114,6 +114,7 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
                 }
             }
             "novelty" => c.novelty = x.filter(|x| *x > 0.0 && *x < 1.0)?,
+            "sigma_scale" => c.sigma_scale = x.filter(|x| *x > 0.0)?,
             "bias" => match (&mut c.basis, v) {
                 (BasisKind::Principal { bias, .. }, "0" | "1") => *bias = v == "1",
                 _ => return None,
@@ -170,6 +171,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
         floor: 0.0,
         grow: 0,
         novelty: 0.0,
+        sigma_scale: 1.0,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -194,6 +196,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             floor: 0.2,
             grow: 0,
             novelty: 0.0,
+            sigma_scale: 1.0,
         },
         _ => return None,
     })
@@ -228,6 +231,8 @@ mod tests {
             (0.1, StepRule::Unit, 1.0)
         );
         assert_eq!(preset("2:basis=linear").unwrap().basis, BasisKind::Linear);
+        assert_eq!(robust.sigma_scale, 1.0);
+        assert_eq!(preset("robust:sigma_scale=0.25").unwrap().sigma_scale, 0.25);
         for bad in [
             "4",
             "robust:floor=1",
@@ -237,6 +242,8 @@ mod tests {
             "robust:lambda=2",
             "robust:nonsense=1",
             "robust:alpha",
+            "robust:sigma_scale=0",
+            "robust:grow=-1",
         ] {
             assert!(preset(bad).is_none(), "{bad} is refused");
         }
