@@ -33,6 +33,9 @@
 //!   It is not: σ by the median heuristic (≈ 1.0 for these histograms) makes every kernel
 //!   broad, every state has a kernel above e⁻¹, and `grow=24` added one kernel in 480
 //!   closed-loop actions (tuning seed 900), the run identical to the plain one until then.
+//!   Narrower kernels with growth (`sigma_scale=0.25,grow=24`) did worse in closed loop: seed
+//!   900 `spent_all_time` (4 goals) where the plain preset learned after 9 experiments, 901
+//!   learned after 9 where the plain one did after 5.
 //!
 //! Every preset starts from θ = 0 and knows nothing of the maze.
 
