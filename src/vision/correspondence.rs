@@ -300,6 +300,77 @@ mod tests {
         }
     }
 
+    /// Features at `points` with the given signs of the Laplacian (descriptors: unit vectors).
+    fn features(points: &[([f32; 2], i8)]) -> Features {
+        let n = points.len();
+        let mut descriptors = vec![0.0; n * 64];
+        for k in 0..n {
+            descriptors[k * 64 + k] = 1.0;
+        }
+        Features {
+            width: 208,
+            height: 160,
+            keypoints: points
+                .iter()
+                .map(|&([x, y], laplacian_sign)| crate::vision::Keypoint {
+                    x,
+                    y,
+                    scale: 2.0,
+                    orientation_rad: 0.0,
+                    response: 1.0,
+                    laplacian_sign,
+                    octave: 0,
+                })
+                .collect(),
+            descriptors,
+            descriptor_len: 64,
+        }
+    }
+
+    #[test]
+    fn the_window_holds_the_keypoints_inside_it_and_of_the_same_sign() {
+        let fa = features(&[([20.0, 20.0], 1), ([150.0, 100.0], 1), ([60.0, 60.0], -1)]);
+        let fb = features(&[
+            ([24.0, 17.0], 1),   // inside a0's window (side 10: ±5 px)
+            ([26.0, 20.0], 1),   // 6 px away: outside
+            ([62.0, 58.0], 1),   // inside a2's window, but of the other sign
+            ([58.0, 61.0], -1),  // inside a2's window, same sign
+            ([150.0, 105.0], 1), // on a1's window's edge: inside
+        ]);
+        let w = WindowPairs::new(&fa, &fb, 10.0, true);
+        assert_eq!(w.len(), 3);
+        assert!(!w.is_empty());
+        assert!(w.has_candidates(0) && w.has_candidates(1) && w.has_candidates(2));
+        // Without the sign, a2 also sees b2.
+        assert_eq!(WindowPairs::new(&fa, &fb, 10.0, false).len(), 4);
+        // A keypoint far from every other has none; an empty B gives an empty window.
+        let lone = features(&[([20.0, 20.0], 1), ([100.0, 140.0], 1)]);
+        let w = WindowPairs::new(&lone, &fb, 10.0, true);
+        assert!(w.has_candidates(0) && !w.has_candidates(1));
+        assert_eq!(w.len(), 1);
+        let w = WindowPairs::new(&fa, &features(&[]), 10.0, true);
+        assert!(w.is_empty() && w.len() == 0 && !w.has_candidates(0));
+    }
+
+    #[test]
+    fn the_ratio_test_is_strict_at_its_bound() {
+        // Lowe's test accepts d1 < ratio · d2 (here on squared distances: ratio² = 0.25).
+        assert!(
+            !passes_ratio(&n2(0, 1.0, 4.0), 0.5),
+            "at the bound: refused"
+        );
+        assert!(passes_ratio(&n2(0, 0.99, 4.0), 0.5), "below it: kept");
+        assert!(!passes_ratio(&n2(0, 1.01, 4.0), 0.5), "above it: refused");
+        assert!(
+            passes_ratio(&n2(0, 5.0, f32::INFINITY), 0.5),
+            "no second: kept"
+        );
+        assert!(
+            !passes_ratio(&NearestTwo::NONE, 0.5),
+            "no neighbour: refused"
+        );
+    }
+
     #[test]
     fn the_ratio_test_and_the_mutual_check_filter_matches() {
         // a0 → b1 clear and mutual; a1 → b0 ambiguous; a2 → b2 clear but b2 prefers a0.
