@@ -349,7 +349,8 @@ mod tests {
         assert!(w.has_candidates(0) && !w.has_candidates(1));
         assert_eq!(w.len(), 1);
         let w = WindowPairs::new(&fa, &features(&[]), 10.0, true);
-        assert!(w.is_empty() && w.len() == 0 && !w.has_candidates(0));
+        assert!(w.is_empty() && !w.has_candidates(0));
+        assert_eq!(w.len(), 0);
     }
 
     #[test]
