@@ -520,6 +520,84 @@ mod tests {
         }
     }
 
+    /// A pair whose keypoints move from `from[k]` to `to[k]`, matched k ↔ k (unit-vector
+    /// descriptors, one sign of the Laplacian).
+    fn pair(from: &[[f32; 2]], to: &[[f32; 2]]) -> (Features, Features, Vec<Correspondence>) {
+        let features = |points: &[[f32; 2]]| {
+            let n = points.len();
+            let mut descriptors = vec![0.0; n * 64];
+            for k in 0..n {
+                descriptors[k * 64 + k] = 1.0;
+            }
+            Features {
+                width: 208,
+                height: 160,
+                keypoints: points
+                    .iter()
+                    .map(|&[x, y]| crate::vision::Keypoint {
+                        x,
+                        y,
+                        scale: 2.0,
+                        orientation_rad: 0.0,
+                        response: 1.0,
+                        laplacian_sign: 1,
+                        octave: 0,
+                    })
+                    .collect(),
+                descriptors,
+                descriptor_len: 64,
+            }
+        };
+        let c = (0..from.len() as u32)
+            .map(|k| Correspondence {
+                a: k,
+                b: k,
+                dist2: 0.0,
+            })
+            .collect();
+        (features(from), features(to), c)
+    }
+
+    #[test]
+    fn fewer_vectors_than_the_minimum_are_refused_and_the_minimum_is_enough() {
+        // Points expanding away from (104, 80), as walking forward.
+        let from = [
+            [94.0, 70.0],
+            [114.0, 70.0],
+            [94.0, 90.0],
+            [114.0, 90.0],
+            [104.0, 60.0],
+        ];
+        let to: Vec<[f32; 2]> = from
+            .iter()
+            .map(|&[x, y]| [104.0 + 1.2 * (x - 104.0), 80.0 + 1.2 * (y - 80.0)])
+            .collect();
+        let params = VanishingPointParams::default();
+        let run = |n: usize| {
+            let (fa, fb, c) = pair(&from[..n], &to[..n]);
+            estimate(
+                &fa,
+                &fb,
+                &c,
+                WalkDirection::Forward,
+                &CorrespondenceParams::default(),
+                &params,
+            )
+        };
+        let min = params.min_vectors;
+        assert!(min < from.len());
+        assert!(
+            matches!(run(min - 1), Err(VanishingPointRefusal::TooFewVectors { vectors, min: m }) if vectors == min - 1 && m == min),
+            "{:?}",
+            run(min - 1)
+        );
+        assert!(
+            !matches!(run(min), Err(VanishingPointRefusal::TooFewVectors { .. })),
+            "{:?}",
+            run(min)
+        );
+    }
+
     #[test]
     fn rays_meet_only_ahead_of_both_bases() {
         let a = vector([0.0, 0.0], [1.0, 0.0]);
