@@ -300,32 +300,7 @@ mod tests {
         }
     }
 
-    /// Features at `points` with the given signs of the Laplacian (descriptors: unit vectors).
-    fn features(points: &[([f32; 2], i8)]) -> Features {
-        let n = points.len();
-        let mut descriptors = vec![0.0; n * 64];
-        for k in 0..n {
-            descriptors[k * 64 + k] = 1.0;
-        }
-        Features {
-            width: 208,
-            height: 160,
-            keypoints: points
-                .iter()
-                .map(|&([x, y], laplacian_sign)| crate::vision::Keypoint {
-                    x,
-                    y,
-                    scale: 2.0,
-                    orientation_rad: 0.0,
-                    response: 1.0,
-                    laplacian_sign,
-                    octave: 0,
-                })
-                .collect(),
-            descriptors,
-            descriptor_len: 64,
-        }
-    }
+    use crate::vision::test_support::features;
 
     #[test]
     fn the_window_holds_the_keypoints_inside_it_and_of_the_same_sign() {

@@ -54,3 +54,38 @@ pub use vanishing_point::{
     Hypothesis, VanishingPoint, VanishingPointHistory, VanishingPointParams, VanishingPointRefusal,
     WalkDirection, estimate as estimate_vanishing_point, hypotheses, intersections,
 };
+
+/// Synthetic features for the vision modules' unit tests.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use super::{Features, Keypoint};
+
+    /// Keypoints at `points` with the given signs of the Laplacian, in a 208×160 frame, each
+    /// with its own unit-vector descriptor (so k matches k only).
+    pub(crate) fn features(points: &[([f32; 2], i8)]) -> Features {
+        let n = points.len();
+        assert!(n <= 64, "one unit descriptor per keypoint");
+        let mut descriptors = vec![0.0; n * 64];
+        for k in 0..n {
+            descriptors[k * 64 + k] = 1.0;
+        }
+        Features {
+            width: 208,
+            height: 160,
+            keypoints: points
+                .iter()
+                .map(|&([x, y], laplacian_sign)| Keypoint {
+                    x,
+                    y,
+                    scale: 2.0,
+                    orientation_rad: 0.0,
+                    response: 1.0,
+                    laplacian_sign,
+                    octave: 0,
+                })
+                .collect(),
+            descriptors,
+            descriptor_len: 64,
+        }
+    }
+}

@@ -231,35 +231,12 @@ fn median(values: &mut [f32]) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vision::Keypoint;
 
     /// Features at `points`, keypoint k with the k-th unit descriptor: only keypoints of the
     /// same index match (distance 0, every other √2, beyond the window's distance cap).
     fn features(points: &[[f32; 2]]) -> Features {
-        let n = points.len();
-        assert!(n <= 64);
-        let mut descriptors = vec![0.0; n * 64];
-        for k in 0..n {
-            descriptors[k * 64 + k] = 1.0;
-        }
-        Features {
-            width: 208,
-            height: 160,
-            keypoints: points
-                .iter()
-                .map(|&[x, y]| Keypoint {
-                    x,
-                    y,
-                    scale: 2.0,
-                    orientation_rad: 0.0,
-                    response: 1.0,
-                    laplacian_sign: 1,
-                    octave: 0,
-                })
-                .collect(),
-            descriptors,
-            descriptor_len: 64,
-        }
+        let signed: Vec<([f32; 2], i8)> = points.iter().map(|&p| (p, 1)).collect();
+        crate::vision::test_support::features(&signed)
     }
 
     /// A pair whose keypoint k moves by `motions[k]` (pixels, image coordinates), and the

@@ -524,29 +524,8 @@ mod tests {
     /// descriptors, one sign of the Laplacian).
     fn pair(from: &[[f32; 2]], to: &[[f32; 2]]) -> (Features, Features, Vec<Correspondence>) {
         let features = |points: &[[f32; 2]]| {
-            let n = points.len();
-            let mut descriptors = vec![0.0; n * 64];
-            for k in 0..n {
-                descriptors[k * 64 + k] = 1.0;
-            }
-            Features {
-                width: 208,
-                height: 160,
-                keypoints: points
-                    .iter()
-                    .map(|&[x, y]| crate::vision::Keypoint {
-                        x,
-                        y,
-                        scale: 2.0,
-                        orientation_rad: 0.0,
-                        response: 1.0,
-                        laplacian_sign: 1,
-                        octave: 0,
-                    })
-                    .collect(),
-                descriptors,
-                descriptor_len: 64,
-            }
+            let signed: Vec<([f32; 2], i8)> = points.iter().map(|&p| (p, 1)).collect();
+            crate::vision::test_support::features(&signed)
         };
         let c = (0..from.len() as u32)
             .map(|k| Correspondence {
