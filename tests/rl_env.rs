@@ -175,6 +175,24 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
         "LEFT turned {}°",
         turned.to_degrees()
     );
+    // The profile splits the phases' time by component: every component ran, and together they
+    // are no more than the phases they ran in.
+    let t = env.timing();
+    for (name, v) in [
+        ("physics", t.physics_s),
+        ("render", t.render_s),
+        ("vision", t.vision_s),
+        ("encoding", t.encoding_s),
+        ("tracker", t.tracker_s),
+    ] {
+        assert!(v > 0.0, "{name} took no time: {t:?}");
+    }
+    let phases = t.actions_s + t.state_s + t.tracking_s + t.reset_s;
+    let parts = t.physics_s + t.render_s + t.vision_s + t.encoding_s + t.tracker_s;
+    assert!(
+        parts <= phases * 1.001,
+        "{parts} s of parts in {phases} s: {t:?}"
+    );
 }
 
 #[test]

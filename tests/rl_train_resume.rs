@@ -109,6 +109,19 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
     for key in ["outcome", "actions", "seed", "config", "world", "backend"] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
+    // The timing's shares by component add up to the run's wall time.
+    let full: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.join("summary.json")).unwrap()).unwrap();
+    let shares = full["timing"]["shares"].as_object().expect("timing.shares");
+    let keys: Vec<&str> = shares.keys().map(String::as_str).collect();
+    for key in [
+        "render", "vision", "physics", "tracking", "learning", "other",
+    ] {
+        assert!(keys.contains(&key), "timing.shares lacks {key}: {keys:?}");
+    }
+    let total: f64 = shares.values().map(|v| v.as_f64().unwrap()).sum();
+    assert!((total - 1.0).abs() < 0.01, "the shares add up to {total}");
+    assert!(shares["render"].as_f64().unwrap() > 0.0);
     for file in ["learning_curve.png", "learned.gif"] {
         assert!(
             image::open(whole.join(file)).is_ok(),

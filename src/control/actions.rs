@@ -296,6 +296,8 @@ pub struct ActionRunner {
     sent_walk: Option<WalkCommand>,
     sent_head: Option<HeadCommand>,
     counts: Counts,
+    /// Wall-clock seconds in the vision step (a profile, never a decision's input).
+    vision_s: f64,
 }
 
 /// The counts of [`ActionReport`]; the rest of it is derived from the runner's state.
@@ -380,6 +382,7 @@ impl ActionRunner {
             sent_walk: None,
             sent_head: None,
             counts: Counts::default(),
+            vision_s: 0.0,
             vision,
             params,
         })
@@ -422,6 +425,12 @@ impl ActionRunner {
         }
     }
 
+    /// Wall-clock seconds spent so far in the vision step (SURF, matching, the estimators): a
+    /// profile for `summary.json`'s `timing`, read by nothing that decides.
+    pub fn vision_seconds(&self) -> f64 {
+        self.vision_s
+    }
+
     /// The action's nominal duration: the open-loop hold (seconds).
     pub fn nominal_s(&self) -> f64 {
         self.hold.frames as f64 * CAMERA_FRAME_PERIOD_MS / 1000.0
@@ -462,7 +471,10 @@ impl ActionRunner {
     /// Runs the vision on the observation; `None` when it gives no estimate.
     fn see(&mut self, observation: &Observation, motion: Motion) -> Option<Estimate> {
         let vision = self.vision.as_mut()?;
-        match vision.step(observation, motion) {
+        let started = std::time::Instant::now();
+        let step = vision.step(observation, motion);
+        self.vision_s += started.elapsed().as_secs_f64();
+        match step {
             Ok(step) => match step.estimate {
                 e @ (Estimate::Steering(_) | Estimate::Heading { .. }) => {
                     self.counts.estimates += 1;

@@ -28,8 +28,8 @@ use crate::control::{Action, LoopMode};
 use crate::plot::{Chart, PALETTE, Series};
 use crate::render::Gpu;
 use crate::rl::{
-    Env, EnvBackend, Learner, RunIdentity, RunOutcome, RunReport, Step, TrainError, TrainOptions,
-    evaluate_episode, mode_name, preset, train,
+    Env, EnvBackend, EnvTiming, Learner, RunIdentity, RunOutcome, RunReport, Step, TrainError,
+    TrainOptions, evaluate_episode, mode_name, preset, train,
 };
 use crate::robot::GroundTruth;
 use crate::world::{ResolvedWorld, World};
@@ -181,8 +181,14 @@ pub fn run_training<B: EnvBackend>(
             "tracking_s": t.tracking_s,
             "reset_s": t.reset_s,
             "learning_s": report.learning_s,
+            "physics_s": t.physics_s,
+            "render_s": t.render_s,
+            "vision_s": t.vision_s,
+            "state_encoding_s": t.encoding_s,
+            "tracker_s": t.tracker_s,
+            "shares": timing_shares(&t, report.learning_s, report.wall_s),
             "mean_wall_s_per_action": report.wall_s / actions_this_call,
-            "note": "this invocation only (a resumed run counts its own part)",
+            "note": "this invocation only (a resumed run counts its own part); wall clock, not a result",
         },
     });
     write_atomic(
@@ -190,6 +196,35 @@ pub fn run_training<B: EnvBackend>(
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     Ok((report, summary))
+}
+
+/// The shares of a run's wall time by component (fractions that add up to 1): `render`
+/// (robot camera and zenith frames), `vision` (the actions' vision step and the state's SURF
+/// and histogram), `physics`, `tracking` (the tracker on rendered frames), `learning` (the
+/// learner's choices and updates) and `other` (control, checkpoints, logs, pictures). All zero
+/// for a run that did nothing in this invocation.
+pub fn timing_shares(t: &EnvTiming, learning_s: f64, wall_s: f64) -> Value {
+    if wall_s <= 0.0 {
+        return json!({"render": 0.0, "vision": 0.0, "physics": 0.0, "tracking": 0.0,
+                      "learning": 0.0, "other": 0.0});
+    }
+    let parts = [
+        t.render_s,
+        t.vision_s + t.encoding_s,
+        t.physics_s,
+        t.tracker_s,
+        learning_s,
+    ];
+    let share = |x: f64| crate::experiments::round_to(x / wall_s, 4);
+    let other = (wall_s - parts.iter().sum::<f64>()).max(0.0);
+    json!({
+        "render": share(parts[0]),
+        "vision": share(parts[1]),
+        "physics": share(parts[2]),
+        "tracking": share(parts[3]),
+        "learning": share(parts[4]),
+        "other": share(other),
+    })
 }
 
 fn train_error(e: TrainError) -> ExperimentError {

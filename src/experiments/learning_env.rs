@@ -16,10 +16,10 @@ use super::episode::action_params_for_world;
 use crate::bovw::{Dictionary, StateEncoder};
 use crate::control::{ActionParams, LoopMode};
 use crate::render::{Gpu, Renderer};
-use crate::rl::{Env, EnvBackend, EnvConfig, EnvError};
+use crate::rl::{BackendTiming, Env, EnvBackend, EnvConfig, EnvError};
 use crate::robot::Robot;
 use crate::sim::Simulator;
-use crate::sim_robot::SimRobot;
+use crate::sim_robot::{SimRobot, SimRobotTiming};
 use crate::tracking::Tracker;
 use crate::world::{Assets, World};
 
@@ -31,6 +31,9 @@ pub struct SimBackend {
     robot: SimRobot,
     /// The renderer while the camera is not needed (detached from the robot).
     spare: Option<Renderer>,
+    /// The physics and rendering time of the robots of earlier experiments, and of the zenith
+    /// frames rendered with the spare renderer.
+    carried: SimRobotTiming,
 }
 
 impl std::fmt::Debug for SimBackend {
@@ -49,6 +52,7 @@ impl SimBackend {
             world: world.clone(),
             robot: SimRobot::with_renderer(sim, renderer),
             spare: None,
+            carried: SimRobotTiming::default(),
         })
     }
 
@@ -67,6 +71,7 @@ impl EnvBackend for SimBackend {
         let sim = Simulator::new(&self.world, experiment_seed(seed, experiment))
             .map_err(|e| EnvError::Backend(e.to_string()))?;
         let renderer = self.take_renderer();
+        self.carried += self.robot.timing();
         self.robot = SimRobot::new(sim);
         if let Some(r) = renderer {
             self.robot.attach_renderer(r);
@@ -81,9 +86,10 @@ impl EnvBackend for SimBackend {
     fn zenith_frame(&mut self) -> Result<RgbImage, EnvError> {
         let zenith = |e: crate::render::RenderError| EnvError::Zenith(e.to_string());
         if let Some(spare) = self.spare.as_mut() {
-            return spare
-                .render_zenith(&self.robot.scene_state())
-                .map_err(zenith);
+            let started = std::time::Instant::now();
+            let frame = spare.render_zenith(&self.robot.scene_state());
+            self.carried.render_s += started.elapsed().as_secs_f64();
+            return frame.map_err(zenith);
         }
         self.robot
             .render_zenith()
@@ -93,6 +99,15 @@ impl EnvBackend for SimBackend {
 
     fn describe(&self) -> String {
         "sim".into()
+    }
+
+    fn timing(&self) -> BackendTiming {
+        let mut t = self.carried;
+        t += self.robot.timing();
+        BackendTiming {
+            physics_s: t.physics_s,
+            render_s: t.render_s,
+        }
     }
 
     fn camera_needed(&mut self, needed: bool) {

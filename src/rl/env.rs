@@ -45,6 +45,20 @@ pub trait EnvBackend {
     /// Whether the next observations need the camera image (a hint: the open-loop actions of
     /// tests look at no image, and a simulator then skips rendering; a real robot ignores it).
     fn camera_needed(&mut self, _needed: bool) {}
+    /// Wall-clock seconds the backend has spent in physics and rendering since it was made (a
+    /// profile; zero where the backend cannot tell, as on a real robot).
+    fn timing(&self) -> BackendTiming {
+        BackendTiming::default()
+    }
+}
+
+/// The backend's part of [`EnvTiming`] (seconds of wall clock; not a result).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BackendTiming {
+    /// The simulator's physics and sensors.
+    pub physics_s: f64,
+    /// Rendering: the robot camera's frames and the zenith frames.
+    pub render_s: f64,
 }
 
 /// Why the environment could not go on.
@@ -123,6 +137,12 @@ pub struct Step {
 }
 
 /// Wall-clock time spent in each part (seconds; not a result).
+///
+/// The first four are the phases of a step, which add up to the environment's time; the rest
+/// split that time by component, across the phases: `physics_s` and `render_s` (the backend's,
+/// robot camera and zenith frames both), `vision_s` (the closed-loop actions' vision step:
+/// SURF, matching, the estimators), `encoding_s` (the state's SURF and histogram) and
+/// `tracker_s` (the tracker on a frame already rendered).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub struct EnvTiming {
     /// Running the actions: physics, rendering of the robot camera, vision, control.
@@ -133,6 +153,38 @@ pub struct EnvTiming {
     pub tracking_s: f64,
     /// Resets.
     pub reset_s: f64,
+    /// Physics, in every phase.
+    #[serde(default)]
+    pub physics_s: f64,
+    /// Rendering, in every phase.
+    #[serde(default)]
+    pub render_s: f64,
+    /// The vision step of the closed-loop actions.
+    #[serde(default)]
+    pub vision_s: f64,
+    /// The state's SURF and histogram.
+    #[serde(default)]
+    pub encoding_s: f64,
+    /// The tracker (not the zenith frame's rendering).
+    #[serde(default)]
+    pub tracker_s: f64,
+}
+
+impl EnvTiming {
+    /// The time from `earlier` to `self` (both of one environment).
+    pub fn since(&self, earlier: &EnvTiming) -> EnvTiming {
+        EnvTiming {
+            actions_s: self.actions_s - earlier.actions_s,
+            state_s: self.state_s - earlier.state_s,
+            tracking_s: self.tracking_s - earlier.tracking_s,
+            reset_s: self.reset_s - earlier.reset_s,
+            physics_s: self.physics_s - earlier.physics_s,
+            render_s: self.render_s - earlier.render_s,
+            vision_s: self.vision_s - earlier.vision_s,
+            encoding_s: self.encoding_s - earlier.encoding_s,
+            tracker_s: self.tracker_s - earlier.tracker_s,
+        }
+    }
 }
 
 /// The environment (see the module docs).
@@ -225,9 +277,14 @@ impl<B: EnvBackend> Env<B> {
         self.last_observation.as_ref()
     }
 
-    /// Time spent so far.
+    /// Time spent so far (the backend's physics and rendering included).
     pub fn timing(&self) -> EnvTiming {
-        self.timing
+        let backend = self.backend.timing();
+        EnvTiming {
+            physics_s: backend.physics_s,
+            render_s: backend.render_s,
+            ..self.timing
+        }
     }
 
     /// Starts experiment `experiment` of the run of `seed`: the robot at the start, the tracker
@@ -278,6 +335,7 @@ impl<B: EnvBackend> Env<B> {
             DriveLimits::default(),
         )?;
         let outcome = runner.outcome();
+        self.timing.vision_s += runner.vision_seconds();
         self.timing.actions_s += started.elapsed().as_secs_f64();
         let state = self.observe_state()?;
         let track = self.track()?;
@@ -329,7 +387,9 @@ impl<B: EnvBackend> Env<B> {
             }
             observation = self.backend.robot().next_observation()?;
         }
+        let encoding = Instant::now();
         let state = self.encoder.encode(&observation);
+        self.timing.encoding_s += encoding.elapsed().as_secs_f64();
         self.last_observation = Some(observation);
         self.timing.state_s += started.elapsed().as_secs_f64();
         Ok(state)
@@ -338,7 +398,9 @@ impl<B: EnvBackend> Env<B> {
     fn track(&mut self) -> Result<Track, EnvError> {
         let started = Instant::now();
         let frame = self.backend.zenith_frame()?;
+        let tracker = Instant::now();
         let track = self.tracker.track(&frame);
+        self.timing.tracker_s += tracker.elapsed().as_secs_f64();
         self.last_zenith = Some(frame);
         self.timing.tracking_s += started.elapsed().as_secs_f64();
         Ok(track)

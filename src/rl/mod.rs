@@ -28,7 +28,9 @@ pub use agents::{
 pub use checkpoint::{
     CHECKPOINT_FILE, CHECKPOINT_VERSION, CheckpointError, Loaded, PREVIOUS_CHECKPOINT_FILE, hex,
 };
-pub use env::{Env, EnvBackend, EnvConfig, EnvError, EnvTiming, Info, Step, TimeLimit};
+pub use env::{
+    BackendTiming, Env, EnvBackend, EnvConfig, EnvError, EnvTiming, Info, Step, TimeLimit,
+};
 pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
 pub use policy::{
     ACTIONS, Projection, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance,

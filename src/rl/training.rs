@@ -510,12 +510,7 @@ pub fn train<B: EnvBackend>(
         state: run,
         trained: true,
         wall_s: started.elapsed().as_secs_f64(),
-        env_timing: EnvTiming {
-            actions_s: env_after.actions_s - env_before.actions_s,
-            state_s: env_after.state_s - env_before.state_s,
-            tracking_s: env_after.tracking_s - env_before.tracking_s,
-            reset_s: env_after.reset_s - env_before.reset_s,
-        },
+        env_timing: env_after.since(&env_before),
         learning_s,
         fell_back,
     })

@@ -23,10 +23,29 @@ mod frames;
 pub use error::SimRobotError;
 pub use frames::{FrameRecorder, FramesError, FramesWritten, draw_path};
 
+use std::time::Instant;
+
 use crate::render::{RenderError, Renderer, RobotView, SceneState, request_device};
 use crate::robot::{GroundTruth, HeadCommand, Observation, Robot, RobotError, WalkCommand};
 use crate::sim::Simulator;
 use crate::world::{Assets, World};
+
+/// Wall-clock seconds a [`SimRobot`] has spent in each part (a profile, never a result: no
+/// output but the `timing` of a summary reads it).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SimRobotTiming {
+    /// Stepping the physics and reading the sensors.
+    pub physics_s: f64,
+    /// Rendering: the robot camera's frames and the zenith views.
+    pub render_s: f64,
+}
+
+impl std::ops::AddAssign for SimRobotTiming {
+    fn add_assign(&mut self, other: Self) {
+        self.physics_s += other.physics_s;
+        self.render_s += other.render_s;
+    }
+}
 
 /// The simulated ERS-7 as a [`Robot`].
 #[derive(Debug)]
@@ -36,6 +55,8 @@ pub struct SimRobot {
     started: bool,
     /// The renderer of the simulator's world, when observations carry images.
     renderer: Option<Renderer>,
+    /// Time spent so far.
+    timing: SimRobotTiming,
 }
 
 impl SimRobot {
@@ -45,6 +66,7 @@ impl SimRobot {
             sim,
             started: false,
             renderer: None,
+            timing: SimRobotTiming::default(),
         }
     }
 
@@ -56,6 +78,7 @@ impl SimRobot {
             sim,
             started: false,
             renderer: Some(renderer),
+            timing: SimRobotTiming::default(),
         }
     }
 
@@ -100,11 +123,20 @@ impl SimRobot {
     /// The zenith camera's view of the current frame (the robot, the light of the schedule,
     /// the occluders), or `None` without a renderer.
     pub fn render_zenith(&mut self) -> Result<Option<image::RgbImage>, RenderError> {
+        let started = Instant::now();
         let state = self.scene_state();
-        self.renderer
+        let frame = self
+            .renderer
             .as_mut()
             .map(|r| r.render_zenith(&state))
-            .transpose()
+            .transpose();
+        self.timing.render_s += started.elapsed().as_secs_f64();
+        frame
+    }
+
+    /// Wall-clock time spent so far in physics and in rendering (a profile).
+    pub fn timing(&self) -> SimRobotTiming {
+        self.timing
     }
 
     /// The robot camera's view of the current frame with its depth (ground-truth
@@ -136,9 +168,12 @@ impl SimRobot {
     /// conversions, and the camera image. This is the one place a renderer fills
     /// `Observation::image` (from `Simulator::world_from_camera` and the world).
     fn observe(&mut self) -> Result<Observation, RobotError> {
+        let started = Instant::now();
         let mut observation = self.sim.observation();
         let state = self.scene_state();
+        self.timing.physics_s += started.elapsed().as_secs_f64();
         if let Some(renderer) = self.renderer.as_mut() {
+            let started = Instant::now();
             let image = renderer
                 .render_robot_image(&self.sim.world_from_camera(), &state)
                 .map_err(|e| RobotError::Backend {
@@ -146,6 +181,7 @@ impl SimRobot {
                     reason: e.to_string(),
                 })?;
             observation.image = Some(image);
+            self.timing.render_s += started.elapsed().as_secs_f64();
         }
         Ok(observation)
     }
@@ -164,7 +200,9 @@ impl Robot for SimRobot {
 
     fn next_observation(&mut self) -> Result<Observation, RobotError> {
         if self.started {
+            let started = Instant::now();
             self.sim.step_frame();
+            self.timing.physics_s += started.elapsed().as_secs_f64();
         } else {
             self.started = true;
         }
