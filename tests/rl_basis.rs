@@ -333,3 +333,47 @@ fn a_growing_learner_adds_a_kernel_for_a_new_view_and_stops_at_its_limit() {
         assert!(c.a.iter().chain(&c.b).all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn normalised_kernels_sum_to_one_keep_the_raw_ratios_and_survive_far_from_every_centre() {
+    let centres = states(6, 3);
+    let narrow = 0.01;
+    let raw = RbfBasis {
+        sigma: narrow,
+        ..RbfBasis::from_visited(&centres, 6)
+    };
+    let normalised = RbfBasis {
+        normalised: true,
+        ..raw.clone()
+    };
+    assert_eq!(normalised.len(), raw.len(), "the same features, rescaled");
+    for x in states(20, 4) {
+        let (f, g) = (normalised.features(&x), raw.features(&x));
+        assert_eq!(f[0], 1.0, "the bias stays");
+        let kernels: Vec<f64> = f.iter().skip(1).copied().collect();
+        let sum: f64 = kernels.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-12, "the kernels sum to {sum}");
+        assert!(kernels.iter().all(|k| k.is_finite() && *k >= 0.0));
+        // The ratios of the raw kernels, where those have not underflowed.
+        let (i, j) = (1, 2);
+        if g[i] > 1e-200 && g[j] > 1e-200 {
+            assert!((f[i] / f[j] - g[i] / g[j]).abs() <= 1e-9 * (g[i] / g[j]).abs().max(1.0));
+        }
+    }
+    // Far from every centre the raw kernels vanish; the normalised ones still pick the nearest.
+    let far = vec![50.0; centres[0].len()];
+    assert!(raw.features(&far).iter().skip(1).all(|g| *g == 0.0));
+    let f = normalised.features(&far);
+    let nearest = (0..centres.len())
+        .min_by(|&a, &b| {
+            aibo_nav::rl::squared_distance(&far, &centres[a])
+                .total_cmp(&aibo_nav::rl::squared_distance(&far, &centres[b]))
+        })
+        .unwrap();
+    let strongest = (1..f.len()).max_by(|&a, &b| f[a].total_cmp(&f[b])).unwrap();
+    assert_eq!(
+        raw.centres[strongest - 1],
+        centres[nearest],
+        "the nearest centre's kernel is the strongest"
+    );
+}

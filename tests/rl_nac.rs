@@ -13,6 +13,7 @@ fn tabular_policy(states: usize) -> SoftmaxPolicy {
         sigma: 1.0,
         linear: 0,
         projection: None,
+        normalised: false,
     })
 }
 

@@ -101,6 +101,10 @@ pub struct NacConfig {
     /// that tell nearer views apart.
     #[serde(default = "one")]
     pub sigma_scale: f64,
+    /// Normalised kernels (`RbfBasis::normalised`): each state's kernel features divided by
+    /// their sum. Not with `grow` (a new centre would change every other feature).
+    #[serde(default)]
+    pub normalised: bool,
 }
 
 fn one() -> f64 {
@@ -157,9 +161,10 @@ impl NacAgent {
             grown: 0,
         };
         match config.basis {
-            BasisKind::Random { d, sigma } => {
-                agent.install(RbfBasis::random(d, state_len, sigma, centres_rng))
-            }
+            BasisKind::Random { d, sigma } => agent.install(RbfBasis {
+                normalised: config.normalised,
+                ..RbfBasis::random(d, state_len, sigma, centres_rng)
+            }),
             BasisKind::Linear => agent.install(RbfBasis::linear(state_len)),
             BasisKind::Visited { .. } | BasisKind::Principal { .. } => {}
         }
@@ -256,6 +261,7 @@ impl NacAgent {
             BasisKind::Visited { d, .. } => {
                 let mut basis = RbfBasis::from_visited(&states, d);
                 basis.sigma *= self.config.sigma_scale;
+                basis.normalised = self.config.normalised;
                 basis
             }
             _ => return None,

@@ -39,6 +39,11 @@ pub struct RbfBasis {
     /// kernels: `z_i = a_iᵀ(x − mean)` (`None`: none).
     #[serde(default)]
     pub projection: Option<Projection>,
+    /// Normalised kernels in f(x): `G_i(x) / Σ_j G_j(x)` (a soft assignment of the state to its
+    /// nearest centres, whose contrast σ sets and whose scale does not shrink with σ, as raw
+    /// narrow kernels' does far from every centre). `kernels` stays raw (novelty reads it).
+    #[serde(default)]
+    pub normalised: bool,
 }
 
 /// A whitened principal-component projection `z = A (x − mean)`, fitted on visited states.
@@ -138,6 +143,7 @@ impl RbfBasis {
             sigma,
             linear: 0,
             projection: None,
+            normalised: false,
         }
     }
 
@@ -149,6 +155,7 @@ impl RbfBasis {
             sigma: 1.0,
             linear: 0,
             projection: Some(Projection::fit(states, k)),
+            normalised: false,
         }
     }
 
@@ -160,6 +167,7 @@ impl RbfBasis {
             sigma: 1.0,
             linear: dim,
             projection: None,
+            normalised: false,
         }
     }
 
@@ -209,6 +217,7 @@ impl RbfBasis {
             sigma,
             linear: 0,
             projection: None,
+            normalised: false,
         }
     }
 
@@ -244,8 +253,27 @@ impl RbfBasis {
             }
             k0 += p.len();
         }
-        for (i, g) in self.kernels(x).enumerate() {
-            f[k0 + i] = g;
+        if self.normalised {
+            // exp(−(d_i − d_min)/σ) / Σ_j exp(−(d_j − d_min)/σ): the same ratios as the raw
+            // kernels', without their underflow far from every centre.
+            let d2: Vec<f64> = self
+                .centres
+                .iter()
+                .map(|c| squared_distance(x, c))
+                .collect();
+            let nearest = d2.iter().copied().fold(f64::INFINITY, f64::min);
+            let g: Vec<f64> = d2
+                .iter()
+                .map(|d| (-(d - nearest) / self.sigma).exp())
+                .collect();
+            let sum: f64 = g.iter().sum();
+            for (i, gi) in g.iter().enumerate() {
+                f[k0 + i] = gi / sum;
+            }
+        } else {
+            for (i, g) in self.kernels(x).enumerate() {
+                f[k0 + i] = g;
+            }
         }
         f
     }

@@ -62,7 +62,8 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
 /// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
 /// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) `novelty` (the activation below which a state is new) and `sigma_scale` (a factor on the visited kernels' σ)
-/// and `sigma` (random centres). `None` for an unknown name, key or value.
+/// and `sigma` (random centres), and `normalised` (`0`|`1`: kernels divided by their sum; not
+/// with `grow`). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
         Some((n, o)) => (n, o),
@@ -118,6 +119,10 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             }
             "novelty" => c.novelty = x.filter(|x| *x > 0.0 && *x < 1.0)?,
             "sigma_scale" => c.sigma_scale = x.filter(|x| *x > 0.0)?,
+            "normalised" => match v {
+                "0" | "1" => c.normalised = v == "1",
+                _ => return None,
+            },
             "bias" => match (&mut c.basis, v) {
                 (BasisKind::Principal { bias, .. }, "0" | "1") => *bias = v == "1",
                 _ => return None,
@@ -161,6 +166,10 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             _ => return None,
         }
     }
+    // A grown centre would change every normalised feature: the two do not go together.
+    if c.normalised && c.grow > 0 {
+        return None;
+    }
     Some(c)
 }
 
@@ -175,6 +184,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
         grow: 0,
         novelty: 0.0,
         sigma_scale: 1.0,
+        normalised: false,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -200,6 +210,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             grow: 0,
             novelty: 0.0,
             sigma_scale: 1.0,
+            normalised: false,
         },
         _ => return None,
     })
@@ -236,6 +247,8 @@ mod tests {
         assert_eq!(preset("2:basis=linear").unwrap().basis, BasisKind::Linear);
         assert_eq!(robust.sigma_scale, 1.0);
         assert_eq!(preset("robust:sigma_scale=0.25").unwrap().sigma_scale, 0.25);
+        assert!(!robust.normalised);
+        assert!(preset("robust:normalised=1").unwrap().normalised);
         for bad in [
             "4",
             "robust:floor=1",
@@ -247,6 +260,8 @@ mod tests {
             "robust:alpha",
             "robust:sigma_scale=0",
             "robust:grow=-1",
+            "robust:normalised=yes",
+            "robust:normalised=1,grow=24",
         ] {
             assert!(preset(bad).is_none(), "{bad} is refused");
         }
