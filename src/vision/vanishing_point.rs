@@ -577,6 +577,159 @@ mod tests {
         );
     }
 
+    /// A forward pair: `n` keypoints on a jittered ring around (104, 80), expanding from it.
+    fn expanding_pair(n: usize) -> (Features, Features, Vec<Correspondence>) {
+        let from: Vec<[f32; 2]> = (0..n)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / n as f32;
+                let r = 25.0 + (k * 7 % 11) as f32 * 3.0;
+                [104.0 + r * a.cos(), 80.0 + 0.8 * r * a.sin()]
+            })
+            .collect();
+        let to: Vec<[f32; 2]> = from
+            .iter()
+            .enumerate()
+            .map(|(k, &[x, y])| {
+                let jitter = 0.6 * ((k * 5 % 7) as f32 - 3.0);
+                [
+                    104.0 + 1.15 * (x - 104.0) + jitter,
+                    80.0 + 1.15 * (y - 80.0) - 0.5 * jitter,
+                ]
+            })
+            .collect();
+        pair(&from, &to)
+    }
+
+    fn forward(
+        (fa, fb, c): &(Features, Features, Vec<Correspondence>),
+        params: &VanishingPointParams,
+    ) -> Result<VanishingPoint, VanishingPointRefusal> {
+        estimate(
+            fa,
+            fb,
+            c,
+            WalkDirection::Forward,
+            &CorrespondenceParams::default(),
+            params,
+        )
+    }
+
+    #[test]
+    fn exactly_max_hypotheses_is_accepted_and_one_more_refused() {
+        let p = expanding_pair(40);
+        let params = VanishingPointParams::default();
+        let vectors = motion_vectors(&p.0, &p.1, &p.2, BasePoints::Current);
+        let (count, _) = hypotheses(&vectors, &params, usize::MAX);
+        assert!(count >= 1, "the pair gives hypotheses");
+        let at = VanishingPointParams {
+            max_hypotheses: count,
+            ..params.clone()
+        };
+        assert!(
+            !matches!(
+                forward(&p, &at),
+                Err(VanishingPointRefusal::UniformSpread { .. })
+            ),
+            "{count} hypotheses with maxHypothesis {count}: {:?}",
+            forward(&p, &at)
+        );
+        let below = VanishingPointParams {
+            max_hypotheses: count - 1,
+            ..params
+        };
+        assert!(
+            matches!(
+                forward(&p, &below),
+                Err(VanishingPointRefusal::UniformSpread { hypotheses, max })
+                    if hypotheses == count && max == count - 1
+            ),
+            "{:?}",
+            forward(&p, &below)
+        );
+    }
+
+    #[test]
+    fn a_rematched_set_of_exactly_the_minimum_is_enough() {
+        let p = expanding_pair(40);
+        let params = VanishingPointParams::default();
+        let found = forward(&p, &params).expect("the pair has a vanishing point");
+        let n = found.inliers.len();
+        assert!(n > params.min_vectors, "{n} inliers");
+        // The minimum raised to the selected hypothesis's own count: still selected, the same.
+        let at = VanishingPointParams {
+            min_vectors: n,
+            ..params
+        };
+        let again = forward(&p, &at).expect("exactly the minimum is enough");
+        assert_eq!(again.point, found.point);
+        assert_eq!(again.inliers.len(), n);
+    }
+
+    #[test]
+    fn the_cut_needs_a_drop_larger_than_the_bound_not_equal_to_it() {
+        // Vectors aimed at four points 30 px apart, in groups of 12, 9, 6 and 4: four cells,
+        // drops of 3, 3 and 2 vectors between neighbours in rank.
+        let targets = [
+            [60.0f32, 60.0],
+            [150.0, 60.0],
+            [60.0, 130.0],
+            [150.0, 130.0],
+        ];
+        let mut vectors = Vec::new();
+        for (t, &n) in targets.iter().zip(&[12usize, 9, 6, 4]) {
+            for k in 0..n {
+                let a = k as f32 * std::f32::consts::TAU / n as f32 + 0.3;
+                let base = [t[0] + 20.0 * a.cos(), t[1] + 20.0 * a.sin()];
+                let tip = [
+                    base[0] + 0.2 * (t[0] - base[0]),
+                    base[1] + 0.2 * (t[1] - base[1]),
+                ];
+                vectors.push(vector(base, tip));
+            }
+        }
+        let never = VanishingPointParams {
+            confidence_drop: 1.0,
+            ..VanishingPointParams::default()
+        };
+        let (all, h) = hypotheses(&vectors, &never, usize::MAX);
+        assert!(all >= 2, "{all} cells");
+        // The largest drop between neighbours in rank, computed as the cut computes it.
+        let n = vectors.len() as f32;
+        let counts: Vec<f32> = h.iter().map(|h| h.cell_points as f32).collect();
+        let (k, drop) = (0..counts.len() - 1)
+            .map(|k| (k, (counts[k] - counts[k + 1]) / n))
+            .fold((0, f32::MIN), |b, x| if x.1 > b.1 { x } else { b });
+        assert!(drop > 0.0, "{counts:?}");
+        // A drop equal to the bound does not cut: all cells stay.
+        let equal = VanishingPointParams {
+            confidence_drop: drop,
+            ..never.clone()
+        };
+        assert_eq!(
+            hypotheses(&vectors, &equal, usize::MAX).0,
+            all,
+            "{counts:?}"
+        );
+        // Just below it, the cut falls after the k-th cell.
+        let below = VanishingPointParams {
+            confidence_drop: drop * 0.999,
+            ..never
+        };
+        let (cut, _) = hypotheses(&vectors, &below, usize::MAX);
+        assert!(
+            cut <= k + 1 && cut < all,
+            "cut at {cut}, drop at {k}: {counts:?}"
+        );
+    }
+
+    #[test]
+    fn a_base_on_the_target_is_directed_at_it_by_a_short_motion_only() {
+        let t = [50.0f32, 40.0];
+        let tan = 0.25f32.tan();
+        assert!(is_directed_at(t, [50.3, 40.2], t, tan, 0.5));
+        assert!(!is_directed_at(t, [53.0, 40.0], t, tan, 0.5));
+    }
+
     #[test]
     fn rays_meet_only_ahead_of_both_bases() {
         let a = vector([0.0, 0.0], [1.0, 0.0]);
