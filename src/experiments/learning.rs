@@ -37,8 +37,9 @@ use crate::world::{ResolvedWorld, World};
 /// The experiment's default first run seed.
 pub const LEARNING_SEED: u64 = 10_000;
 /// The run seeds the `robust` preset and the baselines' parameters were tuned on (never an
-/// evaluation's).
-pub const TUNING_SEEDS: [u64; 4] = [900, 901, 902, 903];
+/// evaluation's): 900–903 from the start, 904–911 added on 2026-12-17 for the open-loop sweep of
+/// the kernels (README, "The learning").
+pub const TUNING_SEEDS: [u64; 12] = [900, 901, 902, 903, 904, 905, 906, 907, 908, 909, 910, 911];
 /// Fresh episodes of run seed s use run seed `EVALUATION_SEED_OFFSET + s`.
 pub const EVALUATION_SEED_OFFSET: u64 = 1_000_000;
 /// The greedy episode after `train` (learned.gif) is this experiment index of the run's seed.

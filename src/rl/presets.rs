@@ -4,7 +4,7 @@
 //! `robust`, ours.
 //!
 //! Why `robust` differs (nac.md §1.5, §5.3), each choice measured in open loop on the tuning
-//! seeds (`experiments::learning::TUNING_SEEDS`, 900–903; README, "Learning"):
+//! seeds (`experiments::learning::TUNING_SEEDS`, 900–903, and 904–911 for the kernel sweep; README, "Learning"):
 //!
 //! - **Kernels on visited states**: 12 centres by farthest-point sampling among the states of
 //!   the first 40 actions, σ by the median heuristic, instead of random unit vectors, whose
