@@ -386,31 +386,27 @@ fn report_markdown(c: &ReportContext<'_>) -> String {
     s
 }
 
-/// The commit the binary was built from (`git` in its source tree), with "+ uncommitted
-/// changes" where the tree differs from it; "unknown" without git.
+/// The commit the binary was built from (recorded by `build.rs`, "+ uncommitted changes" where
+/// the tracked files differed from it then), and the source tree's HEAD now where that differs
+/// (a report written by an older build into a newer checkout says so); "unknown" without git.
 fn git_commit() -> String {
+    let built = env!("AIBO_NAV_BUILD_COMMIT");
     let dir = env!("CARGO_MANIFEST_DIR");
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .arg("-C")
-            .arg(dir)
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    match git(&["rev-parse", "HEAD"]) {
-        Some(commit) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{commit} + uncommitted changes")
-            } else {
-                commit
-            }
+    let now = std::process::Command::new("git")
+        .arg("-C")
+        .arg(dir)
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    match (built.is_empty(), now) {
+        (true, None) => "unknown (no git)".to_string(),
+        (true, Some(now)) => format!("unknown at build time; the source tree is at {now}"),
+        (false, Some(now)) if !built.starts_with(&now) => {
+            format!("{built} (the build's; the source tree is now at {now})")
         }
-        None => "unknown (no git)".to_string(),
+        (false, _) => built.to_string(),
     }
 }
 

@@ -398,10 +398,31 @@ fn read_learning(v: &Value) -> Option<String> {
         }
     }
     let open = v.get("actions").and_then(Value::as_str) == Some("open");
+    // The research goal (issue 12): `robust` learns in ≥ 90 % of its runs and its greedy
+    // policies reach the goal in ≥ 90 % of fresh episodes, in every world.
+    let robust: Vec<&Value> = v
+        .get("configs")?
+        .as_array()?
+        .iter()
+        .filter(|r| r.get("name").and_then(Value::as_str) == Some("robust"))
+        .collect();
+    let goal = if robust.is_empty() {
+        "`robust` was not run, so the goal (`robust` learning in at least 9 of 10 runs, its \
+         greedy policies reaching the goal in at least 90 % of fresh episodes) is not judged"
+            .to_string()
+    } else {
+        let met = robust.iter().all(|r| {
+            f(r, &["learned_rate"]).is_some_and(|x| x >= 0.9)
+                && f(r, &["fresh_success_rate"]).is_some_and(|x| x >= 0.9)
+        });
+        format!(
+            "the goal (`robust` learning in at least 9 of 10 runs, its greedy policies reaching \
+             the goal in at least 90 % of fresh episodes) is {}",
+            if met { "met" } else { "not met" }
+        )
+    };
     Some(format!(
-        "{}{}. The thesis's robot did not learn the maze (its verdict above); ours has learned \
-         where a learner's runs reach \"learned\" (the goal in three consecutive experiments) \
-         and its greedy policy then finds the goal from fresh starts.",
+        "{}{}. The thesis's robot did not learn the maze (its verdict above); here {goal}.",
         if open {
             "OPEN-LOOP actions (a test/smoke mode, not the learning experiment): "
         } else {
@@ -488,6 +509,12 @@ mod tests {
         assert!(r.starts_with("Closed-loop actions"), "{r}");
         assert!(r.contains("robust in tmaze: learned in 3 of 4 runs (75 % [10, 90]), fresh greedy success 25 % [10, 50]"), "{r}");
         assert!(r.contains("random in tmaze: learned in 0 of 4"), "{r}");
+        assert!(r.contains("is not met"), "{r}");
+        let good = json!({"configs": [{"name": "robust", "world": "tmaze", "runs": 10,
+                   "learned": 9, "learned_rate": 0.9, "fresh_success_rate": 0.95}],
+                   "baselines": [], "actions": "closed"});
+        let r = (table("4.10").reading)(&good).unwrap();
+        assert!(r.contains("is met"), "{r}");
         let mut open = v.clone();
         open["actions"] = json!("open");
         assert!(
