@@ -37,6 +37,11 @@
 //!   900 `spent_all_time` (4 goals) where the plain preset learned after 9 experiments, 901
 //!   learned after 9 where the plain one did after 5.
 //!
+//! - **Raw kernels at the visited σ** (`normalised`, `sigma_scale`: off and 1): on the 12
+//!   tuning seeds in open loop, normalised kernels learned in 9 runs against the plain
+//!   preset's 6, narrower ones (σ × 0.1, 0.25, 0.5, normalised or not) in 6–7; 12 seeds cannot
+//!   tell 9 from 6 (Fisher's exact p ≈ 0.4), so the preset stays as measured in closed loop.
+//!
 //! Every preset starts from θ = 0 and knows nothing of the maze.
 
 use std::f64::consts::PI;
