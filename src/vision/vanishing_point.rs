@@ -800,7 +800,9 @@ mod tests {
     fn the_history_averages_the_last_h_points() {
         let mut h = VanishingPointHistory::new(2);
         assert_eq!(h.average(), None);
+        assert!(h.is_empty());
         h.push([0.0, 0.0]);
+        assert!(!h.is_empty());
         h.push([2.0, 4.0]);
         h.push([4.0, 8.0]);
         assert_eq!(h.average(), Some([3.0, 6.0]));
