@@ -236,6 +236,19 @@ mod tests {
         let thesis = preset("1").unwrap();
         assert_eq!((thesis.nac.lambda, thesis.nac.gamma), (0.2, 0.99));
         assert_eq!((thesis.nac.step, thesis.floor), (StepRule::Plain, 0.0));
+        // The thesis's ε = π/180 (one degree), β = 0 (the reset), for all three.
+        for name in ["1", "2", "3"] {
+            let c = preset(name).unwrap();
+            assert!(
+                (c.nac.epsilon_rad - 1f64.to_radians()).abs() < 1e-15,
+                "{name}"
+            );
+            assert_eq!(c.nac.beta, 0.0, "{name}");
+        }
+        let (t2, t3) = (preset("2").unwrap().nac, preset("3").unwrap().nac);
+        assert_eq!((t2.lambda, t2.gamma, t2.alpha), (0.1, 0.99, 0.2));
+        assert_eq!((t3.lambda, t3.gamma, t3.alpha), (0.1, 0.8, 0.3));
+        assert_eq!(thesis.nac.alpha, 0.1);
         let c = preset("robust:basis=principal,d=6,bias=0,floor=0.1,step=unit,lambda=1").unwrap();
         assert_eq!(
             c.basis,
