@@ -190,3 +190,28 @@ fn nac_learns_the_mini_t_maze_and_beats_a_random_policy() {
         "{learned_return} vs random {random_return}"
     );
 }
+
+#[test]
+fn the_fisher_quadratic_is_the_mean_of_psi_w_squared_and_none_without_its_statistics() {
+    let kl = NacParams {
+        step: StepRule::Kl,
+        ..NacParams::thesis(0.2, 0.95, 0.05)
+    };
+    let mut critic = Nac::new(kl, 2, 3);
+    let w = DVector::from_vec(vec![1.0, -2.0, 0.5]);
+    assert_eq!(critic.fisher_quadratic(&w), None, "no samples yet");
+    let phi = DVector::from_vec(vec![1.0, 0.3]);
+    let (p1, p2) = (
+        DVector::from_vec(vec![0.5, 0.25, -1.0]),
+        DVector::from_vec(vec![-0.2, 1.0, 0.4]),
+    );
+    critic.observe(&phi, &p1, 0.1, Some(&phi));
+    critic.observe(&phi, &p2, -0.1, None);
+    let expected = (p1.dot(&w).powi(2) + p2.dot(&w).powi(2)) / 2.0;
+    let q = critic.fisher_quadratic(&w).expect("two samples");
+    assert!((q - expected).abs() < 1e-12, "{q} against {expected}");
+    // A w of another length than ψ's, and a critic without the KL statistics: none.
+    assert_eq!(critic.fisher_quadratic(&DVector::zeros(2)), None);
+    let plain = Nac::new(NacParams::thesis(0.2, 0.95, 0.05), 2, 3);
+    assert_eq!(plain.fisher_quadratic(&w), None);
+}
