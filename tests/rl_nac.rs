@@ -215,3 +215,28 @@ fn the_fisher_quadratic_is_the_mean_of_psi_w_squared_and_none_without_its_statis
     let plain = Nac::new(NacParams::thesis(0.2, 0.95, 0.05), 2, 3);
     assert_eq!(plain.fisher_quadratic(&w), None);
 }
+
+#[test]
+fn the_projection_removes_each_features_mean_over_the_action_blocks_and_only_that() {
+    let params = NacParams::thesis(0.2, 0.95, 0.1);
+    let w = DVector::from_vec(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 9.0]);
+    // Four blocks of two features: feature 0's mean is 4, feature 1's 5.25.
+    let four = Nac::new(params, 1, 8).with_action_blocks(4);
+    let p = four.project(w.clone());
+    let expected = [-3.0, -3.25, -1.0, -1.25, 1.0, 0.75, 3.0, 3.75];
+    for (got, want) in p.iter().zip(expected) {
+        assert!((got - want).abs() < 1e-12, "{p:?}");
+    }
+    // Projecting twice changes nothing more.
+    assert_eq!(four.project(p.clone()), p);
+    // One block, no blocks, or a w whose length is not a multiple of the blocks: unchanged.
+    assert_eq!(
+        Nac::new(params, 1, 8)
+            .with_action_blocks(1)
+            .project(w.clone()),
+        w
+    );
+    assert_eq!(Nac::new(params, 1, 8).project(w.clone()), w);
+    let seven = DVector::from_vec(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    assert_eq!(four.project(seven.clone()), seven);
+}
