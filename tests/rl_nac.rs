@@ -240,3 +240,23 @@ fn the_projection_removes_each_features_mean_over_the_action_blocks_and_only_tha
     let seven = DVector::from_vec(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
     assert_eq!(four.project(seven.clone()), seven);
 }
+
+#[test]
+fn the_sample_bounds_are_their_factors_times_the_critics_dimension_rounded_up() {
+    let params = NacParams {
+        min_samples_factor: 0.5,
+        max_samples_factor: 1.5,
+        ..NacParams::thesis(0.2, 0.95, 0.1)
+    };
+    // n = 5 + 8 = 13: at least ⌈6.5⌉ = 7 samples before a solve, an update forced at ⌈19.5⌉ = 20.
+    let critic = Nac::new(params, 5, 8);
+    assert_eq!(critic.dim(), 13);
+    assert_eq!(critic.min_samples(), 7);
+    assert_eq!(critic.max_samples(), 20);
+    let thesis = Nac::new(NacParams::thesis(0.2, 0.99, 0.1), 21, 84);
+    assert_eq!(
+        (thesis.min_samples(), thesis.max_samples()),
+        (105, 525),
+        "the thesis presets: one and five times n"
+    );
+}
