@@ -253,23 +253,17 @@ impl RbfBasis {
             }
             k0 += p.len();
         }
-        if self.normalised {
+        if self.normalised && !self.centres.is_empty() {
             // exp(−(d_i − d_min)/σ) / Σ_j exp(−(d_j − d_min)/σ): the same ratios as the raw
             // kernels', without their underflow far from every centre.
-            let d2: Vec<f64> = self
-                .centres
-                .iter()
-                .map(|c| squared_distance(x, c))
-                .collect();
-            let nearest = d2.iter().copied().fold(f64::INFINITY, f64::min);
-            let g: Vec<f64> = d2
-                .iter()
-                .map(|d| (-(d - nearest) / self.sigma).exp())
-                .collect();
-            let sum: f64 = g.iter().sum();
-            for (i, gi) in g.iter().enumerate() {
-                f[k0 + i] = gi / sum;
+            let mut kernels = f.rows_mut(k0, self.centres.len());
+            for (k, c) in kernels.iter_mut().zip(&self.centres) {
+                *k = squared_distance(x, c);
             }
+            let nearest = kernels.min();
+            kernels.apply(|d| *d = (-(*d - nearest) / self.sigma).exp());
+            let sum = kernels.sum();
+            kernels /= sum;
         } else {
             for (i, g) in self.kernels(x).enumerate() {
                 f[k0 + i] = g;

@@ -58,7 +58,18 @@ pub use vanishing_point::{
 /// Synthetic features for the vision modules' unit tests.
 #[cfg(test)]
 pub(crate) mod test_support {
-    use super::{Features, Keypoint};
+    use super::{Correspondence, Features, Keypoint};
+
+    /// The correspondences k ↔ k of `n` keypoints (exact matches, distance 0).
+    pub(crate) fn identity_correspondences(n: usize) -> Vec<Correspondence> {
+        (0..n as u32)
+            .map(|k| Correspondence {
+                a: k,
+                b: k,
+                dist2: 0.0,
+            })
+            .collect()
+    }
 
     /// Keypoints at `points` with the given signs of the Laplacian, in a 208×160 frame, each
     /// with its own unit-vector descriptor (so k matches k only).

@@ -250,13 +250,7 @@ mod tests {
             .zip(motions)
             .map(|(p, m)| [p[0] + m[0], p[1] + m[1]])
             .collect();
-        let c = (0..motions.len() as u32)
-            .map(|k| Correspondence {
-                a: k,
-                b: k,
-                dist2: 0.0,
-            })
-            .collect();
+        let c = crate::vision::test_support::identity_correspondences(motions.len());
         (features(&a), features(&b), c)
     }
 

@@ -527,13 +527,7 @@ mod tests {
             let signed: Vec<([f32; 2], i8)> = points.iter().map(|&p| (p, 1)).collect();
             crate::vision::test_support::features(&signed)
         };
-        let c = (0..from.len() as u32)
-            .map(|k| Correspondence {
-                a: k,
-                b: k,
-                dist2: 0.0,
-            })
-            .collect();
+        let c = crate::vision::test_support::identity_correspondences(from.len());
         (features(from), features(to), c)
     }
 
