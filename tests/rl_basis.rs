@@ -377,3 +377,45 @@ fn normalised_kernels_sum_to_one_keep_the_raw_ratios_and_survive_far_from_every_
         "the nearest centre's kernel is the strongest"
     );
 }
+
+#[test]
+fn sensors_enter_the_features_as_they_are_between_the_bias_and_the_kernels() {
+    use aibo_nav::rl::{NacAgent, preset};
+    let centres = states(4, 5);
+    let kernels = RbfBasis::from_visited(&centres, 4);
+    let with = RbfBasis {
+        sensors: 3,
+        ..kernels.clone()
+    };
+    assert_eq!(with.len(), kernels.len() + 3);
+    for x in states(10, 6) {
+        let (f, g) = (with.features(&x), kernels.features(&x));
+        assert_eq!(f[0], 1.0, "the bias first");
+        // The state's last three components, in order, then the same kernels.
+        assert_eq!(&f.as_slice()[1..4], &x[x.len() - 3..]);
+        assert_eq!(&f.as_slice()[4..], &g.as_slice()[1..]);
+    }
+    // A state shorter than the sensors pads in front with zeros.
+    let short = RbfBasis {
+        centres: Vec::new(),
+        ..with.clone()
+    };
+    assert_eq!(
+        short.features(&[0.25, 0.5]).as_slice(),
+        &[1.0, 0.0, 0.25, 0.5]
+    );
+    // The preset's option reaches the policy; refused with the linear basis, which has them.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let agent = NacAgent::new(
+        preset("robust:basis=random,sensors=3").unwrap(),
+        6,
+        &mut rng,
+    );
+    let policy = agent.policy.as_ref().unwrap();
+    assert_eq!(policy.basis.sensors, 3);
+    assert_eq!(policy.basis.len(), 1 + 3 + policy.basis.centres.len());
+    assert_eq!(agent.critic.as_ref().unwrap().value_len, policy.basis.len());
+    assert!(preset("robust:basis=linear,sensors=3").is_none());
+    assert!(preset("robust:sensors=1.5").is_none());
+    assert_eq!(preset("robust").unwrap().sensors, 0, "off by default");
+}

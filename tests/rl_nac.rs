@@ -14,6 +14,7 @@ fn tabular_policy(states: usize) -> SoftmaxPolicy {
         linear: 0,
         projection: None,
         normalised: false,
+        sensors: 0,
     })
 }
 
@@ -259,4 +260,43 @@ fn the_sample_bounds_are_their_factors_times_the_critics_dimension_rounded_up() 
         (105, 525),
         "the thesis presets: one and five times n"
     );
+}
+
+#[test]
+fn the_solve_adds_the_ridge_scaled_by_the_mean_absolute_diagonal() {
+    let params = NacParams {
+        ridge: 0.5,
+        ..NacParams::thesis(0.2, 0.95, 0.1)
+    };
+    // A = diag(2, −4): s = mean |diag A| = 3, ridge 1.5, so (A + 1.5 I) x = b is
+    // diag(3.5, −2.5) x = (7, 5): v = 2, w = −2.
+    let mut critic = Nac::new(params, 1, 1);
+    critic.a = vec![2.0, 0.0, 0.0, -4.0];
+    critic.b = vec![7.0, 5.0];
+    let (v, w) = critic.solve().expect("regular");
+    assert!((v[0] - 2.0).abs() < 1e-12, "v = {v}");
+    assert!((w[0] + 2.0).abs() < 1e-12, "w = {w}");
+}
+
+#[test]
+fn the_total_sample_count_counts_every_observation_across_updates() {
+    let params = NacParams {
+        min_samples_factor: 0.5,
+        max_samples_factor: 1.0,
+        ..NacParams::thesis(0.2, 0.95, 0.1)
+    };
+    let mut critic = Nac::new(params, 1, 2);
+    let (phi, psi) = (
+        DVector::from_vec(vec![1.0]),
+        DVector::from_vec(vec![0.5, -0.5]),
+    );
+    for i in 0..7u64 {
+        critic.observe(&phi, &psi, 0.1 * i as f64, Some(&phi));
+        assert_eq!(critic.total_samples, i + 1);
+        critic.actor_step();
+    }
+    // An update at max_samples = 3 forgot the statistics' samples (β = 0), not the total.
+    assert!(critic.updates >= 1, "{} updates", critic.updates);
+    assert!(critic.samples < 7);
+    assert_eq!(critic.total_samples, 7);
 }

@@ -105,6 +105,10 @@ pub struct NacConfig {
     /// their sum. Not with `grow` (a new centre would change every other feature).
     #[serde(default)]
     pub normalised: bool,
+    /// The state's last components given to the policy as they are, beside the kernels
+    /// (`RbfBasis::sensors`; 3: the IR readings; 0: none).
+    #[serde(default)]
+    pub sensors: usize,
 }
 
 fn one() -> f64 {
@@ -172,7 +176,10 @@ impl NacAgent {
     }
 
     fn install(&mut self, basis: RbfBasis) {
-        let mut policy = SoftmaxPolicy::new(basis);
+        let mut policy = SoftmaxPolicy::new(RbfBasis {
+            sensors: self.config.sensors,
+            ..basis
+        });
         if let BasisKind::Principal { bias: false, .. } = self.config.basis {
             policy = policy.without_bias();
         }

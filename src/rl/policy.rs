@@ -44,6 +44,13 @@ pub struct RbfBasis {
     /// narrow kernels' does far from every centre). `kernels` stays raw (novelty reads it).
     #[serde(default)]
     pub normalised: bool,
+    /// How many of the state's last components enter f(x) as they are, after the linear part
+    /// (3: the IR readings of `../shared/CONVENTIONS.md`'s state, `[…, ir_near, ir_far,
+    /// ir_chest]`): one weight per action and sensor that holds in every state, where a kernel
+    /// holds near its centre only, so "FORWARD with a wall close ahead" is one thing to learn,
+    /// not one per view. 0: none.
+    #[serde(default)]
+    pub sensors: usize,
 }
 
 /// A whitened principal-component projection `z = A (x − mean)`, fitted on visited states.
@@ -144,6 +151,7 @@ impl RbfBasis {
             linear: 0,
             projection: None,
             normalised: false,
+            sensors: 0,
         }
     }
 
@@ -156,6 +164,7 @@ impl RbfBasis {
             linear: 0,
             projection: Some(Projection::fit(states, k)),
             normalised: false,
+            sensors: 0,
         }
     }
 
@@ -168,6 +177,7 @@ impl RbfBasis {
             linear: dim,
             projection: None,
             normalised: false,
+            sensors: 0,
         }
     }
 
@@ -218,6 +228,7 @@ impl RbfBasis {
             linear: 0,
             projection: None,
             normalised: false,
+            sensors: 0,
         }
     }
 
@@ -228,9 +239,12 @@ impl RbfBasis {
             .map(move |c| (-squared_distance(x, c) / self.sigma).exp())
     }
 
-    /// Length of f(x): the bias, the linear part and the kernels.
+    /// Length of f(x): the bias, the linear part, the sensors, the projection and the kernels.
     pub fn len(&self) -> usize {
-        1 + self.linear + self.projection.as_ref().map_or(0, Projection::len) + self.centres.len()
+        1 + self.linear
+            + self.sensors
+            + self.projection.as_ref().map_or(0, Projection::len)
+            + self.centres.len()
     }
 
     /// Whether f(x) is the bias alone (no linear part, no kernels).
@@ -238,8 +252,9 @@ impl RbfBasis {
         self.len() == 1
     }
 
-    /// `f(x) = [1, x_1, …, x_m, z_1(x), …, z_p(x), G_1(x), …, G_d(x)]` (m = `linear`, z the
-    /// projection's components; a shorter state pads the linear part with zeros).
+    /// `f(x) = [1, x_1, …, x_m, x_(n−s+1), …, x_n, z_1(x), …, z_p(x), G_1(x), …, G_d(x)]`
+    /// (m = `linear`, s = `sensors`, n the state's length, z the projection's components; a
+    /// shorter state pads the linear part and the sensors with zeros).
     pub fn features(&self, x: &[f64]) -> DVector<f64> {
         let mut f = DVector::zeros(self.len());
         f[0] = 1.0;
@@ -247,6 +262,11 @@ impl RbfBasis {
             f[1 + i] = *v;
         }
         let mut k0 = 1 + self.linear;
+        let tail = &x[x.len().saturating_sub(self.sensors)..];
+        for (i, v) in tail.iter().enumerate() {
+            f[k0 + self.sensors - tail.len() + i] = *v;
+        }
+        k0 += self.sensors;
         if let Some(p) = &self.projection {
             for (i, z) in p.project(x).enumerate() {
                 f[k0 + i] = z;

@@ -67,8 +67,9 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// overrides, for sweeps: `lambda`, `gamma`, `alpha`, `epsilon_deg`, `beta`, `ridge`,
 /// `min_samples` and `max_samples` (multiples of the critic's dimension), `step`
 /// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) `novelty` (the activation below which a state is new) and `sigma_scale` (a factor on the visited kernels' σ)
-/// and `sigma` (random centres), and `normalised` (`0`|`1`: kernels divided by their sum; not
-/// with `grow`). `None` for an unknown name, key or value.
+/// and `sigma` (random centres), `normalised` (`0`|`1`: kernels divided by their sum; not
+/// with `grow`) and `sensors` (the state's last components beside the kernels, 3 = the IR
+/// readings; not with `basis=linear`, which has them). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
         Some((n, o)) => (n, o),
@@ -124,6 +125,9 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             }
             "novelty" => c.novelty = x.filter(|x| *x > 0.0 && *x < 1.0)?,
             "sigma_scale" => c.sigma_scale = x.filter(|x| *x > 0.0)?,
+            "sensors" => {
+                c.sensors = x.filter(|x| (0.0..=16.0).contains(x) && x.fract() == 0.0)? as usize
+            }
             "normalised" => match v {
                 "0" | "1" => c.normalised = v == "1",
                 _ => return None,
@@ -175,6 +179,10 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
     if c.normalised && c.grow > 0 {
         return None;
     }
+    // The linear basis has the whole state already.
+    if c.sensors > 0 && c.basis == BasisKind::Linear {
+        return None;
+    }
     Some(c)
 }
 
@@ -190,6 +198,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
         novelty: 0.0,
         sigma_scale: 1.0,
         normalised: false,
+        sensors: 0,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -216,6 +225,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             novelty: 0.0,
             sigma_scale: 1.0,
             normalised: false,
+            sensors: 0,
         },
         _ => return None,
     })
