@@ -129,6 +129,46 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
         );
     }
 
+    // The trained policy replayed greedily: each row gives π(·|state), and the action taken is
+    // its most probable one.
+    let replay = tmp.path().join("replay");
+    let out = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
+        .args([
+            "episode",
+            "--open-loop",
+            "--greedy",
+            "--seed",
+            "3",
+            "--policy",
+        ])
+        .arg(whole.join("policy.ron"))
+        .arg("--out")
+        .arg(&replay)
+        .env("XDG_CACHE_HOME", cache())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log = std::fs::read_to_string(replay.join("log.csv")).unwrap();
+    let header: Vec<&str> = log.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[17..],
+        &["p_forward", "p_backward", "p_left", "p_right"]
+    );
+    for row in log.lines().skip(1) {
+        let cols: Vec<&str> = row.split(',').collect();
+        let p: Vec<f64> = cols[17..].iter().map(|c| c.parse().unwrap()).collect();
+        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-3, "{row}");
+        let action: usize = cols[2].parse().unwrap();
+        assert!(
+            p.iter().all(|q| *q <= p[action] + 1e-4),
+            "not greedy: {row}"
+        );
+    }
+
     // A finished run: --resume changes nothing and exits 0.
     let before = std::fs::read(whole.join("log.csv")).unwrap();
     let out = train(&whole, &["--resume"]).output().unwrap();
@@ -207,6 +247,14 @@ fn an_episode_replays_the_actions_of_a_log_with_the_same_rows() {
     );
     assert_eq!(a, b, "the same seed and actions give the same episode");
     assert_eq!(a.lines().count(), 6);
+    // A list of actions has no policy: its probability columns are empty.
+    assert!(
+        a.lines()
+            .next()
+            .unwrap()
+            .ends_with(",p_forward,p_backward,p_left,p_right")
+    );
+    assert!(a.lines().skip(1).all(|r| r.ends_with(",,,,")), "{a}");
     let bad = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
         .args(["episode", "--actions", "0,7", "--out"])
         .arg(tmp.path().join("c"))

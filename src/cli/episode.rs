@@ -125,6 +125,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// The columns after [`LOG_HEADER`] in an episode's `log.csv`: π(a | state) of each action.
+pub const PROBABILITY_COLUMNS: [&str; 4] = ["p_forward", "p_backward", "p_left", "p_right"];
+
 /// The episode on `env`, its files and its closing line.
 fn run_episode<B: EnvBackend>(
     env: &mut Env<B>,
@@ -138,13 +141,19 @@ fn run_episode<B: EnvBackend>(
     let mut learner = policy.map(|p| p.learner.clone());
     let mut rng = stream(args.seed, "policy");
     let mut limit = TimeLimit::new(MAX_ITERATIONS);
-    let mut log = format!("{LOG_HEADER}\n");
+    // Beside the training log's columns: the policy's probabilities in the state each action
+    // was chosen in (empty for a list of actions), to see why a greedy policy did what it did.
+    let mut log = format!("{LOG_HEADER},{}\n", PROBABILITY_COLUMNS.join(","));
     let mut ret = 0.0;
     let mut frames = vec![info.zenith.clone()];
     let mut path: Vec<(f64, f64)> = Vec::new();
     let (mut terminated, mut truncated, mut goal) = (false, false, false);
     let mut taken = Vec::new();
     for k in 0.. {
+        let probabilities = learner
+            .as_ref()
+            .filter(|_| args.actions.is_none())
+            .and_then(|l| l.probabilities(&state));
         let a = match (&args.actions, learner.as_mut()) {
             (Some(list), _) => match list.get(k) {
                 Some(&a) => a,
@@ -169,7 +178,15 @@ fn run_episode<B: EnvBackend>(
         let mut step = env.step(action)?;
         limit.apply(&mut step);
         ret += step.reward;
-        log.push_str(&log_row(0, k as u32, action, &step, ret));
+        let row = log_row(0, k as u32, action, &step, ret);
+        log.push_str(row.trim_end_matches('\n'));
+        for i in 0..PROBABILITY_COLUMNS.len() {
+            log.push(',');
+            if let Some(p) = probabilities {
+                log.push_str(&format!("{:.4}", p[i]));
+            }
+        }
+        log.push('\n');
         taken.push(a);
         frames.push(step.info.zenith.clone());
         let zc = &world.zenith_camera;

@@ -465,6 +465,16 @@ impl Learner {
         }
     }
 
+    /// π(·|state) of a learner with a policy (NAC, uniform during its warm-up; `random`);
+    /// `None` for the value-based baselines, whose greedy action is an argmax of values.
+    pub fn probabilities(&self, state: &[f32]) -> Option<[f64; ACTIONS]> {
+        match self {
+            Learner::Nac(agent) => Some(agent.probabilities(state)),
+            Learner::Random => Some([1.0 / ACTIONS as f64; ACTIONS]),
+            Learner::SarsaLambda(_) | Learner::OracleQ(_) => None,
+        }
+    }
+
     /// The greedy action (evaluation).
     pub fn greedy(&self, obs: AgentObs<'_>) -> usize {
         match self {
