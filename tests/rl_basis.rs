@@ -419,3 +419,37 @@ fn sensors_enter_the_features_as_they_are_between_the_bias_and_the_kernels() {
     assert!(preset("robust:sensors=1.5").is_none());
     assert_eq!(preset("robust").unwrap().sensors, 0, "off by default");
 }
+
+#[test]
+fn the_theta_cap_rescales_a_step_that_goes_beyond_it_onto_the_bound_in_the_same_direction() {
+    use aibo_nav::rl::{NacAgent, preset};
+    let basis = RbfBasis::from_visited(&states(3, 7), 3);
+    let mut policy = SoftmaxPolicy::new(basis);
+    policy.theta_cap = 2.0;
+    let n = policy.parameter_len();
+    let small = DVector::from_fn(n, |i, _| if i == 1 { 0.5 } else { 0.0 });
+    policy.add(&small);
+    assert_eq!(policy.theta[1], 0.5, "within the bound: the plain step");
+    let big = DVector::from_fn(n, |i, _| (i as f64 - 3.0) * 0.7);
+    let mut unbounded = policy.clone();
+    unbounded.theta_cap = 0.0;
+    unbounded.add(&big);
+    policy.add(&big);
+    let norm = |t: &[f64]| t.iter().map(|v| v * v).sum::<f64>().sqrt();
+    assert!((norm(&policy.theta) - 2.0).abs() < 1e-12, "onto the bound");
+    let ratio = norm(&unbounded.theta) / 2.0;
+    for (c, u) in policy.theta.iter().zip(&unbounded.theta) {
+        assert!((c * ratio - u).abs() < 1e-9, "the same direction");
+    }
+    // So the softmax stays away from 0 and 1 in every state of bounded features.
+    for x in states(20, 8) {
+        let p = policy.probabilities(&policy.basis.features(&x));
+        assert!(p.iter().all(|q| *q > 1e-3), "{p:?}");
+    }
+    // The preset's option reaches the policy; a negative bound is refused.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let agent = NacAgent::new(preset("robust:basis=random,cap=3").unwrap(), 6, &mut rng);
+    assert_eq!(agent.policy.as_ref().unwrap().theta_cap, 3.0);
+    assert!(preset("robust:cap=-1").is_none());
+    assert_eq!(preset("robust").unwrap().theta_cap, 0.0, "off by default");
+}

@@ -109,6 +109,9 @@ pub struct NacConfig {
     /// (`RbfBasis::sensors`; 3: the IR readings; 0: none).
     #[serde(default)]
     pub sensors: usize,
+    /// The bound on ‖θ‖ (`SoftmaxPolicy::theta_cap`; 0: none).
+    #[serde(default)]
+    pub theta_cap: f64,
 }
 
 fn one() -> f64 {
@@ -184,6 +187,7 @@ impl NacAgent {
             policy = policy.without_bias();
         }
         policy = policy.with_floor(self.config.floor);
+        policy.theta_cap = self.config.theta_cap;
         let n = policy.basis.len();
         self.critic = Some(
             Nac::new(self.config.nac, n, policy.parameter_len())

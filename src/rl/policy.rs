@@ -316,6 +316,14 @@ pub struct SoftmaxPolicy {
     /// plain softmax). The score stays exact: ψ = ((1 − ε)σ_u/π_u)·ψ_softmax.
     #[serde(default)]
     pub floor: f64,
+    /// CNAC's bound on ‖θ‖ (Wagner 2013; nac.md §2.4, "keeping exploration"): a step that
+    /// would take ‖θ‖ beyond it is followed by a rescaling of θ onto the bound, so the softmax
+    /// cannot saturate. A saturated softmax has a vanishing score ψ in the actions it no longer
+    /// takes: the compatible critic can then not represent their advantage, and the policy can
+    /// never learn to take them (measured: a policy that walked FORWARD with σ ≈ 1 in every
+    /// state, into the junction's wall, and left it only by the floor's draws). 0: no bound.
+    #[serde(default)]
+    pub theta_cap: f64,
 }
 
 impl SoftmaxPolicy {
@@ -327,6 +335,7 @@ impl SoftmaxPolicy {
             theta: vec![0.0; n],
             fixed_bias: false,
             floor: 0.0,
+            theta_cap: 0.0,
         }
     }
 
@@ -435,12 +444,20 @@ impl SoftmaxPolicy {
         self.basis.centres.push(centre);
     }
 
-    /// θ ← θ + step (the bias weights left at 0 when fixed).
+    /// θ ← θ + step (the bias weights left at 0 when fixed), then back onto ‖θ‖ = `theta_cap`
+    /// if beyond it.
     pub fn add(&mut self, step: &DVector<f64>) {
         let n = self.basis.len();
         for (i, (t, s)) in self.theta.iter_mut().zip(step.iter()).enumerate() {
             if !(self.fixed_bias && i % n == 0) {
                 *t += s;
+            }
+        }
+        if self.theta_cap > 0.0 {
+            let norm = self.theta.iter().map(|t| t * t).sum::<f64>().sqrt();
+            if norm > self.theta_cap {
+                let scale = self.theta_cap / norm;
+                self.theta.iter_mut().for_each(|t| *t *= scale);
             }
         }
     }
