@@ -300,3 +300,40 @@ fn the_total_sample_count_counts_every_observation_across_updates() {
     assert!(critic.samples < 7);
     assert_eq!(critic.total_samples, 7);
 }
+
+#[test]
+fn an_update_forgets_every_statistic_by_beta_the_fisher_estimate_included() {
+    let params = NacParams {
+        step: StepRule::Kl,
+        beta: 0.5,
+        min_samples_factor: 0.5,
+        max_samples_factor: 1.0,
+        ..NacParams::thesis(0.2, 0.95, 0.1)
+    };
+    let mut critic = Nac::new(params, 1, 2);
+    let phi = DVector::from_vec(vec![1.0]);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..20 {
+        let psi = DVector::from_vec(vec![
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ]);
+        critic.observe(&phi, &psi, rng.random_range(-1.0..1.0), Some(&phi));
+        let before = critic.clone();
+        if critic.actor_step().is_some() {
+            let halved = |v: &[f64]| v.iter().map(|x| x * 0.5).collect::<Vec<_>>();
+            assert_eq!(critic.fisher, halved(&before.fisher));
+            assert_eq!(critic.fisher_weight, before.fisher_weight * 0.5);
+            assert_eq!(critic.a, halved(&before.a));
+            assert_eq!(critic.b, halved(&before.b));
+            assert_eq!(critic.z, halved(&before.z));
+            assert_eq!((critic.samples, critic.w_prev.clone()), (0, None));
+            assert_eq!(critic.updates, before.updates + 1);
+            return;
+        }
+    }
+    panic!(
+        "no update in 20 samples (forced at {})",
+        critic.max_samples()
+    );
+}
