@@ -453,3 +453,42 @@ fn the_theta_cap_rescales_a_step_that_goes_beyond_it_onto_the_bound_in_the_same_
     assert!(preset("robust:cap=-1").is_none());
     assert_eq!(preset("robust").unwrap().theta_cap, 0.0, "off by default");
 }
+
+#[test]
+fn each_axis_has_its_largest_component_positive_and_the_cut_of_flat_directions_is_scale_free() {
+    // The sign convention: whatever sign the eigensolver returns, each axis's component of
+    // largest magnitude is positive (so a refit gives the same features, not their negatives).
+    for seed in 1..6 {
+        for axis in Projection::fit(&states(200, seed), 4).axes {
+            let top = axis
+                .iter()
+                .copied()
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()));
+            assert!(top.unwrap() > 0.0, "seed {seed}: {axis:?}");
+        }
+    }
+    // A tie between two components goes to the first: states along (1, −1) give the axis
+    // (+, −), not (−, +).
+    let line: Vec<Vec<f64>> = (-2..=2).map(|t| vec![t as f64, -t as f64]).collect();
+    let p = Projection::fit(&line, 2);
+    assert_eq!(p.len(), 1, "one direction carries all the variance");
+    assert!(p.axes[0][0] > 0.0 && p.axes[0][1] < 0.0, "{:?}", p.axes);
+    // The cut of flat directions is relative to the largest variance: states a thousandth
+    // the size keep the same components (as many, the same directions up to the scale).
+    let s = states(200, 3);
+    let tiny: Vec<Vec<f64>> = s
+        .iter()
+        .map(|x| x.iter().map(|v| v * 1e-3).collect())
+        .collect();
+    let (big, small) = (Projection::fit(&s, 6), Projection::fit(&tiny, 6));
+    assert_eq!(big.len(), small.len());
+    assert_eq!(big.len(), 6, "the noise spans every direction");
+    for (a, b) in big.axes.iter().zip(&small.axes) {
+        for (x, y) in a.iter().zip(b) {
+            assert!(
+                (x * 1e3 - y).abs() < 1e-6 * y.abs().max(1.0),
+                "{a:?} against {b:?}"
+            );
+        }
+    }
+}
