@@ -131,6 +131,7 @@ fn nac_learns_the_mini_t_maze_and_beats_a_random_policy() {
         min_samples_factor: 5.0,
         max_samples_factor: 100.0,
         step: StepRule::Normalised,
+        kl_damping: 0.0,
     };
     let mut nac = Nac::new(params, S, 4 * S);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -336,4 +337,57 @@ fn an_update_forgets_every_statistic_by_beta_the_fisher_estimate_included() {
         "no update in 20 samples (forced at {})",
         critic.max_samples()
     );
+}
+
+#[test]
+fn the_damped_kl_step_is_the_kl_step_in_the_metric_f_plus_delta_i_and_bounded_by_it() {
+    for delta in [0.0, 0.5, 10.0] {
+        let params = NacParams {
+            step: StepRule::Kl,
+            kl_damping: delta,
+            min_samples_factor: 0.5,
+            max_samples_factor: 1.0,
+            ..NacParams::thesis(0.2, 0.95, 0.05)
+        };
+        let mut critic = Nac::new(params, 1, 3);
+        let phi = DVector::from_vec(vec![1.0]);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut stepped = false;
+        for _ in 0..20 {
+            // ψ small along its last component: the policy is flat there, F̂ nearly singular.
+            let psi = DVector::from_vec(vec![
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1e-3..1e-3),
+            ]);
+            critic.observe(&phi, &psi, rng.random_range(-1.0..1.0), Some(&phi));
+            let before = critic.clone();
+            if let Some((step, _)) = critic.actor_step() {
+                let w = before.project(before.solve().unwrap().1);
+                let q = before.fisher_quadratic(&w).unwrap() + delta * w.norm_squared();
+                let expected = &w * (2.0 * 0.05 / q).sqrt();
+                assert!(
+                    (&step - &expected).norm() < 1e-9 * expected.norm(),
+                    "δ = {delta}"
+                );
+                if delta > 0.0 {
+                    assert!(
+                        step.norm() <= (2.0 * 0.05 / delta).sqrt() + 1e-12,
+                        "δ = {delta}"
+                    );
+                }
+                stepped = true;
+                break;
+            }
+        }
+        assert!(stepped, "δ = {delta}: no update in 20 samples");
+    }
+    use aibo_nav::rl::preset;
+    assert_eq!(preset("robust:damping=0.1").unwrap().nac.kl_damping, 0.1);
+    assert_eq!(
+        preset("robust").unwrap().nac.kl_damping,
+        0.0,
+        "off by default"
+    );
+    assert!(preset("robust:damping=-1").is_none());
 }

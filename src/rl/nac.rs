@@ -66,6 +66,13 @@ pub struct NacParams {
     pub max_samples_factor: f64,
     /// The actor's step rule.
     pub step: StepRule,
+    /// δ, a damping of the KL step's metric: `wᵀ(F̂ + δ I)w` in place of `wᵀF̂w`, so a step
+    /// moves θ by at most √(2α/δ) however flat the policy is along w (0: none, the published
+    /// rule). Without it a saturated softmax, whose F̂ vanishes along the actions it no longer
+    /// takes, lets a step of a few hundredths of a nat move θ by tens (measured: ‖θ‖ in the
+    /// thousands after 50 updates), which saturates it further.
+    #[serde(default)]
+    pub kl_damping: f64,
 }
 
 impl NacParams {
@@ -81,6 +88,7 @@ impl NacParams {
             min_samples_factor: 1.0,
             max_samples_factor: 5.0,
             step: StepRule::Plain,
+            kl_damping: 0.0,
         }
     }
 }
@@ -371,7 +379,7 @@ impl Nac {
                 w * (self.params.alpha / norm)
             }
             StepRule::Kl => {
-                let q = self.fisher_quadratic(&w)?;
+                let q = self.fisher_quadratic(&w)? + self.params.kl_damping * w.norm_squared();
                 if q <= 1e-18 || !q.is_finite() {
                     return None;
                 }

@@ -69,7 +69,7 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) `novelty` (the activation below which a state is new) and `sigma_scale` (a factor on the visited kernels' σ)
 /// and `sigma` (random centres), `normalised` (`0`|`1`: kernels divided by their sum; not
 /// with `grow`) and `sensors` (the state's last components beside the kernels, 3 = the IR
-/// readings; not with `basis=linear`, which has them) and `cap` (the bound on ‖θ‖, CNAC; 0 off). `None` for an unknown name, key or value.
+/// readings; not with `basis=linear`, which has them) `cap` (the bound on ‖θ‖, CNAC; 0 off) and `damping` (δ of the KL step's metric F̂ + δI; 0 off). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
         Some((n, o)) => (n, o),
@@ -125,6 +125,7 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             }
             "novelty" => c.novelty = x.filter(|x| *x > 0.0 && *x < 1.0)?,
             "sigma_scale" => c.sigma_scale = x.filter(|x| *x > 0.0)?,
+            "damping" => c.nac.kl_damping = x.filter(|x| *x >= 0.0 && x.is_finite())?,
             "cap" => c.theta_cap = x.filter(|x| *x >= 0.0 && x.is_finite())?,
             "sensors" => {
                 c.sensors = x.filter(|x| (0.0..=16.0).contains(x) && x.fract() == 0.0)? as usize
@@ -217,6 +218,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
                 min_samples_factor: 0.5,
                 max_samples_factor: 1.5,
                 step: StepRule::Kl,
+                kl_damping: 0.0,
             },
             basis: BasisKind::Visited {
                 d: 12,
