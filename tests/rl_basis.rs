@@ -110,6 +110,7 @@ fn the_kl_step_moves_the_policy_by_its_bound_whatever_the_reward_scale() {
             min_samples_factor: 1.0,
             max_samples_factor: 2.0,
             step: StepRule::Kl,
+            kl_damping: 0.0,
         };
         let mut critic = Nac::new(params, n, policy.parameter_len()).with_action_blocks(ACTIONS);
         let mut rng = ChaCha8Rng::seed_from_u64(4);
@@ -491,4 +492,50 @@ fn each_axis_has_its_largest_component_positive_and_the_cut_of_flat_directions_i
             );
         }
     }
+}
+
+#[test]
+fn the_thesis_centres_are_unit_vectors_of_the_positive_orthant() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let basis = RbfBasis::random(9, 53, 1.06, &mut rng);
+    assert_eq!((basis.centres.len(), basis.sigma), (9, 1.06));
+    for c in &basis.centres {
+        assert_eq!(c.len(), 53);
+        let norm = c.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "unit length: {norm}");
+        assert!(c.iter().all(|v| *v >= 0.0), "drawn in [0, 1]^dim: {c:?}");
+    }
+    // Different draws: not one centre repeated.
+    assert_ne!(basis.centres[0], basis.centres[1]);
+}
+
+#[test]
+fn farthest_point_centres_break_ties_to_the_earliest_state_and_sigma_is_the_median_pair() {
+    // From (0, 0), (1, 0), (0, 1) and (−1, 0) are equally far: the earliest, (1, 0), is chosen.
+    let square = vec![
+        vec![0.0, 0.0],
+        vec![1.0, 0.0],
+        vec![0.0, 1.0],
+        vec![-1.0, 0.0],
+    ];
+    let b = RbfBasis::from_visited(&square, 2);
+    assert_eq!(b.centres, vec![vec![0.0, 0.0], vec![1.0, 0.0]]);
+    // Points 0, 1, 3, 7 on a line: chosen 0, 7, 3, 1; the six distinct pairs' squared
+    // distances are 1, 4, 9, 16, 36, 49, and σ is the median, the fourth, 16 (no pair of a
+    // centre with itself counted).
+    let line: Vec<Vec<f64>> = [0.0, 1.0, 3.0, 7.0].iter().map(|x| vec![*x]).collect();
+    let b = RbfBasis::from_visited(&line, 4);
+    assert_eq!(b.centres, vec![vec![0.0], vec![7.0], vec![3.0], vec![1.0]]);
+    assert_eq!(b.sigma, 16.0);
+    // Three of them: pairs 9, 16, 49 (0, 7, 3), median 16.
+    assert_eq!(RbfBasis::from_visited(&line, 3).sigma, 16.0);
+}
+
+#[test]
+fn a_projection_is_empty_only_without_components() {
+    assert!(!Projection::fit(&states(50, 6), 2).is_empty());
+    let same = vec![vec![1.0, 2.0]; 5];
+    let flat = Projection::fit(&same, 2);
+    assert!(flat.is_empty() && flat.len() == 0, "{flat:?}");
+    assert!(Projection::fit(&[], 2).is_empty());
 }

@@ -69,6 +69,14 @@ impl Projection {
     /// axis's largest component is positive.
     pub fn fit(states: &[Vec<f64>], k: usize) -> Self {
         let dim = states.first().map_or(0, Vec::len);
+        if dim == 0 {
+            // No states (or states of no components): nothing to project on (and nalgebra's
+            // eigensolver refuses an empty matrix).
+            return Self {
+                mean: Vec::new(),
+                axes: Vec::new(),
+            };
+        }
         let n = states.len().max(1) as f64;
         let mut mean = vec![0.0; dim];
         for s in states {
