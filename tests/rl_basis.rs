@@ -539,3 +539,59 @@ fn a_projection_is_empty_only_without_components() {
     assert!(flat.is_empty() && flat.len() == 0, "{flat:?}");
     assert!(Projection::fit(&[], 2).is_empty());
 }
+
+#[test]
+fn normalised_kernels_are_the_raw_kernels_divided_by_their_sum() {
+    // At the visited σ no raw kernel underflows, so the normalised features are checked
+    // against their definition, G_i(x) / Σ_j G_j(x), one by one.
+    let raw = RbfBasis::from_visited(&states(6, 3), 6);
+    let normalised = RbfBasis {
+        normalised: true,
+        ..raw.clone()
+    };
+    for x in states(10, 12) {
+        let g: Vec<f64> = raw.kernels(&x).collect();
+        let sum: f64 = g.iter().sum();
+        assert!(g.iter().all(|v| *v > 1e-100), "no underflow: {g:?}");
+        let f = normalised.features(&x);
+        for (i, gi) in g.iter().enumerate() {
+            let want = gi / sum;
+            assert!(
+                (f[1 + i] - want).abs() < 1e-12 * want.max(1e-3),
+                "{i}: {} against {want}",
+                f[1 + i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_exploration_floor_mixes_the_softmax_with_the_uniform_choice() {
+    let basis = RbfBasis::from_visited(&states(4, 5), 4);
+    let mut plain = SoftmaxPolicy::new(basis);
+    let n = plain.parameter_len();
+    plain.add(&DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin() * 3.0));
+    let floored = plain.clone().with_floor(0.2);
+    for x in states(10, 13) {
+        let f = plain.basis.features(&x);
+        let (p, q) = (plain.probabilities(&f), floored.probabilities(&f));
+        for u in 0..ACTIONS {
+            let want = 0.8 * p[u] + 0.05;
+            assert!(
+                (q[u] - want).abs() < 1e-12,
+                "action {u}: {} against {want}",
+                q[u]
+            );
+            assert!((floored.log_probability(&f, u) - want.ln()).abs() < 1e-12);
+        }
+        assert!((q.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // Without a floor, the softmax itself: its largest share may go beyond 0.85.
+        let e: Vec<f64> = (0..ACTIONS)
+            .map(|u| plain.preferences(&f)[u].exp())
+            .collect();
+        let total: f64 = e.iter().sum();
+        for u in 0..ACTIONS {
+            assert!((p[u] - e[u] / total).abs() < 1e-12);
+        }
+    }
+}
