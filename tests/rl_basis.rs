@@ -639,3 +639,36 @@ fn the_score_with_a_floor_matches_finite_differences_and_extreme_scores_stay_fin
         assert!((psi[u * m] - 1.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn sampling_maps_the_unit_interval_onto_the_cumulative_shares_and_greedy_takes_the_top_score() {
+    let mut policy = SoftmaxPolicy::new(RbfBasis::from_visited(&states(4, 5), 4));
+    let f = policy.basis.features(&states(1, 15)[0]);
+    // θ = 0: a quarter each, [0, ¼) → 0, [¼, ½) → 1, …; a boundary belongs to the next action.
+    for (uniform, want) in [
+        (0.0, 0),
+        (0.2499, 0),
+        (0.25, 1),
+        (0.5, 2),
+        (0.75, 3),
+        (0.9999, 3),
+    ] {
+        assert_eq!(policy.sample_with(&f, uniform), want, "u = {uniform}");
+    }
+    // A draw at 1 (or beyond the shares' rounded sum) is the last action, not out of range.
+    assert_eq!(policy.sample_with(&f, 1.0), ACTIONS - 1);
+    // Greedy: ties to the lowest number at θ = 0; otherwise the action of the top score.
+    assert_eq!(policy.greedy(&f), 0);
+    let n = policy.basis.len();
+    for top in 0..ACTIONS {
+        let mut p = policy.clone();
+        p.add(&DVector::from_fn(ACTIONS * n, |i, _| {
+            if i == top * n { 1.0 } else { 0.0 }
+        }));
+        assert_eq!(p.greedy(&f), top);
+    }
+    policy.add(&DVector::from_fn(ACTIONS * n, |i, _| {
+        if i == 2 * n || i == 3 * n { 1.0 } else { 0.0 }
+    }));
+    assert_eq!(policy.greedy(&f), 2, "a tie between 2 and 3 goes to 2");
+}
