@@ -536,7 +536,8 @@ fn a_projection_is_empty_only_without_components() {
     assert!(!Projection::fit(&states(50, 6), 2).is_empty());
     let same = vec![vec![1.0, 2.0]; 5];
     let flat = Projection::fit(&same, 2);
-    assert!(flat.is_empty() && flat.len() == 0, "{flat:?}");
+    assert!(flat.is_empty(), "{flat:?}");
+    assert_eq!(flat.len(), 0);
     assert!(Projection::fit(&[], 2).is_empty());
 }
 

@@ -42,6 +42,16 @@
 //!   preset's 6, narrower ones (σ × 0.1, 0.25, 0.5, normalised or not) in 6–7; 12 seeds cannot
 //!   tell 9 from 6 (Fisher's exact p ≈ 0.4), so the preset stays as measured in closed loop.
 //!
+//! - **No bound on θ** (`cap`, `damping`: off): the greedy policies are saturated (FORWARD at
+//!   π ≈ 0.85 everywhere, ‖θ‖ 119–3,459 after training), because the KL step √(2α/wᵀF̂w)·w
+//!   grows as F̂ vanishes along the actions a saturating softmax no longer takes. Bounding ‖θ‖
+//!   (CNAC, `cap` = 2, 4, 20) stopped the learning (0 of 12 tuning seeds learned: a step tens of
+//!   units long, rescaled onto the bound, replaces θ by its own direction); `cap=100` and
+//!   damping the metric (F̂ + δI, `damping=0.01`) learned as the preset does (5 and 7 of 12
+//!   against 6; 10 of 60 fresh greedy goals against 9), stronger damping less (2 and 0 of 12).
+//! - **No IR features** (`sensors`: off): the IR readings as linear features learned in 5 of
+//!   12 (9 with normalised kernels), the greedy episode after training 4 of 12 against 3.
+//!
 //! Every preset starts from θ = 0 and knows nothing of the maze.
 
 use std::f64::consts::PI;
