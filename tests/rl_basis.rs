@@ -673,3 +673,22 @@ fn sampling_maps_the_unit_interval_onto_the_cumulative_shares_and_greedy_takes_t
     }));
     assert_eq!(policy.greedy(&f), 2, "a tie between 2 and 3 goes to 2");
 }
+
+#[test]
+fn the_per_state_fisher_matrix_is_the_expected_outer_product_of_the_score() {
+    // F(x) = Σ_u π(u|x) ψ(x, u) ψ(x, u)ᵀ, the definition the closed form must equal.
+    let mut policy = SoftmaxPolicy::new(RbfBasis::from_visited(&states(4, 5), 4));
+    let n = policy.parameter_len();
+    policy.add(&DVector::from_fn(n, |i, _| (i as f64 * 0.83).sin() * 1.5));
+    for x in states(3, 16) {
+        let f = policy.basis.features(&x);
+        let pi = policy.probabilities(&f);
+        let mut want = nalgebra::DMatrix::zeros(n, n);
+        for (u, p) in pi.iter().enumerate() {
+            let psi = policy.score(&f, u);
+            want += &psi * psi.transpose() * *p;
+        }
+        let got = aibo_nav::rl::fisher(&policy, &f);
+        assert!((&got - &want).norm() < 1e-12, "{}", (&got - &want).norm());
+    }
+}
