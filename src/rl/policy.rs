@@ -329,7 +329,9 @@ pub struct SoftmaxPolicy {
     /// cannot saturate. A saturated softmax has a vanishing score ψ in the actions it no longer
     /// takes: the compatible critic can then not represent their advantage, and the policy can
     /// never learn to take them (measured: a policy that walked FORWARD with σ ≈ 1 in every
-    /// state, into the junction's wall, and left it only by the floor's draws). 0: no bound.
+    /// state, into the junction's wall, and left it only by the floor's draws). Measured on the
+    /// tuning seeds, a tight bound stops the learning instead (README, "The learning"). 0: no
+    /// bound.
     #[serde(default)]
     pub theta_cap: f64,
 }
