@@ -598,27 +598,9 @@ fn the_exploration_floor_mixes_the_softmax_with_the_uniform_choice() {
 }
 
 #[test]
-fn the_score_with_a_floor_matches_finite_differences_and_extreme_scores_stay_finite() {
-    let basis = RbfBasis::from_visited(&states(4, 5), 4);
-    let mut policy = SoftmaxPolicy::new(basis).with_floor(0.2);
-    let n = policy.parameter_len();
-    policy.add(&DVector::from_fn(n, |i, _| (i as f64 * 0.61).cos() * 2.0));
-    let f = policy.basis.features(&states(1, 14)[0]);
-    for u in 0..ACTIONS {
-        let psi = policy.score(&f, u);
-        for i in 0..n {
-            let h = 1e-6;
-            let (mut a, mut b) = (policy.clone(), policy.clone());
-            a.theta[i] += h;
-            b.theta[i] -= h;
-            let fd = (a.log_probability(&f, u) - b.log_probability(&f, u)) / (2.0 * h);
-            assert!(
-                (fd - psi[i]).abs() < 1e-6,
-                "u {u} i {i}: {fd} against {}",
-                psi[i]
-            );
-        }
-    }
+fn log_pi_and_the_score_stay_finite_at_extreme_scores() {
+    // (The score against finite differences, with and without the floor: `rl::policy`'s unit
+    // tests.)
     // Scores 2,000 apart, no floor: π of the others underflows to 0 in a plain exponential;
     // their log-probability (≈ −2,000) and score stay finite.
     let mut plain = SoftmaxPolicy::new(RbfBasis::from_visited(&states(4, 5), 4));

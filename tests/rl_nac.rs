@@ -302,35 +302,22 @@ fn the_total_sample_count_counts_every_observation_across_updates() {
     assert_eq!(critic.total_samples, 7);
 }
 
-#[test]
-fn an_update_forgets_every_statistic_by_beta_the_fisher_estimate_included() {
-    let params = NacParams {
-        step: StepRule::Kl,
-        beta: 0.5,
-        min_samples_factor: 0.5,
-        max_samples_factor: 1.0,
-        ..NacParams::thesis(0.2, 0.95, 0.1)
-    };
-    let mut critic = Nac::new(params, 1, 2);
+/// Feeds `critic` one-feature value samples of random reward and the ψ that `psi` draws until
+/// the actor moves: the critic just before that sample's `actor_step`, the critic after, and
+/// the step.
+fn first_update(
+    mut critic: Nac,
+    seed: u64,
+    psi: impl Fn(&mut ChaCha8Rng) -> DVector<f64>,
+) -> (Nac, Nac, DVector<f64>) {
     let phi = DVector::from_vec(vec![1.0]);
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for _ in 0..20 {
-        let psi = DVector::from_vec(vec![
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        ]);
-        critic.observe(&phi, &psi, rng.random_range(-1.0..1.0), Some(&phi));
+        let p = psi(&mut rng);
+        critic.observe(&phi, &p, rng.random_range(-1.0..1.0), Some(&phi));
         let before = critic.clone();
-        if critic.actor_step().is_some() {
-            let halved = |v: &[f64]| v.iter().map(|x| x * 0.5).collect::<Vec<_>>();
-            assert_eq!(critic.fisher, halved(&before.fisher));
-            assert_eq!(critic.fisher_weight, before.fisher_weight * 0.5);
-            assert_eq!(critic.a, halved(&before.a));
-            assert_eq!(critic.b, halved(&before.b));
-            assert_eq!(critic.z, halved(&before.z));
-            assert_eq!((critic.samples, critic.w_prev.clone()), (0, None));
-            assert_eq!(critic.updates, before.updates + 1);
-            return;
+        if let Some((step, _)) = critic.actor_step() {
+            return (before, critic, step);
         }
     }
     panic!(
@@ -339,48 +326,66 @@ fn an_update_forgets_every_statistic_by_beta_the_fisher_estimate_included() {
     );
 }
 
+/// A KL-step critic that updates after half and at most once its dimension of samples.
+fn kl_params(alpha: f64) -> NacParams {
+    NacParams {
+        step: StepRule::Kl,
+        min_samples_factor: 0.5,
+        max_samples_factor: 1.0,
+        ..NacParams::thesis(0.2, 0.95, alpha)
+    }
+}
+
+#[test]
+fn an_update_forgets_every_statistic_by_beta_the_fisher_estimate_included() {
+    let params = NacParams {
+        beta: 0.5,
+        ..kl_params(0.1)
+    };
+    let (before, critic, _) = first_update(Nac::new(params, 1, 2), 5, |rng| {
+        DVector::from_vec(vec![
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ])
+    });
+    let halved = |v: &[f64]| v.iter().map(|x| x * 0.5).collect::<Vec<_>>();
+    assert_eq!(critic.fisher, halved(&before.fisher));
+    assert_eq!(critic.fisher_weight, before.fisher_weight * 0.5);
+    assert_eq!(critic.a, halved(&before.a));
+    assert_eq!(critic.b, halved(&before.b));
+    assert_eq!(critic.z, halved(&before.z));
+    assert_eq!((critic.samples, critic.w_prev.clone()), (0, None));
+    assert_eq!(critic.updates, before.updates + 1);
+}
+
 #[test]
 fn the_damped_kl_step_is_the_kl_step_in_the_metric_f_plus_delta_i_and_bounded_by_it() {
     for delta in [0.0, 0.5, 10.0] {
         let params = NacParams {
-            step: StepRule::Kl,
             kl_damping: delta,
-            min_samples_factor: 0.5,
-            max_samples_factor: 1.0,
-            ..NacParams::thesis(0.2, 0.95, 0.05)
+            ..kl_params(0.05)
         };
-        let mut critic = Nac::new(params, 1, 3);
-        let phi = DVector::from_vec(vec![1.0]);
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let mut stepped = false;
-        for _ in 0..20 {
-            // ψ small along its last component: the policy is flat there, F̂ nearly singular.
-            let psi = DVector::from_vec(vec![
+        // ψ small along its last component: the policy is flat there, F̂ nearly singular.
+        let (before, _, step) = first_update(Nac::new(params, 1, 3), 11, |rng| {
+            DVector::from_vec(vec![
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1e-3..1e-3),
-            ]);
-            critic.observe(&phi, &psi, rng.random_range(-1.0..1.0), Some(&phi));
-            let before = critic.clone();
-            if let Some((step, _)) = critic.actor_step() {
-                let w = before.project(before.solve().unwrap().1);
-                let q = before.fisher_quadratic(&w).unwrap() + delta * w.norm_squared();
-                let expected = &w * (2.0 * 0.05 / q).sqrt();
-                assert!(
-                    (&step - &expected).norm() < 1e-9 * expected.norm(),
-                    "δ = {delta}"
-                );
-                if delta > 0.0 {
-                    assert!(
-                        step.norm() <= (2.0 * 0.05 / delta).sqrt() + 1e-12,
-                        "δ = {delta}"
-                    );
-                }
-                stepped = true;
-                break;
-            }
+            ])
+        });
+        let w = before.project(before.solve().unwrap().1);
+        let q = before.fisher_quadratic(&w).unwrap() + delta * w.norm_squared();
+        let expected = &w * (2.0 * 0.05 / q).sqrt();
+        assert!(
+            (&step - &expected).norm() < 1e-9 * expected.norm(),
+            "δ = {delta}"
+        );
+        if delta > 0.0 {
+            assert!(
+                step.norm() <= (2.0 * 0.05 / delta).sqrt() + 1e-12,
+                "δ = {delta}"
+            );
         }
-        assert!(stepped, "δ = {delta}: no update in 20 samples");
     }
     use aibo_nav::rl::preset;
     assert_eq!(preset("robust:damping=0.1").unwrap().nac.kl_damping, 0.1);

@@ -31,6 +31,26 @@ fn train(out: &Path, extra: &[&str]) -> Command {
     c
 }
 
+/// `aibo-nav episode ARGS --out OUT` (open loop) with the shared dictionary cache; the run must
+/// succeed.
+fn episode(out: &Path, args: &[&str]) -> std::process::Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
+        .args(["episode", "--open-loop"])
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .env("XDG_CACHE_HOME", cache())
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
 fn without_timing(path: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
@@ -72,8 +92,12 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
     child.wait().unwrap();
     assert!(!killed.join("summary.json").exists());
     // Damage the newest checkpoint: the resume must fall back to the one before.
+    // (A kill between the write's two renames leaves only checkpoint.prev.json: the newest is
+    // then made from it, damaged the same way.)
     let cp = killed.join("checkpoint.json");
-    let text = std::fs::read(&cp).unwrap();
+    let text = std::fs::read(&cp)
+        .or_else(|_| std::fs::read(killed.join("checkpoint.prev.json")))
+        .unwrap();
     std::fs::write(&cp, &text[..text.len() / 2]).unwrap();
     let out = train(&killed, &["--resume"]).output().unwrap();
     assert!(
@@ -132,35 +156,28 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
     // The trained policy replayed greedily: each row gives π(·|state), and the action taken is
     // its most probable one.
     let replay = tmp.path().join("replay");
-    let out = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
-        .args([
-            "episode",
-            "--open-loop",
+    let policy = whole.join("policy.ron");
+    episode(
+        &replay,
+        &[
             "--greedy",
             "--seed",
             "3",
             "--policy",
-        ])
-        .arg(whole.join("policy.ron"))
-        .arg("--out")
-        .arg(&replay)
-        .env("XDG_CACHE_HOME", cache())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+            policy.to_str().unwrap(),
+        ],
     );
     let log = std::fs::read_to_string(replay.join("log.csv")).unwrap();
     let header: Vec<&str> = log.lines().next().unwrap().split(',').collect();
+    // The training log's columns, then the probabilities.
+    let base = aibo_nav::rl::LOG_HEADER.split(',').count();
     assert_eq!(
-        &header[17..],
+        &header[base..],
         &["p_forward", "p_backward", "p_left", "p_right"]
     );
     for row in log.lines().skip(1) {
         let cols: Vec<&str> = row.split(',').collect();
-        let p: Vec<f64> = cols[17..].iter().map(|c| c.parse().unwrap()).collect();
+        let p: Vec<f64> = cols[base..].iter().map(|c| c.parse().unwrap()).collect();
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-3, "{row}");
         let action: usize = cols[2].parse().unwrap();
         assert!(
@@ -206,41 +223,20 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
 #[test]
 fn an_episode_replays_the_actions_of_a_log_with_the_same_rows() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
-        .args([
-            "episode",
-            "--open-loop",
-            "--seed",
-            "5",
-            "--actions",
-            "0,0,3,1,2",
-            "--json",
-            "--out",
-        ])
-        .arg(tmp.path().join("a"))
-        .env("XDG_CACHE_HOME", cache())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = episode(
+        &tmp.path().join("a"),
+        &["--seed", "5", "--actions", "0,0,3,1,2", "--json"],
     );
-    let again = Command::new(env!("CARGO_BIN_EXE_aibo-nav"))
-        .args([
-            "episode",
-            "--open-loop",
-            "--seed",
-            "5",
-            "--actions",
-            "0,0,3,1,2",
-            "--out",
-        ])
-        .arg(tmp.path().join("b"))
-        .env("XDG_CACHE_HOME", cache())
-        .output()
-        .unwrap();
-    assert!(again.status.success());
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        summary["actions"],
+        serde_json::json!([0, 0, 3, 1, 2]),
+        "{summary}"
+    );
+    episode(
+        &tmp.path().join("b"),
+        &["--seed", "5", "--actions", "0,0,3,1,2"],
+    );
     let (a, b) = (
         std::fs::read_to_string(tmp.path().join("a/log.csv")).unwrap(),
         std::fs::read_to_string(tmp.path().join("b/log.csv")).unwrap(),

@@ -4,6 +4,7 @@
 //! (the training log's columns), `DIR/summary.json` and `DIR/episode.gif`. `--backend aibo
 //! --addr HOST --zenith SRC` runs it on an Aibo (as `train --backend aibo`).
 
+use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -183,7 +184,8 @@ fn run_episode<B: EnvBackend>(
         for i in 0..PROBABILITY_COLUMNS.len() {
             log.push(',');
             if let Some(p) = probabilities {
-                log.push_str(&format!("{:.4}", p[i]));
+                // Writing to a String cannot fail.
+                let _ = write!(log, "{:.4}", p[i]);
             }
         }
         log.push('\n');

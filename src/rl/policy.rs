@@ -548,20 +548,27 @@ mod tests {
     }
 
     #[test]
-    fn score_matches_finite_differences() {
-        let (p, f) = policy();
+    fn score_matches_finite_differences_with_and_without_the_floor() {
+        let (plain, f) = policy();
+        for p in [plain.clone(), plain.with_floor(0.2)] {
+            score_matches_finite_differences_of(&p, &f);
+        }
+    }
+
+    fn score_matches_finite_differences_of(p: &SoftmaxPolicy, f: &DVector<f64>) {
         for u in 0..ACTIONS {
-            let psi = p.score(&f, u);
+            let psi = p.score(f, u);
             for i in 0..p.parameter_len() {
                 let h = 1e-6;
                 let mut a = p.clone();
                 a.theta[i] += h;
                 let mut b = p.clone();
                 b.theta[i] -= h;
-                let fd = (a.log_probability(&f, u) - b.log_probability(&f, u)) / (2.0 * h);
+                let fd = (a.log_probability(f, u) - b.log_probability(f, u)) / (2.0 * h);
                 assert!(
                     (fd - psi[i]).abs() < 1e-6,
-                    "u {u} i {i}: {fd} vs {}",
+                    "floor {} u {u} i {i}: {fd} vs {}",
+                    p.floor,
                     psi[i]
                 );
             }
