@@ -75,11 +75,24 @@ def cli_episode(tmp: Path, world: str, seed: int, actions: list[int], open_loop:
     if open_loop:
         args.append("--open-loop")
     summary = json.loads(run_cli(*args, cwd=REPO).stdout)
-    rows = (tmp / "log.csv").read_text().splitlines()[1:]
+    header, *lines = (tmp / "log.csv").read_text().splitlines()
+    # An episode's log.csv is the training log's columns, then π(a | state) of each action
+    # (CONVENTIONS.md allows extra columns after the header); an action list has no policy,
+    # so those are empty.
+    columns = header.split(",")
+    assert columns[-4:] == PROBABILITY_COLUMNS
+    n = len(columns) - len(PROBABILITY_COLUMNS)
+    rows = []
+    for line in lines:
+        fields = line.split(",")
+        assert len(fields) == len(columns) and fields[n:] == [""] * len(PROBABILITY_COLUMNS)
+        rows.append(",".join(fields[:n]))
     return rows, {k: summary[k] for k in
                   ["actions", "return", "terminated", "truncated", "goal_reached",
                    "final_track_status"]}
 
+
+PROBABILITY_COLUMNS = ["p_forward", "p_backward", "p_left", "p_right"]
 
 # Down the stem and left into the goal arm: terminated at the goal after 11 actions (seed 0).
 TO_THE_GOAL = [0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0]
