@@ -833,3 +833,27 @@ fn the_warm_up_is_uniform_and_places_no_kernel_on_a_terminal_states_successor() 
         "the warm-up's transitions fed to the critic"
     );
 }
+
+#[test]
+fn a_configuration_written_before_the_later_options_reads_back_with_them_off() {
+    // The options added after the first checkpoints (floor, growth, σ's factor, normalised
+    // kernels, sensors, the θ bound, damping) default to off when a file lacks them, so an
+    // older run still resumes and an older policy still replays.
+    let mut value = serde_json::to_value(parsed("2")).expect("a configuration serialises");
+    let object = value.as_object_mut().unwrap();
+    for key in [
+        "floor",
+        "grow",
+        "novelty",
+        "sigma_scale",
+        "normalised",
+        "sensors",
+        "theta_cap",
+    ] {
+        assert!(object.remove(key).is_some(), "{key} is a field");
+    }
+    object["nac"].as_object_mut().unwrap().remove("kl_damping");
+    let back: NacConfig = serde_json::from_value(value).expect("and reads back without them");
+    assert_eq!(back, parsed("2"));
+    assert_eq!(back.sigma_scale, 1.0, "σ's factor defaults to 1, not 0");
+}
