@@ -227,4 +227,53 @@ fn fresh_episodes_are_kept_per_run_and_not_redone_on_a_resumed_experiment() {
         let goals = v["goals"].as_array().unwrap();
         assert_eq!((goals.len(), &goals[0]), (2, &serde_json::json!(true)));
     }
+    // Without --fresh-sampled the report has no sampled columns (its contract unchanged);
+    // with it, each run's fresh starts are played again sampled from the policy, the greedy
+    // records kept, and the report has the sampled rate beside the greedy one.
+    let o = learning(&more, &dir);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["configs"][0].get("fresh_sampled_success_rate").is_none(),
+        "{v}"
+    );
+    let mut sampled = more.to_vec();
+    sampled.push("--fresh-sampled");
+    let o = learning(&sampled, &dir);
+    ok(&o, "the sampled episodes");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for group in ["configs", "baselines"] {
+        let row = &v[group][0];
+        assert_eq!(row["fresh_sampled_episodes"], 2, "{group}: {v}");
+        assert!(
+            row["fresh_sampled_success_rate"].as_f64().is_some(),
+            "{group}: {v}"
+        );
+        assert_eq!(
+            row["fresh_sampled_success_rate_ci95"]
+                .as_array()
+                .map(Vec::len),
+            Some(2)
+        );
+        assert_eq!(
+            row["fresh_episodes"], 2,
+            "{group}: the greedy episodes as they were"
+        );
+    }
+    for r in &records {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r).unwrap()).unwrap();
+        let (goals, sampled) = (
+            v["goals"].as_array().unwrap(),
+            v["sampled"].as_array().unwrap(),
+        );
+        assert_eq!(
+            (goals.len(), &goals[0], sampled.len()),
+            (2, &serde_json::json!(true), 2)
+        );
+        // `random` has no greedy action: its evaluation is uniform from the same stream that
+        // its sampled episodes draw from, so the episode played both ways ends alike.
+        if r.to_string_lossy().contains("random") {
+            assert_eq!(goals[1], sampled[1], "{}", r.display());
+        }
+    }
 }

@@ -71,6 +71,11 @@ pub struct Args {
     /// learning: fresh greedy episodes per run on evaluation seeds (default 20, --quick 10).
     #[arg(long, value_name = "N")]
     pub fresh_episodes: Option<usize>,
+    /// learning: also play each final policy's fresh episodes (the same starts) sampled from
+    /// the policy as it trained (NAC's exploration floor included; the baselines ε-greedy),
+    /// reported as `fresh_sampled_success_rate` beside the greedy `fresh_success_rate`.
+    #[arg(long)]
+    pub fresh_sampled: bool,
     /// learning: experiments per run (default: the thesis's 20).
     #[arg(long, value_name = "N")]
     pub max_experiments: Option<u32>,
@@ -92,7 +97,7 @@ pub struct Args {
     /// DIR/learning.json and DIR/learning.png, equal to the unsliced run's (timing aside);
     /// exits 1 naming the missing slices, if any. The grid comes from the slices: no other
     /// flag is taken.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "runs", "out", "world", "dictionary", "fresh_episodes", "max_experiments", "seed", "actions", "learners"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "runs", "out", "world", "dictionary", "fresh_episodes", "fresh_sampled", "max_experiments", "seed", "actions", "learners"])]
     pub merge: Option<PathBuf>,
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
@@ -132,6 +137,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         out: Some(args.out.clone()),
         dictionary: args.dictionary.clone(),
         fresh_episodes: args.fresh_episodes,
+        fresh_sampled: args.fresh_sampled,
         max_experiments: args.max_experiments,
         open_loop: args.actions == "open",
         learners: args.learners.clone(),

@@ -322,6 +322,7 @@ pub fn greedy_gif<B: EnvBackend>(
             seed,
             GREEDY_EPISODE,
             max_iterations,
+            false,
             &mut on_step,
         )
         .map_err(train_error)?
@@ -422,6 +423,11 @@ pub(crate) struct RunResult {
     pub(crate) goal_reached: Vec<bool>,
     pub(crate) fresh_goals: usize,
     pub(crate) fresh_episodes: usize,
+    /// The fresh episodes sampled from the policy (`--fresh-sampled`; 0 of 0 without).
+    #[serde(default)]
+    pub(crate) fresh_sampled_goals: usize,
+    #[serde(default)]
+    pub(crate) fresh_sampled_episodes: usize,
     pub(crate) actions: u64,
     pub(crate) wall_s: f64,
 }
@@ -443,6 +449,9 @@ pub(crate) struct GridSpec {
     pub(crate) runs: usize,
     /// Fresh episodes per run.
     pub(crate) fresh_episodes: usize,
+    /// The fresh episodes also sampled from the policy (`--fresh-sampled`).
+    #[serde(default)]
+    pub(crate) fresh_sampled: bool,
     /// Experiments per run.
     pub(crate) max_experiments: u32,
     /// `closed` or `open`.
@@ -557,6 +566,7 @@ pub(crate) fn plan(options: &ExperimentOptions) -> Result<Grid, ExperimentError>
         baselines: baselines.iter().map(|c| c.to_string()).collect(),
         runs,
         fresh_episodes: fresh,
+        fresh_sampled: options.fresh_sampled,
         max_experiments,
         actions: mode_name(mode).into(),
         first_seed: options.seed,
@@ -590,6 +600,7 @@ pub(crate) fn run_jobs(
                 spec.mode(),
                 spec.max_experiments,
                 spec.fresh_episodes,
+                spec.fresh_sampled,
             );
             let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             if let Ok(mut b) = bar.lock() {
@@ -650,7 +661,7 @@ pub(crate) fn report(
                 let (goals, episodes) = rs.iter().fold((0, 0), |(g, e), r| {
                     (g + r.fresh_goals, e + r.fresh_episodes)
                 });
-                rows.push(json!({
+                let mut row = json!({
                     "name": name,
                     "world": world_name,
                     "runs": rs.len(),
@@ -664,7 +675,20 @@ pub(crate) fn report(
                     "fresh_success_rate_ci95": wilson(goals, episodes),
                     "fresh_episodes": episodes,
                     "oracle": *name == "oracle_q",
-                }));
+                });
+                if spec.fresh_sampled {
+                    let (goals, episodes) = rs.iter().fold((0, 0), |(g, e), r| {
+                        (g + r.fresh_sampled_goals, e + r.fresh_sampled_episodes)
+                    });
+                    row["fresh_sampled_success_rate"] = json!(if episodes == 0 {
+                        0.0
+                    } else {
+                        crate::experiments::round_to(goals as f64 / episodes as f64, 4)
+                    });
+                    row["fresh_sampled_success_rate_ci95"] = json!(wilson(goals, episodes));
+                    row["fresh_sampled_episodes"] = json!(episodes);
+                }
+                rows.push(row);
             }
         }
         rows
@@ -674,7 +698,7 @@ pub(crate) fn report(
     let mut markdown = String::from(
         "Table 4.10 (learning, in simulation; fresh episodes scored by ground truth)\n\n",
     );
-    let header = [
+    let mut header = vec![
         "learner",
         "world",
         "runs",
@@ -684,10 +708,21 @@ pub(crate) fn report(
         "experiments to learn (median)",
         "fresh success [95 % CI]",
     ];
+    if spec.fresh_sampled {
+        header.push("fresh success, sampled [95 % CI]");
+    }
+    let percent = |row: &Value, key: &str| {
+        let ci = &row[format!("{key}_ci95")];
+        format!(
+            "{:.0} % [{:.0}, {:.0}]",
+            row[key].as_f64().unwrap_or(0.0) * 100.0,
+            ci[0].as_f64().unwrap_or(0.0) * 100.0,
+            ci[1].as_f64().unwrap_or(0.0) * 100.0
+        )
+    };
     let mut rows = Vec::new();
     for row in configs_json.iter().chain(&baselines_json) {
-        let ci = &row["fresh_success_rate_ci95"];
-        rows.push(vec![
+        let mut cells = vec![
             format!(
                 "{}{}",
                 row["name"].as_str().unwrap_or(""),
@@ -705,13 +740,12 @@ pub(crate) fn report(
             row["experiments_to_learn_median"]
                 .as_f64()
                 .map_or("–".into(), |v| format!("{v}")),
-            format!(
-                "{:.0} % [{:.0}, {:.0}]",
-                row["fresh_success_rate"].as_f64().unwrap_or(0.0) * 100.0,
-                ci[0].as_f64().unwrap_or(0.0) * 100.0,
-                ci[1].as_f64().unwrap_or(0.0) * 100.0
-            ),
-        ]);
+            percent(row, "fresh_success_rate"),
+        ];
+        if spec.fresh_sampled {
+            cells.push(percent(row, "fresh_sampled_success_rate"));
+        }
+        rows.push(cells);
     }
     markdown.push_str(&super::table(&header, &rows));
     markdown.push_str(&format!("\nThesis (no figures): \"{THESIS_VERDICT}\"\n"));
@@ -723,8 +757,15 @@ pub(crate) fn report(
     let json = json!({
         "configs": configs_json,
         "baselines": baselines_json,
-        "runs": results.iter().map(|r| json!({"config": r.config, "world": r.world, "seed": r.seed, "outcome": r.outcome,
-            "goal_reached": r.goal_reached, "returns": r.returns, "fresh_goals": r.fresh_goals, "fresh_episodes": r.fresh_episodes})).collect::<Vec<_>>(),
+        "runs": results.iter().map(|r| {
+            let mut run = json!({"config": r.config, "world": r.world, "seed": r.seed, "outcome": r.outcome,
+                "goal_reached": r.goal_reached, "returns": r.returns, "fresh_goals": r.fresh_goals, "fresh_episodes": r.fresh_episodes});
+            if spec.fresh_sampled {
+                run["fresh_sampled_goals"] = json!(r.fresh_sampled_goals);
+                run["fresh_sampled_episodes"] = json!(r.fresh_sampled_episodes);
+            }
+            run
+        }).collect::<Vec<_>>(),
         "actions": mode_name(mode),
         "seeds": {"first_run_seed": first_seed, "runs": runs, "tuning_seeds": TUNING_SEEDS,
                   "evaluation_seed_offset": EVALUATION_SEED_OFFSET, "fresh_episodes_per_run": fresh},
@@ -751,6 +792,9 @@ struct FreshRecord {
     run_actions: u64,
     /// Whether episode e reached the goal, by ground truth.
     goals: Vec<bool>,
+    /// The same for episode e sampled from the policy (`--fresh-sampled`).
+    #[serde(default)]
+    sampled: Vec<bool>,
 }
 
 impl FreshRecord {
@@ -783,6 +827,7 @@ fn one_run(
     mode: LoopMode,
     max_experiments: u32,
     fresh: usize,
+    fresh_sampled: bool,
 ) -> Result<RunResult, ExperimentError> {
     let started = Instant::now();
     let world = &resolved.world;
@@ -824,25 +869,40 @@ fn one_run(
             eval_seed,
             run_actions: state.total_actions,
             goals: Vec::new(),
+            sampled: Vec::new(),
         });
     record.goals.truncate(fresh);
-    for e in record.goals.len()..fresh {
-        let (steps, _, _) = evaluate_episode(
-            &mut env,
-            &state.learner,
-            eval_seed,
-            e as u32,
-            crate::rl::MAX_ITERATIONS,
-            &mut |_, _| {},
-        )
-        .map_err(train_error)?;
-        record.goals.push(scored_goal(
-            world,
-            steps.last().and_then(|s| s.info.ground_truth),
-        ));
-        record.save(&fresh_path)?;
+    let sampled_episodes = if fresh_sampled { fresh } else { 0 };
+    record.sampled.truncate(sampled_episodes);
+    // The greedy episodes first, then the sampled ones from the same starts (experiment e).
+    for sampled in [false, true] {
+        let (n, done) = if sampled {
+            (sampled_episodes, record.sampled.len())
+        } else {
+            (fresh, record.goals.len())
+        };
+        for e in done..n {
+            let (steps, _, _) = evaluate_episode(
+                &mut env,
+                &state.learner,
+                eval_seed,
+                e as u32,
+                crate::rl::MAX_ITERATIONS,
+                sampled,
+                &mut |_, _| {},
+            )
+            .map_err(train_error)?;
+            let goal = scored_goal(world, steps.last().and_then(|s| s.info.ground_truth));
+            if sampled {
+                record.sampled.push(goal);
+            } else {
+                record.goals.push(goal);
+            }
+            record.save(&fresh_path)?;
+        }
     }
     let fresh_goals = record.goals.iter().filter(|g| **g).count();
+    let fresh_sampled_goals = record.sampled.iter().filter(|g| **g).count();
     let experiments_to_learn =
         (state.outcome == Some(RunOutcome::Learned)).then_some(state.results.len());
     Ok(RunResult {
@@ -862,6 +922,8 @@ fn one_run(
         goal_reached: state.results.iter().map(|r| r.goal_reached).collect(),
         fresh_goals,
         fresh_episodes: fresh,
+        fresh_sampled_goals,
+        fresh_sampled_episodes: sampled_episodes,
         actions: state.total_actions,
         wall_s: started.elapsed().as_secs_f64(),
     })

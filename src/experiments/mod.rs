@@ -112,6 +112,9 @@ pub struct ExperimentOptions {
     pub dictionary: Option<PathBuf>,
     /// Fresh evaluation episodes per run (`learning`; `None`: 20, quick 10).
     pub fresh_episodes: Option<usize>,
+    /// Also play each final policy's fresh episodes sampled from it, as it trained
+    /// (`learning`: reported beside the greedy ones, never instead).
+    pub fresh_sampled: bool,
     /// Experiments per run (`learning`; `None`: the thesis's 20).
     pub max_experiments: Option<u32>,
     /// Open-loop actions (`learning`: tests and smoke runs only).
@@ -137,6 +140,7 @@ impl Default for ExperimentOptions {
             out: None,
             dictionary: None,
             fresh_episodes: None,
+            fresh_sampled: false,
             max_experiments: None,
             open_loop: false,
             learners: Vec::new(),

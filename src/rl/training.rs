@@ -533,18 +533,23 @@ pub fn outcome_of(results: &[ExperimentResult], max_experiments: u32) -> Option<
 }
 
 /// One greedy (or, for `random`, uniform) episode of a learner, without learning: evaluation.
-/// Returns the steps and whether the goal was reached. `policy_seed` draws `random`'s actions.
+/// With `sampled`, the actions are drawn from the learner as it trained instead
+/// ([`Learner::act`]: NAC's policy with its exploration floor, the baselines ε-greedy), from
+/// the episode's own `evaluation` stream. Returns the steps and whether the goal was reached.
 pub fn evaluate_episode<B: EnvBackend>(
     env: &mut Env<B>,
     learner: &Learner,
     seed: u64,
     experiment: u32,
     max_iterations: u32,
+    sampled: bool,
     on_step: &mut dyn FnMut(&Step, Action),
 ) -> Result<(Vec<Step>, bool, Info), TrainError> {
     let (mut state, mut info) = env.reset(seed, experiment)?;
     let first_info = info.clone();
     let mut rng = stream(seed ^ u64::from(experiment), "evaluation");
+    // `act` may keep a plan (SARSA's next action), so a copy acts; the learner is unchanged.
+    let mut acting = sampled.then(|| learner.clone());
     let mut limit = TimeLimit::new(max_iterations);
     let mut steps = Vec::new();
     loop {
@@ -552,7 +557,10 @@ pub fn evaluate_episode<B: EnvBackend>(
             state: &state,
             truth: learner.visible_truth(info.ground_truth),
         };
-        let a = if learner.has_greedy() {
+        let a = if let Some(l) = acting.as_mut() {
+            let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+            l.act(obs, u1, u2)
+        } else if learner.has_greedy() {
             learner.greedy(obs)
         } else {
             // `random`, evaluated as it runs: uniformly (two draws, as `Learner::act` takes).
