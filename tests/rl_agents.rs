@@ -581,17 +581,25 @@ impl Reference {
             forced: 0,
             grown: 0,
         };
-        if let BasisKind::Random { d, sigma } = config.basis {
-            let mut basis = RbfBasis::random(d, state_len, sigma, rng);
-            basis.normalised = config.normalised;
-            r.install(basis);
+        match config.basis {
+            BasisKind::Random { d, sigma } => {
+                let mut basis = RbfBasis::random(d, state_len, sigma, rng);
+                basis.normalised = config.normalised;
+                r.install(basis);
+            }
+            BasisKind::Linear => r.install(RbfBasis::linear(state_len)),
+            _ => {}
         }
         r
     }
 
     fn install(&mut self, mut basis: RbfBasis) {
         basis.sensors = self.config.sensors;
-        let mut policy = SoftmaxPolicy::new(basis).with_floor(self.config.floor);
+        let mut policy = SoftmaxPolicy::new(basis);
+        if let BasisKind::Principal { bias: false, .. } = self.config.basis {
+            policy = policy.without_bias();
+        }
+        let mut policy = policy.with_floor(self.config.floor);
         policy.theta_cap = self.config.theta_cap;
         let n = policy.basis.len();
         self.critic =
@@ -621,8 +629,10 @@ impl Reference {
 
     fn learn(&mut self, t: Sample) {
         if self.policy.is_none() {
-            let BasisKind::Visited { d, warmup_actions } = self.config.basis else {
-                unreachable!("the reference knows random and visited kernels")
+            let warmup_actions = match self.config.basis {
+                BasisKind::Visited { warmup_actions, .. }
+                | BasisKind::Principal { warmup_actions, .. } => warmup_actions,
+                _ => unreachable!("random and linear bases have no warm-up"),
             };
             self.warmup.push(t);
             if self.warmup.len() < warmup_actions {
@@ -633,9 +643,16 @@ impl Reference {
                 .iter()
                 .flat_map(|t| std::iter::once(t.0.clone()).chain((!t.4).then(|| t.3.clone())))
                 .collect();
-            let mut basis = RbfBasis::from_visited(&states, d);
-            basis.sigma *= self.config.sigma_scale;
-            basis.normalised = self.config.normalised;
+            let basis = match self.config.basis {
+                BasisKind::Principal { k, .. } => RbfBasis::principal(&states, k),
+                BasisKind::Visited { d, .. } => {
+                    let mut basis = RbfBasis::from_visited(&states, d);
+                    basis.sigma *= self.config.sigma_scale;
+                    basis.normalised = self.config.normalised;
+                    basis
+                }
+                _ => unreachable!(),
+            };
             self.install(basis);
             for t in std::mem::take(&mut self.warmup) {
                 self.observe(&t);
@@ -799,6 +816,17 @@ fn nac_places_its_kernels_after_the_warm_up_and_feeds_its_critic_every_transitio
     run_against_the_reference("robust:warmup=25,d=4,sensors=2,cap=3", 6, 13);
     run_against_the_reference("1:d=6,normalised=1", 6, 14);
     run_against_the_reference("robust:basis=random,d=4,sigma=0.5,step=unit", 6, 15);
+    run_against_the_reference("robust:basis=principal,d=3,warmup=30", 6, 16);
+    run_against_the_reference("robust:basis=principal,d=3,bias=0,warmup=30", 6, 17);
+    run_against_the_reference("robust:basis=linear,min_samples=0.2,max_samples=0.4", 4, 18);
+    // ε of a fraction of a degree: successive solutions never agree, every update is forced.
+    let forced = run_against_the_reference("robust:warmup=25,d=4,epsilon_deg=0.0001", 6, 19);
+    let a = agent(&forced);
+    assert!(
+        a.forced_updates > 2 && a.converged_updates == 0,
+        "{} forced",
+        a.forced_updates
+    );
 }
 
 #[test]
