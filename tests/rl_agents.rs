@@ -408,6 +408,7 @@ fn a_truncated_transition_ends_sarsas_episode_and_its_plan() {
         (0.099, 0.26, 1),
         (0.05, 0.5, 2),
         (0.05, 0.9999, 3),
+        (0.05, 1.0, 3),
     ] {
         assert_eq!(learner.act(obs(&x), u1, u2), a, "u1 {u1}, u2 {u2}");
     }
@@ -527,8 +528,13 @@ fn the_oracle_learns_by_q_learning_and_acts_epsilon_greedily_on_its_cell() {
     let values = oracle(&learner).q[&(0, 0, 0)];
     let best = argmax(&values);
     assert_eq!(learner.greedy(oracle_obs(here)), best);
+    assert_eq!(best, 3);
     assert_eq!(learner.act(oracle_obs(here), 0.1, 0.0), best);
-    assert_eq!(learner.act(oracle_obs(here), 0.099, 0.76), 3);
+    assert_eq!(learner.act(oracle_obs(here), 0.5, 0.0), best);
+    // Exploring (u1 < ε): ⌊4·u2⌋, and the last action for a draw of 1 itself.
+    assert_eq!(learner.act(oracle_obs(here), 0.099, 0.3), 1);
+    assert_eq!(learner.act(oracle_obs(here), 0.0, 0.6), 2);
+    assert_eq!(learner.act(oracle_obs(here), 0.0, 1.0), 3);
     assert_eq!(learner.greedy(oracle_obs(there)), 1);
     // A cell never seen: all values 0, the first action.
     assert_eq!(learner.greedy(oracle_obs(truth(-5.0, -5.0, 0.0))), 0);
@@ -540,7 +546,14 @@ fn the_oracle_learns_by_q_learning_and_acts_epsilon_greedily_on_its_cell() {
 #[test]
 fn random_acts_uniformly_from_its_draw_and_has_no_greedy_action() {
     let mut learner = Learner::Random;
-    for (u1, a) in [(0.0, 0), (0.2499, 0), (0.25, 1), (0.5, 2), (0.9999, 3)] {
+    for (u1, a) in [
+        (0.0, 0),
+        (0.2499, 0),
+        (0.25, 1),
+        (0.5, 2),
+        (0.9999, 3),
+        (1.0, 3),
+    ] {
         assert_eq!(learner.act(obs(&[0.5]), u1, 0.7), a, "u1 {u1}");
     }
     assert_eq!(learner.greedy(obs(&[0.5])), 0);
@@ -848,6 +861,10 @@ fn the_warm_up_is_uniform_and_places_no_kernel_on_a_terminal_states_successor() 
     let far = [50.0f32, 50.0];
     assert_eq!(learner.probabilities(&s[0]), Some([0.25; ACTIONS]));
     assert_eq!(learner.greedy(obs(&s[0])), 0);
+    // Uniform from the draw while warming up, a draw of 1 itself the last action.
+    for (u, a) in [(0.0, 0), (0.3, 1), (0.74, 2), (0.9999, 3), (1.0, 3)] {
+        assert_eq!(learner.act(obs(&s[0]), u, 0.0), a, "u {u}");
+    }
     learner.learn(transition(&s[0], 0, 0.0, &s[1], false, false), 0.5, 0.5);
     learner.learn(transition(&s[1], 1, 0.0, &s[2], false, false), 0.5, 0.5);
     assert!(learner.policy().is_none(), "still warming up after 2 of 3");
