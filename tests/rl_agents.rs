@@ -344,13 +344,15 @@ fn sarsa_moves_the_taken_actions_weights_by_its_td_error_along_a_decaying_trace(
             .map(|a| sarsa_q(&s0, &y, a))
             .collect::<Vec<_>>(),
     );
-    let d1 = 0.1 + gamma * sarsa_q(&s0, &y, a2) - sarsa_q(&s0, &x, 1);
-    learner.learn(transition(&x, 1, 0.1, &y, false, false), 0.5, 0.5);
+    // The first step's action is another than the second's, so that its trace shows.
+    let first = (a2 + 1) % ACTIONS;
+    let d1 = 0.1 + gamma * sarsa_q(&s0, &y, a2) - sarsa_q(&s0, &x, first);
+    learner.learn(transition(&x, first, 0.1, &y, false, false), 0.5, 0.5);
     // SARSA acts as it planned, whatever the draws.
     assert_eq!(learner.act(obs(&y), 0.0, 0.0), a2);
     let s1 = sarsa(&learner).clone();
     let step1 = alpha / norm2(&x) * d1;
-    assert!((s1.weights[4] - w0[4] - step1).abs() < 1e-12);
+    assert!((s1.weights[first * 4] - w0[first * 4] - step1).abs() < 1e-12);
     let a3 = argmax(
         &(0..ACTIONS)
             .map(|a| sarsa_q(&s1, &z, a))
@@ -365,10 +367,10 @@ fn sarsa_moves_the_taken_actions_weights_by_its_td_error_along_a_decaying_trace(
         for i in 0..n {
             let feature = |v: &[f32]| if i == 0 { 1.0 } else { f64::from(v[i - 1]) };
             // Replacing traces: the trace of the action just taken is its features, the
-            // first step's (action 1) decayed by γλ unless it is the same action.
+            // first step's decayed by γλ.
             let trace = if a == a2 {
                 feature(&y)
-            } else if a == 1 {
+            } else if a == first {
                 gamma * lambda * feature(&x)
             } else {
                 0.0
