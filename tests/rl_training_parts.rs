@@ -39,6 +39,19 @@ fn a_run_is_learned_after_three_goals_in_a_row_and_stops_after_five_exits_in_a_r
     // The streak is the last experiments', not any three.
     assert_eq!(outcome_of(&[g, g, g, t], 20), None);
     assert_eq!(outcome_of(&[g, g, t, g], 20), None);
+    // The streak's start counted from the end (6 − 3 = 3), not a share of the length (6 / 3).
+    assert_eq!(
+        outcome_of(&[t, t, t, g, g, g], 20),
+        Some(RunOutcome::Learned)
+    );
+    assert_eq!(
+        outcome_of(&[g, t, t, g, g, g], 20),
+        Some(RunOutcome::Learned)
+    );
+    assert_eq!(
+        outcome_of(&[l, t, l, l, l, l, l], 20),
+        Some(RunOutcome::LeftWorkspace)
+    );
     assert_eq!(outcome_of(&[l, l, l, l], 20), None);
     assert_eq!(outcome_of(&[l; 5], 20), Some(RunOutcome::LeftWorkspace));
     assert_eq!(
