@@ -175,10 +175,14 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
         "LEFT turned {}°",
         turned.to_degrees()
     );
-    // The profile splits the phases' time by component: every component ran, and together they
-    // are no more than the phases they ran in.
+    // The profile splits the phases' time by component: every phase and component ran, and
+    // together the components are no more than the phases they ran in (no wall-time bound).
     let t = env.timing();
     for (name, v) in [
+        ("actions", t.actions_s),
+        ("state", t.state_s),
+        ("tracking", t.tracking_s),
+        ("reset", t.reset_s),
         ("physics", t.physics_s),
         ("render", t.render_s),
         ("vision", t.vision_s),
