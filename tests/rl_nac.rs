@@ -396,3 +396,91 @@ fn the_damped_kl_step_is_the_kl_step_in_the_metric_f_plus_delta_i_and_bounded_by
     );
     assert!(preset("robust:damping=-1").is_none());
 }
+
+/// Two-dimensional scores drawn uniformly, rewards scaled by `scale`.
+fn updated_with(params: NacParams, seed: u64, scale: f64) -> (Nac, Nac, DVector<f64>) {
+    let phi = DVector::from_vec(vec![1.0]);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut critic = Nac::new(params, 1, 2);
+    for _ in 0..20 {
+        let p = DVector::from_vec(vec![
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ]);
+        critic.observe(&phi, &p, scale * rng.random_range(-1.0..1.0), Some(&phi));
+        let before = critic.clone();
+        if let Some((step, _)) = critic.actor_step() {
+            return (before, critic, step);
+        }
+    }
+    panic!("no update in 20 samples");
+}
+
+#[test]
+fn the_plain_normalised_and_unit_steps_are_alpha_times_w_scaled_as_documented() {
+    for (rule, scale) in [
+        (StepRule::Plain, 1.0),
+        (StepRule::Normalised, 100.0),
+        (StepRule::Normalised, 0.001),
+        (StepRule::Unit, 1.0),
+        (StepRule::Unit, 0.001),
+    ] {
+        let params = NacParams {
+            step: rule,
+            ..kl_params(0.3)
+        };
+        let (before, _, step) = updated_with(params, 9, scale);
+        let (_, w) = before.solve().expect("the critic solves");
+        let w = before.project(w);
+        let norm = w.norm();
+        let expected = match rule {
+            StepRule::Plain => &w * 0.3,
+            StepRule::Normalised => &w * (0.3 / norm.max(1.0)),
+            StepRule::Unit => &w * (0.3 / norm),
+            StepRule::Kl => unreachable!(),
+        };
+        if rule == StepRule::Normalised {
+            // The two scales test both sides of max(1, ‖w‖).
+            assert!(
+                if scale > 1.0 { norm > 1.0 } else { norm < 1.0 },
+                "‖w‖ = {norm}"
+            );
+        }
+        assert!(
+            (&step - &expected).norm() <= 1e-12 * expected.norm().max(1e-300),
+            "{rule:?} at reward scale {scale}: {step} against {expected}"
+        );
+    }
+}
+
+#[test]
+fn without_a_direction_the_unit_and_kl_steps_do_not_move_the_actor() {
+    // Zero rewards: w = 0. A plain step of zero is still an update; the unit and KL steps,
+    // which divide by ‖w‖ or wᵀF̂w, refuse to.
+    let phi = DVector::from_vec(vec![1.0]);
+    for rule in [StepRule::Plain, StepRule::Unit, StepRule::Kl] {
+        let params = NacParams {
+            step: rule,
+            ..kl_params(0.3)
+        };
+        let mut critic = Nac::new(params, 1, 2);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut updates = Vec::new();
+        for _ in 0..12 {
+            let p = DVector::from_vec(vec![
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ]);
+            critic.observe(&phi, &p, 0.0, Some(&phi));
+            if let Some((step, _)) = critic.actor_step() {
+                updates.push(step);
+            }
+        }
+        if rule == StepRule::Plain {
+            assert!(!updates.is_empty(), "a plain step of zero is taken");
+            assert!(updates.iter().all(|s| s.iter().all(|v| *v == 0.0)));
+        } else {
+            assert!(updates.is_empty(), "{rule:?} moved by {updates:?}");
+        }
+    }
+}
