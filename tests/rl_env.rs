@@ -158,6 +158,20 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
     let (s0, _) = env.reset(0, 0).unwrap();
     let norm: f32 = s0.iter().map(|v| v * v).sum::<f32>().sqrt();
     assert!((norm - 1.0).abs() < 1e-4);
+    // What pictures and pixel learners read beside the state: its length, the zenith frame the
+    // tracker saw and the robot camera's observation it came from.
+    assert_eq!(env.state_len(), s0.len());
+    assert!(s0.len() > 3, "words and the three IR readings");
+    let zenith = env.last_zenith().expect("a zenith frame after reset");
+    assert_eq!(zenith.dimensions(), (480, 360));
+    let seen = env
+        .last_observation()
+        .expect("the observation of the state");
+    assert_eq!(
+        seen.image.as_ref().map(|i| (i.width(), i.height())),
+        Some((208, 160))
+    );
+    assert!(format!("{env:?}").contains("running: true"), "{env:?}");
     let mut limit = TimeLimit::new(2);
     let mut a = env.step(Action::Forward).unwrap();
     limit.apply(&mut a);
@@ -165,6 +179,17 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
     assert_eq!(a.info.outcome.map(|o| o.as_str()), Some("completed"));
     let truth = a.info.ground_truth.unwrap();
     assert!(truth.x_m > -1.2 + 0.2, "FORWARD walked: {truth:?}");
+    // The action's ground-truth path, every frame, ends where the robot stands.
+    assert!(
+        a.info.path.len() > 10,
+        "{} frames of path",
+        a.info.path.len()
+    );
+    let last = a.info.path.last().unwrap();
+    assert!(
+        (last.x_m - truth.x_m).abs() < 0.05,
+        "{last:?} against {truth:?}"
+    );
     let mut b = env.step(Action::Left).unwrap();
     limit.apply(&mut b);
     assert!(b.truncated, "the wrapper's limit truncates");
