@@ -194,6 +194,12 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
     limit.apply(&mut b);
     assert!(b.truncated, "the wrapper's limit truncates");
     assert!(!b.terminated);
+    for s in [&a, &b] {
+        assert!(
+            !s.info.left_workspace && !s.info.goal_reached,
+            "inside, not at the goal"
+        );
+    }
     let turned = b.info.ground_truth.unwrap().yaw_rad - truth.yaw_rad;
     assert!(
         (turned.to_degrees() - 90.0).abs() < 20.0,
@@ -221,6 +227,12 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
     assert!(
         parts <= phases * 1.001,
         "{parts} s of parts in {phases} s: {t:?}"
+    );
+    // The wrapper's limit ends the episode from outside: no step after it without a reset.
+    env.end_episode();
+    assert!(
+        env.step(Action::Forward).is_err(),
+        "a step after the episode ended"
     );
 }
 
