@@ -427,6 +427,29 @@ fn oracle_obs(t: Option<GroundTruth>) -> AgentObs<'static> {
     }
 }
 
+/// The oracle learns from (here, action, reward, next), its draws irrelevant to Q-learning.
+fn oracle_learns(
+    learner: &mut Learner,
+    here: Option<GroundTruth>,
+    action: usize,
+    reward: f64,
+    next: Option<GroundTruth>,
+    terminated: bool,
+) {
+    learner.learn(
+        Transition {
+            obs: oracle_obs(here),
+            action,
+            reward,
+            next: oracle_obs(next),
+            terminated,
+            truncated: false,
+        },
+        0.5,
+        0.5,
+    );
+}
+
 fn oracle(learner: &Learner) -> &OracleQ {
     match learner {
         Learner::OracleQ(o) => o,
@@ -450,18 +473,7 @@ fn the_oracles_cells_are_floored_and_its_headings_are_quadrants_centred_on_the_a
         (0.9, 0.0, 3.0 * FRAC_PI_4 + eps, (3, 0, 2)),
     ] {
         let mut learner = Learner::OracleQ(OracleQ::default());
-        learner.learn(
-            Transition {
-                obs: oracle_obs(truth(x, y, yaw)),
-                action: 2,
-                reward: 1.0,
-                next: oracle_obs(None),
-                terminated: true,
-                truncated: false,
-            },
-            0.5,
-            0.5,
-        );
+        oracle_learns(&mut learner, truth(x, y, yaw), 2, 1.0, None, true);
         let o = oracle(&learner);
         assert_eq!(
             o.q.keys().copied().collect::<Vec<_>>(),
@@ -472,18 +484,7 @@ fn the_oracles_cells_are_floored_and_its_headings_are_quadrants_centred_on_the_a
     }
     // No ground truth: one cell of its own, never a real one.
     let mut learner = Learner::OracleQ(OracleQ::default());
-    learner.learn(
-        Transition {
-            obs: oracle_obs(None),
-            action: 0,
-            reward: 1.0,
-            next: oracle_obs(None),
-            terminated: true,
-            truncated: false,
-        },
-        0.5,
-        0.5,
-    );
+    oracle_learns(&mut learner, None, 0, 1.0, None, true);
     assert_eq!(
         oracle(&learner).q.keys().copied().collect::<Vec<_>>(),
         vec![(i32::MIN, i32::MIN, 0)]
@@ -499,18 +500,7 @@ fn the_oracle_learns_by_q_learning_and_acts_epsilon_greedily_on_its_cell() {
     o.q.insert((1, 0, 0), [-0.3, 0.6, -0.1, 0.0]);
     let mut learner = Learner::OracleQ(o);
     let step = |learner: &mut Learner, action, reward, next, terminated| {
-        learner.learn(
-            Transition {
-                obs: oracle_obs(here),
-                action,
-                reward,
-                next: oracle_obs(next),
-                terminated,
-                truncated: false,
-            },
-            0.5,
-            0.5,
-        )
+        oracle_learns(learner, here, action, reward, next, terminated)
     };
     // Q(s, 2) += α (r + γ max Q(s′, ·) − Q(s, 2)), the max over the next cell's values.
     step(&mut learner, 2, 0.25, there, false);
