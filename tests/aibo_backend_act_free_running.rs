@@ -17,7 +17,7 @@ use aibo_nav::experiments::action_params_for_world;
 use common::fake_aibo::{FakeAiboProcess, aibo_nav, assert_success, csv_rows};
 
 /// The port offset of this file's fake robot (ARCHITECTURE.md lists the tests' offsets).
-const PORT_OFFSET: &str = "30600";
+const PORT_OFFSET: &str = "10600";
 
 /// The camera period of the robot's clock (s).
 const FRAME_S: f64 = 1.0 / 30.0;

@@ -71,7 +71,7 @@ fn same_files_over_the_bridge(action: &[&str], seed: &str, port_offset: &str) ->
 
 #[test]
 fn a_closed_loop_forward_over_the_bridge_is_byte_identical_to_the_simulator() {
-    let rows = same_files_over_the_bridge(&["FORWARD"], "6", "30500");
+    let rows = same_files_over_the_bridge(&["FORWARD"], "6", "10500");
     // A real walk: ≈ 0.3 m at 0.16 m/s, steered by the vision once it has warmed up.
     assert!(rows.len() > 45, "{} rows", rows.len());
     let commands: Vec<String> = rows
@@ -92,7 +92,7 @@ fn a_closed_loop_forward_over_the_bridge_is_byte_identical_to_the_simulator() {
 
 #[test]
 fn a_closed_loop_left_turn_over_the_bridge_is_byte_identical_to_the_simulator() {
-    let rows = same_files_over_the_bridge(&["LEFT"], "6", "30700");
+    let rows = same_files_over_the_bridge(&["LEFT"], "6", "10700");
     let phases: Vec<&str> = rows.iter().map(|r| r.rsplit(',').next().unwrap()).collect();
     let first = |name: &str| phases.iter().position(|p| *p == name);
     let (lead, follow, aligned) = (first("head_lead"), first("body_follow"), first("aligned"));
@@ -109,7 +109,7 @@ fn an_open_loop_walk_held_past_the_dead_man_over_the_bridge_is_byte_identical_to
     // the simulator in process would stop after 3 s and the fake robot (kept walking by the
     // bridge's heartbeat) would not.
     let rows =
-        same_files_over_the_bridge(&["FORWARD", "--open-loop", "--extent", "1.0"], "9", "30800");
+        same_files_over_the_bridge(&["FORWARD", "--open-loop", "--extent", "1.0"], "9", "10800");
     assert!(rows.len() > 3 * 30 + 60, "{} rows", rows.len());
     let forward: Vec<&str> = rows.iter().map(|r| r.split(',').nth(10).unwrap()).collect();
     assert!(

@@ -30,7 +30,7 @@ fn act_against(world: &str, offset: &str) -> (std::process::Output, FakeAiboProc
 
 #[test]
 fn frames_of_another_layer_run_with_scaled_intrinsics_and_one_warning() {
-    let (out, fake) = act_against("tests/worlds/tmaze-104x80.ron", "30900");
+    let (out, fake) = act_against("tests/worlds/tmaze-104x80.ron", "10900");
     assert_success(&out, "act against 104×80 frames", Some(&fake));
     let stderr = String::from_utf8_lossy(&out.stderr);
     let warnings: Vec<&str> = stderr
@@ -49,7 +49,7 @@ fn frames_of_another_layer_run_with_scaled_intrinsics_and_one_warning() {
 
 #[test]
 fn frames_of_another_aspect_ratio_are_refused_naming_both_sizes() {
-    let (out, fake) = act_against("tests/worlds/tmaze-160x120.ron", "31000");
+    let (out, fake) = act_against("tests/worlds/tmaze-160x120.ron", "11000");
     assert!(
         !out.status.success(),
         "act ran on 160×120 frames with 208×160 intrinsics; fake-aibo:\n{}",

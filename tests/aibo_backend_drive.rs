@@ -64,18 +64,18 @@ fn a_scripted_drive_over_the_bridge_is_byte_identical_to_the_simulator() {
     same_trajectory_over_the_bridge(
         "3",
         "walk 1,0,0 for 2s; walk 0,0,0.5 for 1s; head pan=30 tilt=-20; walk 0.5,0.2,0 for 1s; wait 500ms",
-        "30100",
+        "10100",
     );
 }
 
 #[test]
 fn a_drive_into_a_wall_over_the_bridge_is_byte_identical_to_the_simulator() {
-    same_trajectory_over_the_bridge("11", "walk 0,0,1 for 800ms; walk 1,0,0 for 3s", "30200");
+    same_trajectory_over_the_bridge("11", "walk 0,0,1 for 800ms; walk 1,0,0 for 3s", "10200");
 }
 
 #[test]
 fn a_free_running_drive_over_the_bridge_runs_with_empty_pose_columns() {
-    let fake = FakeAiboProcess::start(&["--port-offset", "30300"]);
+    let fake = FakeAiboProcess::start(&["--port-offset", "10300"]);
     let dir = tempfile::tempdir().unwrap();
     drive(
         &[
@@ -86,7 +86,7 @@ fn a_free_running_drive_over_the_bridge_runs_with_empty_pose_columns() {
             "--addr",
             "127.0.0.1",
             "--port-offset",
-            "30300",
+            "10300",
         ],
         dir.path(),
         &fake,

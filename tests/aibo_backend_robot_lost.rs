@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use common::fake_aibo::{BIN, FakeAiboProcess};
 
 /// The port offset of this file's fake robot (ARCHITECTURE.md lists the tests' offsets).
-const PORT_OFFSET: &str = "31100";
+const PORT_OFFSET: &str = "11100";
 /// The bridge's default reconnection deadline, which the README promises.
 const DEADLINE: Duration = Duration::from_secs(15);
 

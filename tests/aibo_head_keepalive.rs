@@ -21,8 +21,8 @@ use hw_bridge::Ports;
 use hw_bridge::robot_side::{FakeAibo, FakeAiboConfig, TekkotsuVersion};
 
 /// Port offsets of this file's fake robots (ARCHITECTURE.md lists the tests' offsets).
-const PUSH_OFFSET: u16 = 31200;
-const FADE_OFFSET: u16 = 31300;
+const PUSH_OFFSET: u16 = 11200;
+const FADE_OFFSET: u16 = 11300;
 
 const TARGET_PAN_DEG: f32 = 45.0;
 
@@ -38,12 +38,19 @@ fn start_fake(offset: u16, estop_fade: Duration) -> FakeAibo {
     FakeAibo::start(config, Box::new(body)).unwrap()
 }
 
-fn connect(offset: u16, estop_release_wait: Duration) -> AiboRobot {
+/// Connects to `fake`; a failure shows the fake robot's event log (which servers it started,
+/// what it could not listen on), so a failed bring-up explains itself.
+fn connect(fake: &FakeAibo, offset: u16, estop_release_wait: Duration) -> AiboRobot {
     let mut config = AiboConfig::new("127.0.0.1");
     config.port_offset = offset;
     config.mode = LinkMode::FreeRunning;
     config.timeouts.estop_release_wait = estop_release_wait;
-    AiboRobot::connect(&config).unwrap()
+    AiboRobot::connect(&config).unwrap_or_else(|e| {
+        panic!(
+            "connecting: {e:?}; the fake robot's events: {:#?}",
+            events(fake)
+        )
+    })
 }
 
 /// Sends `head pan=45°` at the first decision, once; optionally pushes the head back to 0 on
@@ -103,7 +110,7 @@ fn events(fake: &FakeAibo) -> Vec<String> {
 fn a_head_sent_at_once_after_the_release_holds_and_a_pushed_head_comes_back_within_about_a_second()
 {
     let fake = start_fake(PUSH_OFFSET, hw_bridge::client::ESTOP_FADE_OUT);
-    let mut robot = connect(PUSH_OFFSET, hw_bridge::client::ESTOP_FADE_OUT);
+    let mut robot = connect(&fake, PUSH_OFFSET, hw_bridge::client::ESTOP_FADE_OUT);
     let mut source = HeadOnce {
         push: Some(&fake),
         duration_ms: 3500,
@@ -160,7 +167,7 @@ fn a_head_inside_the_estop_fade_falls_back_to_the_frozen_pose_and_the_keep_alive
     // surely lands inside it): the command loses to the pose the e-stop froze, as on 5.04.
     let fade = Duration::from_millis(1500);
     let fake = start_fake(FADE_OFFSET, fade);
-    let mut robot = connect(FADE_OFFSET, Duration::ZERO);
+    let mut robot = connect(&fake, FADE_OFFSET, Duration::ZERO);
     let mut source = HeadOnce {
         push: None,
         duration_ms: 4000,

@@ -57,8 +57,8 @@ fn same_frames(sim: &mut SimRobot, aibo: &mut AiboRobot, frames: u32, what: &str
 fn after_a_lockstep_reset_observations_truth_and_zenith_equal_the_simulators_episode() {
     let resolved = aibo_nav::world::resolve(DEFAULT_WORLD).unwrap();
     let world = resolved.world.clone();
-    let fake = start_fake_aibo(&world, &resolved.assets, 99, &options(31400, true, true)).unwrap();
-    let mut aibo = connect(31400, LinkMode::Lockstep);
+    let fake = start_fake_aibo(&world, &resolved.assets, 99, &options(11400, true, true)).unwrap();
+    let mut aibo = connect(11400, LinkMode::Lockstep);
     assert!(aibo.is_lockstep());
 
     let gpu = request_device().unwrap();
@@ -107,8 +107,8 @@ fn after_a_lockstep_reset_observations_truth_and_zenith_equal_the_simulators_epi
 fn a_free_running_reset_asks_for_the_operator_whose_head_button_the_client_sees() {
     let resolved = aibo_nav::world::resolve(DEFAULT_WORLD).unwrap();
     let world = resolved.world.clone();
-    let fake = start_fake_aibo(&world, &resolved.assets, 1, &options(31500, false, false)).unwrap();
-    let mut aibo = connect(31500, LinkMode::FreeRunning);
+    let fake = start_fake_aibo(&world, &resolved.assets, 1, &options(11500, false, false)).unwrap();
+    let mut aibo = connect(11500, LinkMode::FreeRunning);
     assert!(!aibo.is_lockstep());
     aibo.next_observation().unwrap();
     match aibo.reset_episode(1, 0) {

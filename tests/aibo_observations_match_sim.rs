@@ -22,7 +22,7 @@ fn rendered_observations_over_the_bridge_equal_the_simulators() {
         seed,
         &FakeAiboOptions {
             listen: "127.0.0.1".parse().unwrap(),
-            port_offset: 30400,
+            port_offset: 10400,
             lockstep: true,
             version: TekkotsuVersion::Tekkotsu5,
             render: true,
@@ -30,7 +30,7 @@ fn rendered_observations_over_the_bridge_equal_the_simulators() {
     )
     .unwrap();
     let mut config = AiboConfig::new("127.0.0.1");
-    config.port_offset = 30400;
+    config.port_offset = 10400;
     config.mode = LinkMode::Lockstep;
     let mut aibo = AiboRobot::connect(&config).unwrap();
 

@@ -45,7 +45,7 @@ fn summary(dir: &Path) -> serde_json::Value {
 fn training_against_the_lockstep_fake_robot_logs_what_the_simulator_logs() {
     // One cache for both runs, so that they use the same dictionary (built by the first).
     let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("rl-aibo-dictionary-cache");
-    let fake = FakeAiboProcess::start(&["--lockstep", "--port-offset", "31600"]);
+    let fake = FakeAiboProcess::start(&["--lockstep", "--port-offset", "11600"]);
     let tmp = tempfile::tempdir().unwrap();
     let (sim, aibo) = (tmp.path().join("sim"), tmp.path().join("aibo"));
     let out = train(&cache, &sim, &[]);
@@ -64,7 +64,7 @@ fn training_against_the_lockstep_fake_robot_logs_what_the_simulator_logs() {
             "--addr",
             "127.0.0.1",
             "--port-offset",
-            "31600",
+            "11600",
             "--zenith",
             "fake:",
         ],
@@ -120,14 +120,14 @@ fn a_free_running_reset_waits_for_the_head_button() {
     let resolved = aibo_nav::world::resolve(DEFAULT_WORLD).unwrap();
     let options = FakeAiboOptions {
         listen: "127.0.0.1".parse().unwrap(),
-        port_offset: 31700,
+        port_offset: 11700,
         lockstep: false,
         version: TekkotsuVersion::Tekkotsu5,
         render: false,
     };
     let fake = start_fake_aibo(&resolved.world, &resolved.assets, 1, &options).unwrap();
     let mut config = AiboConfig::new("127.0.0.1");
-    config.port_offset = 31700;
+    config.port_offset = 11700;
     config.mode = LinkMode::FreeRunning;
     let mut robot = AiboRobot::connect(&config).unwrap();
     robot.next_observation().unwrap();

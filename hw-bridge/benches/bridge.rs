@@ -58,7 +58,7 @@ fn codecs(c: &mut Criterion) {
 }
 
 fn lockstep(c: &mut Criterion) {
-    let ports = Ports::default().with_offset(29_000).unwrap();
+    let ports = Ports::default().with_offset(19_000).unwrap();
     let fake = FakeAibo::start(
         FakeAiboConfig {
             ports,
