@@ -263,7 +263,11 @@ fn truth(x_m: f64, y_m: f64, yaw_rad: f64) -> Option<GroundTruth> {
 }
 
 fn obs(state: &[f32]) -> AgentObs<'_> {
-    AgentObs { state, truth: None }
+    AgentObs {
+        state,
+        memory: &[],
+        truth: None,
+    }
 }
 
 fn transition<'a>(
@@ -416,13 +420,14 @@ fn a_truncated_transition_ends_sarsas_episode_and_its_plan() {
     }
     assert_eq!(learner.act(obs(&x), 0.1, 0.0), 3);
     assert_eq!(learner.greedy(obs(&x)), 3);
-    assert!(learner.probabilities(&x).is_none() && learner.has_greedy());
+    assert!(learner.probabilities(&x, &[]).is_none() && learner.has_greedy());
     assert!(learner.policy().is_none() && learner.updates() == 0);
 }
 
 fn oracle_obs(t: Option<GroundTruth>) -> AgentObs<'static> {
     AgentObs {
         state: &[],
+        memory: &[],
         truth: t,
     }
 }
@@ -531,7 +536,7 @@ fn the_oracle_learns_by_q_learning_and_acts_epsilon_greedily_on_its_cell() {
     // A cell never seen: all values 0, the first action.
     assert_eq!(learner.greedy(oracle_obs(truth(-5.0, -5.0, 0.0))), 0);
     assert!(learner.reads_ground_truth() && learner.has_greedy());
-    assert!(learner.probabilities(&[]).is_none() && learner.policy().is_none());
+    assert!(learner.probabilities(&[], &[]).is_none() && learner.policy().is_none());
     assert_eq!(learner.updates(), 0);
 }
 
@@ -550,7 +555,7 @@ fn random_acts_uniformly_from_its_draw_and_has_no_greedy_action() {
     }
     assert_eq!(learner.greedy(obs(&[0.5])), 0);
     assert!(!learner.has_greedy() && !learner.reads_ground_truth());
-    assert_eq!(learner.probabilities(&[0.5]), Some([0.25; ACTIONS]));
+    assert_eq!(learner.probabilities(&[0.5], &[]), Some([0.25; ACTIONS]));
     let t = transition(&[0.5], 0, 1.0, &[0.5], true, false);
     assert!(learner.learn(t, 0.5, 0.5).is_none());
     assert!(learner.policy().is_none() && learner.updates() == 0);
@@ -764,7 +769,7 @@ fn run_against_the_reference(spec: &str, dim: usize, seed: u64) -> Learner {
             None => [0.25; ACTIONS],
         };
         assert_eq!(
-            learner.probabilities(x),
+            learner.probabilities(x, &[]),
             Some(probabilities),
             "{spec}: action {k}"
         );
@@ -851,7 +856,7 @@ fn the_warm_up_is_uniform_and_places_no_kernel_on_a_terminal_states_successor() 
     let mut learner = Learner::Nac(Box::new(NacAgent::new(config, 2, &mut rng)));
     let s: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
     let far = [50.0f32, 50.0];
-    assert_eq!(learner.probabilities(&s[0]), Some([0.25; ACTIONS]));
+    assert_eq!(learner.probabilities(&s[0], &[]), Some([0.25; ACTIONS]));
     assert_eq!(learner.greedy(obs(&s[0])), 0);
     // Uniform from the draw while warming up, a draw of 1 itself the last action.
     for (u, a) in [(0.0, 0), (0.3, 1), (0.74, 2), (0.9999, 3), (1.0, 3)] {

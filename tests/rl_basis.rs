@@ -279,12 +279,14 @@ fn a_growing_learner_adds_a_kernel_for_a_new_view_and_stops_at_its_limit() {
             Transition {
                 obs: AgentObs {
                     state: a,
+                    memory: &[],
                     truth: None,
                 },
                 action: 0,
                 reward: -0.1,
                 next: AgentObs {
                     state: b,
+                    memory: &[],
                     truth: None,
                 },
                 terminated: false,

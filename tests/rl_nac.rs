@@ -15,6 +15,7 @@ fn tabular_policy(states: usize) -> SoftmaxPolicy {
         projection: None,
         normalised: false,
         sensors: 0,
+        memory: 0,
     })
 }
 

@@ -18,7 +18,7 @@ use crate::experiments::aibo_env::aibo_env;
 use crate::experiments::learning::{PolicyFile, gamma_of, scored_goal, write_atomic};
 use crate::experiments::learning_env::{DEFAULT_GAMMA, sim_env};
 use crate::rl::{
-    AgentObs, Env, EnvBackend, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream,
+    AgentObs, Env, EnvBackend, Memory, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream,
 };
 use crate::world::{self, DEFAULT_WORLD, ResolvedWorld, World};
 use crate::zenith::ZenithSpec;
@@ -150,11 +150,12 @@ fn run_episode<B: EnvBackend>(
     let mut path: Vec<(f64, f64)> = Vec::new();
     let (mut terminated, mut truncated, mut goal) = (false, false, false);
     let mut taken = Vec::new();
+    let mut memory = Memory::new();
     for k in 0.. {
         let probabilities = learner
             .as_ref()
             .filter(|_| args.actions.is_none())
-            .and_then(|l| l.probabilities(&state));
+            .and_then(|l| l.probabilities(&state, memory.features()));
         let a = match (&args.actions, learner.as_mut()) {
             (Some(list), _) => match list.get(k) {
                 Some(&a) => a,
@@ -163,6 +164,7 @@ fn run_episode<B: EnvBackend>(
             (None, Some(l)) => {
                 let obs = AgentObs {
                     state: &state,
+                    memory: memory.features(),
                     truth: l.visible_truth(info.ground_truth),
                 };
                 if args.greedy {
@@ -178,6 +180,7 @@ fn run_episode<B: EnvBackend>(
         let action = Action::from_index(a).expect("checked 0..4");
         let mut step = env.step(action)?;
         limit.apply(&mut step);
+        memory.after(a, step.info.outcome, &state, &step.state);
         ret += step.reward;
         let row = log_row(0, k as u32, action, &step, ret);
         log.push_str(row.trim_end_matches('\n'));

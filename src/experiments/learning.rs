@@ -516,10 +516,11 @@ pub(crate) fn plan(options: &ExperimentOptions) -> Result<Grid, ExperimentError>
         .collect::<Result<_, ExperimentError>>()?;
     let chosen: Vec<&str> = options.learners.iter().map(String::as_str).collect();
     for name in &chosen {
-        if preset(name).is_none() && !matches!(*name, "random" | "sarsa_lambda" | "oracle_q") {
+        if crate::rl::LearnerKind::parse(name).is_none() {
             return Err(ExperimentError::Learning(format!(
                 "unknown learner `{name}` (NAC presets 1, 2, 3, robust, with PRESET:key=value \
-                 overrides; baselines random, sarsa_lambda, oracle_q)"
+                 overrides; baselines random, sarsa_lambda (sarsa_lambda:memory=1 with the \
+                 memory features), oracle_q)"
             )));
         }
     }

@@ -6,15 +6,20 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::memory::MEMORY_LEN;
 use super::nac::{Nac, NacParams, UpdateReason};
 use super::policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax};
 use crate::robot::GroundTruth;
 
-/// What an agent sees at a step: the state vector and, for the oracle alone, ground truth.
+/// What an agent sees at a step: the state vector, its memory of the last step and, for the
+/// oracle alone, ground truth.
 #[derive(Debug, Clone, Copy)]
 pub struct AgentObs<'a> {
     /// The state vector (R^(words+3)).
     pub state: &'a [f32],
+    /// The memory features (`super::memory::Memory`; read only by learners configured with
+    /// `memory=1`; empty or all zero at an episode's first step).
+    pub memory: &'a [f32],
     /// Ground truth (simulation only); only [`OracleQ`] reads it.
     pub truth: Option<GroundTruth>,
 }
@@ -112,6 +117,10 @@ pub struct NacConfig {
     /// The bound on ‖θ‖ (`SoftmaxPolicy::theta_cap`; 0: none).
     #[serde(default)]
     pub theta_cap: f64,
+    /// The memory features (`super::memory`) beside the kernels (`RbfBasis::memory`): the last
+    /// action, whether it failed, whether the view changed. Off: the memoryless policy.
+    #[serde(default)]
+    pub memory: bool,
 }
 
 fn one() -> f64 {
@@ -127,6 +136,11 @@ pub struct StoredTransition {
     next: Vec<f64>,
     terminated: bool,
     ended: bool,
+    /// The memory features before and after (empty without `NacConfig::memory`).
+    #[serde(default)]
+    memory: Vec<f64>,
+    #[serde(default)]
+    next_memory: Vec<f64>,
 }
 
 /// NAC with a softmax RBF policy.
@@ -181,6 +195,7 @@ impl NacAgent {
     fn install(&mut self, basis: RbfBasis) {
         let mut policy = SoftmaxPolicy::new(RbfBasis {
             sensors: self.config.sensors,
+            memory: if self.config.memory { MEMORY_LEN } else { 0 },
             ..basis
         });
         if let BasisKind::Principal { bias: false, .. } = self.config.basis {
@@ -196,11 +211,20 @@ impl NacAgent {
         self.policy = Some(policy);
     }
 
-    /// π(·|x) (uniform during a warm-up).
-    pub fn probabilities(&self, state: &[f32]) -> [f64; ACTIONS] {
+    /// π(·|x, memory) (uniform during a warm-up; the memory is read with `memory=1` only).
+    pub fn probabilities(&self, state: &[f32], memory: &[f32]) -> [f64; ACTIONS] {
         match &self.policy {
-            Some(p) => p.probabilities(&p.basis.features(&to_f64(state))),
+            Some(p) => p.probabilities(&p.basis.features_with(&to_f64(state), &to_f64(memory))),
             None => [1.0 / ACTIONS as f64; ACTIONS],
+        }
+    }
+
+    /// The memory features as this agent keeps them (none without `NacConfig::memory`).
+    fn memory_of(&self, memory: &[f32]) -> Vec<f64> {
+        if self.config.memory {
+            to_f64(memory)
+        } else {
+            Vec::new()
         }
     }
 
@@ -230,9 +254,9 @@ impl NacAgent {
             self.grow_at(&t.next);
         }
         let (policy, critic) = (self.policy.as_mut()?, self.critic.as_mut()?);
-        let f = policy.basis.features(&t.state);
+        let f = policy.basis.features_with(&t.state, &t.memory);
         let psi = policy.score(&f, t.action);
-        let next = (!t.terminated).then(|| policy.basis.features(&t.next));
+        let next = (!t.terminated).then(|| policy.basis.features_with(&t.next, &t.next_memory));
         critic.observe(&f, &psi, t.reward, next.as_ref());
         let update = critic.actor_step();
         if t.ended {
@@ -282,9 +306,9 @@ impl NacAgent {
         let mut last = None;
         let (policy, critic) = (self.policy.as_ref()?, self.critic.as_mut()?);
         for s in &kept {
-            let f = policy.basis.features(&s.state);
+            let f = policy.basis.features_with(&s.state, &s.memory);
             let psi = policy.score(&f, s.action);
-            let next = (!s.terminated).then(|| policy.basis.features(&s.next));
+            let next = (!s.terminated).then(|| policy.basis.features_with(&s.next, &s.next_memory));
             critic.observe(&f, &psi, s.reward, next.as_ref());
             if s.ended {
                 critic.end_episode();
@@ -317,6 +341,10 @@ pub struct SarsaLambda {
     pub epsilon: f64,
     /// The action chosen for the next state (SARSA's a′), drawn when it was seen.
     next_action: Option<usize>,
+    /// Whether the memory features (`super::memory`) follow the state in the input:
+    /// `[1, x, m]` instead of `[1, x]`.
+    #[serde(default)]
+    pub memory: bool,
 }
 
 impl SarsaLambda {
@@ -331,7 +359,26 @@ impl SarsaLambda {
             lambda: 0.9,
             epsilon: 0.1,
             next_action: None,
+            memory: false,
         }
+    }
+
+    /// Zero weights for states of `state_len` followed by the memory features: `[1, x, m]`.
+    pub fn with_memory(state_len: usize) -> Self {
+        Self {
+            memory: true,
+            ..Self::new(state_len + MEMORY_LEN)
+        }
+    }
+
+    /// The input the weights apply to after the bias: the state, and the memory (padded to
+    /// `MEMORY_LEN` with zeros) if configured.
+    fn input(&self, state: &[f32], memory: &[f32]) -> Vec<f32> {
+        let mut x = state.to_vec();
+        if self.memory {
+            x.extend((0..MEMORY_LEN).map(|i| memory.get(i).copied().unwrap_or(0.0)));
+        }
+        x
     }
 
     fn q(&self, state: &[f32]) -> [f64; ACTIONS] {
@@ -451,13 +498,17 @@ impl Learner {
     pub fn act(&mut self, obs: AgentObs<'_>, u1: f64, u2: f64) -> usize {
         match self {
             Learner::Nac(agent) => match &agent.policy {
-                Some(p) => p.sample_with(&p.basis.features(&to_f64(obs.state)), u1),
+                Some(p) => p.sample_with(
+                    &p.basis
+                        .features_with(&to_f64(obs.state), &agent.memory_of(obs.memory)),
+                    u1,
+                ),
                 None => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
             },
             Learner::Random => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
             Learner::SarsaLambda(s) => match s.next_action.take() {
                 Some(a) => a,
-                None => s.epsilon_greedy(obs.state, u1, u2),
+                None => s.epsilon_greedy(&s.input(obs.state, obs.memory), u1, u2),
             },
             Learner::OracleQ(o) => {
                 if u1 < o.epsilon {
@@ -469,11 +520,12 @@ impl Learner {
         }
     }
 
-    /// π(·|state) of a learner with a policy (NAC, uniform during its warm-up; `random`);
-    /// `None` for the value-based baselines, whose greedy action is an argmax of values.
-    pub fn probabilities(&self, state: &[f32]) -> Option<[f64; ACTIONS]> {
+    /// π(·|state, memory) of a learner with a policy (NAC, uniform during its warm-up;
+    /// `random`); `None` for the value-based baselines, whose greedy action is an argmax of
+    /// values.
+    pub fn probabilities(&self, state: &[f32], memory: &[f32]) -> Option<[f64; ACTIONS]> {
         match self {
-            Learner::Nac(agent) => Some(agent.probabilities(state)),
+            Learner::Nac(agent) => Some(agent.probabilities(state, memory)),
             Learner::Random => Some([1.0 / ACTIONS as f64; ACTIONS]),
             Learner::SarsaLambda(_) | Learner::OracleQ(_) => None,
         }
@@ -482,9 +534,9 @@ impl Learner {
     /// The greedy action (evaluation).
     pub fn greedy(&self, obs: AgentObs<'_>) -> usize {
         match self {
-            Learner::Nac(agent) => argmax(&agent.probabilities(obs.state)),
+            Learner::Nac(agent) => argmax(&agent.probabilities(obs.state, obs.memory)),
             Learner::Random => 0,
-            Learner::SarsaLambda(s) => argmax(&s.q(obs.state)),
+            Learner::SarsaLambda(s) => argmax(&s.q(&s.input(obs.state, obs.memory))),
             Learner::OracleQ(o) => argmax(&o.values(obs.truth)),
         }
     }
@@ -511,37 +563,42 @@ impl Learner {
     pub fn learn(&mut self, t: Transition<'_>, u1: f64, u2: f64) -> Option<UpdateReason> {
         let ended = t.terminated || t.truncated;
         match self {
-            Learner::Nac(agent) => agent.learn(StoredTransition {
-                state: to_f64(t.obs.state),
-                action: t.action,
-                reward: t.reward,
-                next: to_f64(t.next.state),
-                terminated: t.terminated,
-                ended,
-            }),
+            Learner::Nac(agent) => {
+                let (memory, next_memory) =
+                    (agent.memory_of(t.obs.memory), agent.memory_of(t.next.memory));
+                agent.learn(StoredTransition {
+                    state: to_f64(t.obs.state),
+                    action: t.action,
+                    reward: t.reward,
+                    next: to_f64(t.next.state),
+                    terminated: t.terminated,
+                    ended,
+                    memory,
+                    next_memory,
+                })
+            }
             Learner::Random => None,
             Learner::SarsaLambda(s) => {
-                let n = t.obs.state.len() + 1;
-                let q = s.q(t.obs.state)[t.action];
+                let (x, x_next) = (
+                    s.input(t.obs.state, t.obs.memory),
+                    s.input(t.next.state, t.next.memory),
+                );
+                let n = x.len() + 1;
+                let q = s.q(&x)[t.action];
                 let (target, next_a) = if t.terminated {
                     (t.reward, None)
                 } else {
-                    let a2 = s.epsilon_greedy(t.next.state, u1, u2);
-                    (t.reward + s.gamma * s.q(t.next.state)[a2], Some(a2))
+                    let a2 = s.epsilon_greedy(&x_next, u1, u2);
+                    (t.reward + s.gamma * s.q(&x_next)[a2], Some(a2))
                 };
                 let delta = target - q;
-                let norm2 = 1.0
-                    + t.obs
-                        .state
-                        .iter()
-                        .map(|v| f64::from(*v).powi(2))
-                        .sum::<f64>();
+                let norm2 = 1.0 + x.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>();
                 let decay = s.gamma * s.lambda;
                 s.trace.iter_mut().for_each(|e| *e *= decay);
                 let block = t.action * n;
                 s.trace[block] = 1.0;
-                for (i, x) in t.obs.state.iter().enumerate() {
-                    s.trace[block + 1 + i] = f64::from(*x);
+                for (i, v) in x.iter().enumerate() {
+                    s.trace[block + 1 + i] = f64::from(*v);
                 }
                 let step = s.alpha / norm2 * delta;
                 for (w, e) in s.weights.iter_mut().zip(&s.trace) {

@@ -17,6 +17,7 @@
 mod agents;
 mod checkpoint;
 mod env;
+mod memory;
 mod nac;
 mod policy;
 mod presets;
@@ -31,6 +32,7 @@ pub use checkpoint::{
 pub use env::{
     BackendTiming, Env, EnvBackend, EnvConfig, EnvError, EnvTiming, Info, Step, TimeLimit,
 };
+pub use memory::{MEMORY_LEN, Memory, UNCHANGED_SCALE};
 pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
 pub use policy::{
     ACTIONS, Projection, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance,

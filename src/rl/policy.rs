@@ -51,6 +51,10 @@ pub struct RbfBasis {
     /// not one per view. 0: none.
     #[serde(default)]
     pub sensors: usize,
+    /// How many memory features (`super::memory`: the last action and how it went) enter f(x)
+    /// after the sensors, from the caller (`features_with`); 0: none, the policy memoryless.
+    #[serde(default)]
+    pub memory: usize,
 }
 
 /// A whitened principal-component projection `z = A (x − mean)`, fitted on visited states.
@@ -160,6 +164,7 @@ impl RbfBasis {
             projection: None,
             normalised: false,
             sensors: 0,
+            memory: 0,
         }
     }
 
@@ -173,6 +178,7 @@ impl RbfBasis {
             projection: Some(Projection::fit(states, k)),
             normalised: false,
             sensors: 0,
+            memory: 0,
         }
     }
 
@@ -186,6 +192,7 @@ impl RbfBasis {
             projection: None,
             normalised: false,
             sensors: 0,
+            memory: 0,
         }
     }
 
@@ -237,6 +244,7 @@ impl RbfBasis {
             projection: None,
             normalised: false,
             sensors: 0,
+            memory: 0,
         }
     }
 
@@ -247,10 +255,12 @@ impl RbfBasis {
             .map(move |c| (-squared_distance(x, c) / self.sigma).exp())
     }
 
-    /// Length of f(x): the bias, the linear part, the sensors, the projection and the kernels.
+    /// Length of f(x): the bias, the linear part, the sensors, the memory, the projection and
+    /// the kernels.
     pub fn len(&self) -> usize {
         1 + self.linear
             + self.sensors
+            + self.memory
             + self.projection.as_ref().map_or(0, Projection::len)
             + self.centres.len()
     }
@@ -262,8 +272,15 @@ impl RbfBasis {
 
     /// `f(x) = [1, x_1, …, x_m, x_(n−s+1), …, x_n, z_1(x), …, z_p(x), G_1(x), …, G_d(x)]`
     /// (m = `linear`, s = `sensors`, n the state's length, z the projection's components; a
-    /// shorter state pads the linear part and the sensors with zeros).
+    /// shorter state pads the linear part and the sensors with zeros), with the memory's
+    /// slots zero (`features_with` fills them).
     pub fn features(&self, x: &[f64]) -> DVector<f64> {
+        self.features_with(x, &[])
+    }
+
+    /// f(x) with the memory features `m` after the sensors (the first `memory` of them; missing
+    /// ones are zero, as at an episode's first step).
+    pub fn features_with(&self, x: &[f64], m: &[f64]) -> DVector<f64> {
         let mut f = DVector::zeros(self.len());
         f[0] = 1.0;
         for (i, v) in x.iter().take(self.linear).enumerate() {
@@ -275,6 +292,10 @@ impl RbfBasis {
             f[k0 + self.sensors - tail.len() + i] = *v;
         }
         k0 += self.sensors;
+        for (i, v) in m.iter().take(self.memory).enumerate() {
+            f[k0 + i] = *v;
+        }
+        k0 += self.memory;
         if let Some(p) = &self.projection {
             for (i, z) in p.project(x).enumerate() {
                 f[k0 + i] = z;

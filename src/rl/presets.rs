@@ -79,7 +79,7 @@ pub const PRESETS: [&str; 4] = ["1", "2", "3", "robust"];
 /// (`plain`|`normalised`|`unit`|`kl`, whose α is the KL bound), `basis` (`random`|`visited`|`principal`|`linear`), `d` (kernels, or principal components), `bias` (`0`|`1`: principal components only), `floor` (the exploration floor ε), `warmup` (actions before visited centres are placed), `grow` (kernels grown online up to this many, 0 off) `novelty` (the activation below which a state is new) and `sigma_scale` (a factor on the visited kernels' σ)
 /// and `sigma` (random centres), `normalised` (`0`|`1`: kernels divided by their sum; not
 /// with `grow`) and `sensors` (the state's last components beside the kernels, 3 = the IR
-/// readings; not with `basis=linear`, which has them), `cap` (the bound on ‖θ‖, CNAC; 0 off) and `damping` (δ of the KL step's metric F̂ + δI; 0 off). `None` for an unknown name, key or value.
+/// readings; not with `basis=linear`, which has them), `cap` (the bound on ‖θ‖, CNAC; 0 off), `damping` (δ of the KL step's metric F̂ + δI; 0 off) and `memory` (`0`|`1`: the last step's memory features beside the kernels, `super::memory`). `None` for an unknown name, key or value.
 pub fn preset(spec: &str) -> Option<NacConfig> {
     let (name, overrides) = match spec.split_once(':') {
         Some((n, o)) => (n, o),
@@ -142,6 +142,10 @@ pub fn preset(spec: &str) -> Option<NacConfig> {
             }
             "normalised" => match v {
                 "0" | "1" => c.normalised = v == "1",
+                _ => return None,
+            },
+            "memory" => match v {
+                "0" | "1" => c.memory = v == "1",
                 _ => return None,
             },
             "bias" => match (&mut c.basis, v) {
@@ -212,6 +216,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
         normalised: false,
         sensors: 0,
         theta_cap: 0.0,
+        memory: false,
     };
     Some(match name {
         "1" => thesis(0.2, 0.99, 0.1),
@@ -241,6 +246,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             normalised: false,
             sensors: 0,
             theta_cap: 0.0,
+            memory: false,
         },
         _ => return None,
     })

@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::agents::{AgentObs, Learner, NacAgent, OracleQ, SarsaLambda, Transition};
+use super::memory::Memory;
 use super::checkpoint::{self, CheckpointError};
 use super::env::{Env, EnvBackend, EnvError, EnvTiming, Info, Step, TimeLimit};
 use super::policy::ACTIONS;
@@ -56,16 +57,20 @@ pub enum LearnerKind {
     Random,
     /// Linear SARSA(λ) on the state vector.
     SarsaLambda,
+    /// Linear SARSA(λ) on the state vector and the memory features (`sarsa_lambda:memory=1`).
+    SarsaLambdaWithMemory,
     /// Tabular Q-learning on ground truth (an oracle; simulation only).
     OracleQ,
 }
 
 impl LearnerKind {
-    /// From a name: a preset, or `random`, `sarsa_lambda`, `oracle_q`.
+    /// From a name: a preset, or `random`, `sarsa_lambda` (`sarsa_lambda:memory=1` with the
+    /// memory features), `oracle_q`.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "random" => Some(Self::Random),
-            "sarsa_lambda" => Some(Self::SarsaLambda),
+            "sarsa_lambda" | "sarsa_lambda:memory=0" => Some(Self::SarsaLambda),
+            "sarsa_lambda:memory=1" => Some(Self::SarsaLambdaWithMemory),
             "oracle_q" => Some(Self::OracleQ),
             n if preset(n).is_some() => Some(Self::Nac(n.to_string())),
             _ => None,
@@ -78,6 +83,7 @@ impl LearnerKind {
             Self::Nac(p) => p.clone(),
             Self::Random => "random".into(),
             Self::SarsaLambda => "sarsa_lambda".into(),
+            Self::SarsaLambdaWithMemory => "sarsa_lambda:memory=1".into(),
             Self::OracleQ => "oracle_q".into(),
         }
     }
@@ -92,6 +98,9 @@ impl LearnerKind {
             }
             Self::Random => Learner::Random,
             Self::SarsaLambda => Learner::SarsaLambda(SarsaLambda::new(state_len)),
+            Self::SarsaLambdaWithMemory => {
+                Learner::SarsaLambda(SarsaLambda::with_memory(state_len))
+            }
             Self::OracleQ => Learner::OracleQ(OracleQ::default()),
         }
     }
@@ -411,11 +420,13 @@ pub fn train<B: EnvBackend>(
         let experiment = run.experiment;
         // The experiment's start, and the replay of its actions after a resume.
         let (mut state, mut info) = env.reset(id.seed, experiment)?;
+        let mut memory = Memory::new();
         time_limit.reset();
         for &a in &run.actions.clone() {
             let action = Action::from_index(a as usize).expect("a logged action is 0..4");
             let mut step = env.step(action)?;
             time_limit.apply(&mut step);
+            memory.after(a as usize, step.info.outcome, &state, &step.state);
             state = step.state;
             info = step.info;
         }
@@ -428,8 +439,10 @@ pub fn train<B: EnvBackend>(
         }
         let mut goals = run.results.iter().filter(|r| r.goal_reached).count() as u32;
         loop {
+            let before = memory;
             let obs = AgentObs {
                 state: &state,
+                memory: before.features(),
                 truth: run.learner.visible_truth(info.ground_truth),
             };
             let (u1, u2): (f64, f64) = (rng.random(), rng.random());
@@ -437,6 +450,7 @@ pub fn train<B: EnvBackend>(
             let action = Action::from_index(action_index).expect("a learner acts in 0..4");
             let mut step = env.step(action)?;
             time_limit.apply(&mut step);
+            memory.after(action_index, step.info.outcome, &state, &step.state);
             let t0 = Instant::now();
             let (u3, u4): (f64, f64) = (rng.random(), rng.random());
             run.learner.learn(
@@ -446,6 +460,7 @@ pub fn train<B: EnvBackend>(
                     reward: step.reward,
                     next: AgentObs {
                         state: &step.state,
+                        memory: memory.features(),
                         truth: run.learner.visible_truth(step.info.ground_truth),
                     },
                     terminated: step.terminated,
@@ -552,9 +567,11 @@ pub fn evaluate_episode<B: EnvBackend>(
     let mut acting = sampled.then(|| learner.clone());
     let mut limit = TimeLimit::new(max_iterations);
     let mut steps = Vec::new();
+    let mut memory = Memory::new();
     loop {
         let obs = AgentObs {
             state: &state,
+            memory: memory.features(),
             truth: learner.visible_truth(info.ground_truth),
         };
         let a = if let Some(l) = acting.as_mut() {
@@ -570,6 +587,7 @@ pub fn evaluate_episode<B: EnvBackend>(
         let action = Action::from_index(a).expect("0..4");
         let mut step = env.step(action)?;
         limit.apply(&mut step);
+        memory.after(a, step.info.outcome, &state, &step.state);
         on_step(&step, action);
         let ended = step.terminated || step.truncated;
         state = step.state.clone();
