@@ -18,7 +18,7 @@ use crate::experiments::aibo_env::aibo_env;
 use crate::experiments::learning::{PolicyFile, gamma_of, scored_goal, write_atomic};
 use crate::experiments::learning_env::{DEFAULT_GAMMA, sim_env};
 use crate::rl::{
-    AgentObs, Env, EnvBackend, Memory, LOG_HEADER, MAX_ITERATIONS, TimeLimit, log_row, stream,
+    AgentObs, Env, EnvBackend, LOG_HEADER, MAX_ITERATIONS, Memory, TimeLimit, log_row, stream,
 };
 use crate::world::{self, DEFAULT_WORLD, ResolvedWorld, World};
 use crate::zenith::ZenithSpec;

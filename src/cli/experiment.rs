@@ -85,7 +85,9 @@ pub struct Args {
     pub actions: String,
     /// learning: the learners, comma-separated, instead of the default set (NAC presets `1`,
     /// `2`, `3`, `robust`, with `PRESET:key=value` overrides, and the baselines `random`,
-    /// `sarsa_lambda`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`.
+    /// `sarsa_lambda`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`. A part with `=` and
+    /// no `:` continues the learner before it, so `--learners robust:memory=1,damping=0.01,random`
+    /// is two learners.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub learners: Vec<String>,
     /// learning: run only slice K of N of the (learner, world, run) grid (K in 1..N; runs
@@ -102,6 +104,23 @@ pub struct Args {
     /// Print the JSON instead of the markdown table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--learners`' comma-separated parts as learners: a part `key=value` without a `:` is one
+/// more override of the learner before it (`robust:memory=1`, `damping=0.01` →
+/// `robust:memory=1,damping=0.01`).
+pub fn join_overrides(parts: &[String]) -> Vec<String> {
+    let mut learners: Vec<String> = Vec::new();
+    for part in parts {
+        match learners.last_mut() {
+            Some(last) if part.contains('=') && !part.contains(':') && last.contains(':') => {
+                last.push(',');
+                last.push_str(part);
+            }
+            _ => learners.push(part.clone()),
+        }
+    }
+    learners
 }
 
 /// Runs `experiment`.
@@ -140,7 +159,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         fresh_sampled: args.fresh_sampled,
         max_experiments: args.max_experiments,
         open_loop: args.actions == "open",
-        learners: args.learners.clone(),
+        learners: join_overrides(&args.learners),
     };
     if let Some(shard) = args.shard {
         let done = run_shard(&options, shard, &args.out)?;
@@ -282,4 +301,34 @@ pub fn seed_fields(seed: u64) -> serde_json::Map<String, serde_json::Value> {
         serde_json::json!(disjoint_from_tuning(seed, 120)),
     );
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::join_overrides;
+
+    #[test]
+    fn a_learners_overrides_survive_the_comma_split() {
+        let parts: Vec<String> = [
+            "robust:memory=1",
+            "damping=0.01",
+            "random",
+            "sarsa_lambda:memory=1",
+            "1",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        assert_eq!(
+            join_overrides(&parts),
+            [
+                "robust:memory=1,damping=0.01",
+                "random",
+                "sarsa_lambda:memory=1",
+                "1"
+            ]
+        );
+        // A stray override with no learner before it stays a (refused) learner of its own.
+        assert_eq!(join_overrides(&["d=3".to_string()]), ["d=3"]);
+    }
 }

@@ -564,8 +564,10 @@ impl Learner {
         let ended = t.terminated || t.truncated;
         match self {
             Learner::Nac(agent) => {
-                let (memory, next_memory) =
-                    (agent.memory_of(t.obs.memory), agent.memory_of(t.next.memory));
+                let (memory, next_memory) = (
+                    agent.memory_of(t.obs.memory),
+                    agent.memory_of(t.next.memory),
+                );
                 agent.learn(StoredTransition {
                     state: to_f64(t.obs.state),
                     action: t.action,

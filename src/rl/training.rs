@@ -29,9 +29,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::agents::{AgentObs, Learner, NacAgent, OracleQ, SarsaLambda, Transition};
-use super::memory::Memory;
 use super::checkpoint::{self, CheckpointError};
 use super::env::{Env, EnvBackend, EnvError, EnvTiming, Info, Step, TimeLimit};
+use super::memory::Memory;
 use super::policy::ACTIONS;
 use super::presets::preset;
 use crate::control::{Action, LoopMode};
