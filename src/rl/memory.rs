@@ -93,6 +93,11 @@ mod tests {
         let f = m.features();
         assert_eq!(&f[..5], &[0.0, 1.0, 0.0, 0.0, 0.0]);
         assert!((f[5] - (-0.01f32 / 0.05).exp()).abs() < 1e-6, "{f:?}");
+        // No state to compare (or two of different lengths): nothing is known to be unchanged.
+        m.after(0, None, &[], &[]);
+        assert_eq!(m.features(), &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        m.after(0, None, &a, &a[..2]);
+        assert_eq!(m.features()[5], 0.0);
         for outcome in [Outcome::TimedOut, Outcome::LostLock] {
             m.after(2, Some(outcome), &a, &b);
             assert_eq!(&m.features()[..5], &[0.0, 0.0, 1.0, 0.0, 1.0]);
