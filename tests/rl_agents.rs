@@ -44,6 +44,7 @@ fn robust_is_the_configuration_the_readme_documents() {
         (0.2, 0, 0.0, 1.0)
     );
     assert_eq!((c.normalised, c.sensors, c.theta_cap), (false, 0, 0.0));
+    assert!(c.memory, "robust remembers its last step");
     // An empty override list is the preset itself, and a trailing comma is harmless.
     assert_eq!(parsed("robust:"), c);
     assert_eq!(parsed("robust:lambda=0.2,"), c);
@@ -61,7 +62,7 @@ fn robust_is_the_configuration_the_readme_documents() {
             (t.floor, t.grow, t.sigma_scale, t.theta_cap),
             (0.0, 0, 1.0, 0.0)
         );
-        assert_eq!((t.normalised, t.sensors), (false, 0));
+        assert_eq!((t.normalised, t.sensors, t.memory), (false, 0, false));
         assert_eq!(t.nac.step, StepRule::Plain, "{name}");
     }
 }
@@ -750,7 +751,12 @@ fn agent(learner: &Learner) -> &NacAgent {
 }
 
 fn run_against_the_reference(spec: &str, dim: usize, seed: u64) -> Learner {
-    let config = parsed(spec);
+    // The reference composes the memoryless NAC (`robust` remembers its last step:
+    // tests/rl_memory.rs tests that part).
+    let config = NacConfig {
+        memory: false,
+        ..parsed(spec)
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut learner = Learner::Nac(Box::new(NacAgent::new(config, dim, &mut rng)));
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -879,7 +885,7 @@ fn the_warm_up_is_uniform_and_places_no_kernel_on_a_terminal_states_successor() 
 #[test]
 fn a_configuration_written_before_the_later_options_reads_back_with_them_off() {
     // The options added after the first checkpoints (floor, growth, σ's factor, normalised
-    // kernels, sensors, the θ bound, damping) default to off when a file lacks them, so an
+    // kernels, sensors, the θ bound, damping, memory) default to off when a file lacks them, so an
     // older run still resumes and an older policy still replays.
     let mut value = serde_json::to_value(parsed("2")).expect("a configuration serialises");
     let object = value.as_object_mut().unwrap();
@@ -891,6 +897,7 @@ fn a_configuration_written_before_the_later_options_reads_back_with_them_off() {
         "normalised",
         "sensors",
         "theta_cap",
+        "memory",
     ] {
         assert!(object.remove(key).is_some(), "{key} is a field");
     }

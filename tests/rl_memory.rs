@@ -138,7 +138,7 @@ fn a_memoryless_learner_ignores_the_memory_and_one_with_memory_reads_it() {
     let fresh = Memory::new();
     for (name, reads) in [
         ("sarsa_lambda", false),
-        ("robust:basis=linear", false),
+        ("robust:basis=linear,memory=0", false),
         ("sarsa_lambda:memory=1", true),
         ("robust:basis=linear,memory=1,damping=0.01", true),
     ] {
@@ -167,11 +167,12 @@ fn a_memoryless_learner_ignores_the_memory_and_one_with_memory_reads_it() {
             }
         }
     }
-    // The memory option is part of the configuration, off in every preset.
-    for name in ["1", "2", "3", "robust"] {
+    // The memory option is part of the configuration: on in `robust`, off in the thesis's.
+    for name in ["1", "2", "3", "robust:memory=0"] {
         assert!(!preset(name).unwrap().memory, "{name}");
     }
-    assert!(preset("robust:memory=1").unwrap().memory);
+    assert!(preset("robust").unwrap().memory);
+    assert_eq!(preset("robust:memory=1"), preset("robust"));
     assert!(preset("robust:memory=2").is_none());
     assert_eq!(
         LearnerKind::parse("sarsa_lambda:memory=1").map(|k| k.name()),

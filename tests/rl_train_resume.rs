@@ -12,17 +12,15 @@ fn cache() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("rl-dictionary-cache")
 }
 
-/// `train` of the test's run: `robust` with the memory features, so that the resume must
-/// rebuild the memory of the experiment in progress as well as everything the default preset
-/// needs (the memory is the only state the learner reads that no checkpoint field holds).
+/// `train` of the test's run: the default preset, `robust`, which keeps the memory of its last
+/// step, so the resume must rebuild the memory of the experiment in progress too (the only
+/// state the learner reads that no checkpoint field holds).
 fn train(out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_aibo-nav"));
     c.args([
         "train",
         "--actions",
         "open",
-        "--config",
-        "robust:memory=1",
         "--max-experiments",
         "2",
         "--seed",
@@ -210,8 +208,6 @@ fn a_killed_run_resumed_from_a_damaged_checkpoint_equals_an_uninterrupted_one() 
             "train",
             "--actions",
             "open",
-            "--config",
-            "robust:memory=1",
             "--max-experiments",
             "2",
             "--seed",

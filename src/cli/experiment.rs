@@ -85,7 +85,7 @@ pub struct Args {
     pub actions: String,
     /// learning: the learners, comma-separated, instead of the default set (NAC presets `1`,
     /// `2`, `3`, `robust`, with `PRESET:key=value` overrides, and the baselines `random`,
-    /// `sarsa_lambda`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`. A part with `=` and
+    /// `sarsa_lambda`, `sarsa_lambda:memory=1`, `oracle_q`), e.g. `--learners robust,sarsa_lambda`. A part with `=` and
     /// no `:` continues the learner before it, so `--learners robust:memory=1,damping=0.01,random`
     /// is two learners.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]

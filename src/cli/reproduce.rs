@@ -88,9 +88,9 @@ impl Size {
             Size::Full => {
                 "`--full`: the thesis's run counts (forward-control 50 runs per mode, \
                  turn-control 20 per angle and mode, 80 and 125 pairs, 100 for Table 4.1, \
-                 25–200 words; learning: presets 1, 2, 3, `robust` and the three baselines, 10 \
-                 closed-loop runs each in both worlds, 20 fresh episodes per run: up to 140 × \
-                 2,000 actions, about 28 hours of one core at 0.36 s an action)"
+                 25–200 words; learning: presets 1, 2, 3, `robust` and the four baselines, 10 \
+                 closed-loop runs each in both worlds, 20 fresh episodes per run: up to 160 × \
+                 2,000 actions, about 32 hours of one core at 0.36 s an action)"
             }
         }
     }

@@ -76,7 +76,7 @@ pub struct Args {
 
 fn parse_config(s: &str) -> Result<String, String> {
     LearnerKind::parse(s).map(|k| k.name()).ok_or_else(|| {
-        format!("unknown config {s:?}: expected 1, 2, 3, robust, random, sarsa_lambda or oracle_q")
+        format!("unknown config {s:?}: expected 1, 2, 3, robust (PRESET:key=value overrides), random, sarsa_lambda, sarsa_lambda:memory=1 or oracle_q")
     })
 }
 

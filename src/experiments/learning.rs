@@ -531,7 +531,14 @@ pub(crate) fn plan(options: &ExperimentOptions) -> Result<Grid, ExperimentError>
     } else {
         (
             vec!["1", "2", "3", "robust"],
-            vec!["random", "sarsa_lambda", "oracle_q"],
+            // SARSA(λ) on the state alone (the baseline) and on the state with the
+            // memory `robust` reads (the same features as NAC's beside its kernels).
+            vec![
+                "random",
+                "sarsa_lambda",
+                "sarsa_lambda:memory=1",
+                "oracle_q",
+            ],
         )
     };
     // --smoke (reproduce's pipeline check): one run of one experiment and one fresh episode,

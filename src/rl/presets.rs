@@ -12,6 +12,14 @@
 //!   uniform). A linear policy on the whole state (`basis=linear`, 270 critic unknowns) never
 //!   got enough samples per update and did not learn; 8 principal components
 //!   (`basis=principal`) learned on some seeds only.
+//! - **Memory** (`memory=1`, `super::memory`): the last action one-hot, whether it failed
+//!   (vetoed, timed out, lost its lock) and whether the view changed, as linear features
+//!   beside the kernels. Without it the greedy policy repeated a vetoed FORWARD at the
+//!   junction's wall until the time limit (the state does not change, so neither does the
+//!   choice). On the 12 tuning seeds in open loop (10 fresh starts each, seeds 1 000 900–
+//!   1 000 911): learned in 10 of 12 runs against 6, the final policies' greedy episodes
+//!   reached the goal in 78 of 120 against 31, sampled in 86 against 52. With the KL step
+//!   damped as well (`damping=0.01`) it did worse (README, "The learning").
 //! - **A KL trust region for the step** (`step=kl`, α = 0.05 nats per update, nac.md §5.3 (b)):
 //!   the shaped rewards are small, so `α w` barely moved θ and `α w/‖w‖` moved it by amounts
 //!   that meant different things in different directions; a bounded change of the policy per
@@ -246,7 +254,7 @@ fn base_preset(name: &str) -> Option<NacConfig> {
             normalised: false,
             sensors: 0,
             theta_cap: 0.0,
-            memory: false,
+            memory: true,
         },
         _ => return None,
     })
