@@ -31,7 +31,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE|NAME", default_value = DEFAULT_WORLD)]
     pub world: PathBuf,
     /// The learner: a NAC preset (`1`, `2`, `3`: the thesis's (λ, γ, α, ε); `robust`: ours,
-    /// see `rl::presets`) or a baseline (`random`, `sarsa_lambda`, `oracle_q` — the oracle
+    /// with the memory of its last step, see `rl::presets`; `PRESET:key=value,…` overrides) or
+    /// a baseline (`random`, `sarsa_lambda`, `sarsa_lambda:memory=1`, `oracle_q` — the oracle
     /// reads ground truth and is an upper bound, not a learner from the camera).
     #[arg(long, default_value = "robust", value_parser = parse_config)]
     pub config: String,
