@@ -45,8 +45,8 @@ impl Memory {
         after: &[f32],
     ) {
         let mut f = [0.0f32; MEMORY_LEN];
-        if action < ACTIONS {
-            f[action] = 1.0;
+        if let Some(slot) = f[..ACTIONS].get_mut(action) {
+            *slot = 1.0;
         }
         let failed = matches!(
             outcome,
@@ -98,6 +98,9 @@ mod tests {
         assert_eq!(m.features(), &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         m.after(0, None, &a, &a[..2]);
         assert_eq!(m.features()[5], 0.0);
+        // Not an action (0..4): no one-hot, the failure slot untouched by it.
+        m.after(ACTIONS, None, &a, &b);
+        assert_eq!(&m.features()[..5], &[0.0; 5]);
         for outcome in [Outcome::TimedOut, Outcome::LostLock] {
             m.after(2, Some(outcome), &a, &b);
             assert_eq!(&m.features()[..5], &[0.0, 0.0, 1.0, 0.0, 1.0]);
