@@ -5,6 +5,8 @@
 //!
 //! Why `robust` differs (nac.md §1.5, §5.3), each choice measured in open loop on the tuning
 //! seeds (`experiments::learning::TUNING_SEEDS`, 900–903, and 904–911 for the kernel sweep; README, "Learning"):
+//! the memory first (the newest choice); every choice below it was measured without the memory,
+//! with the preset that is now `robust:memory=0`.
 //!
 //! - **Kernels on visited states**: 12 centres by farthest-point sampling among the states of
 //!   the first 40 actions, σ by the median heuristic, instead of random unit vectors, whose
