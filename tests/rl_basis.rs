@@ -255,7 +255,7 @@ fn a_new_centre_leaves_the_policy_unchanged_and_covers_its_state() {
 #[test]
 fn a_growing_learner_adds_a_kernel_for_a_new_view_and_stops_at_its_limit() {
     use aibo_nav::rl::{AgentObs, Learner, NacAgent, Transition, preset};
-    let config = preset("robust:warmup=10,d=3,grow=5,novelty=0.3").unwrap();
+    let config = preset("robust:warmup=10,d=3,grow=5,novelty=0.3,memory=0").unwrap();
     assert_eq!((config.grow, config.novelty), (5, 0.3));
     assert_eq!(
         preset("robust:grow=4").unwrap().novelty,
@@ -410,7 +410,7 @@ fn sensors_enter_the_features_as_they_are_between_the_bias_and_the_kernels() {
     // The preset's option reaches the policy; refused with the linear basis, which has them.
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let agent = NacAgent::new(
-        preset("robust:basis=random,sensors=3").unwrap(),
+        preset("robust:basis=random,sensors=3,memory=0").unwrap(),
         6,
         &mut rng,
     );
