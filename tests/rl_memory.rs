@@ -58,10 +58,9 @@ fn obs<'a>(state: &'a [f32], memory: &'a [f32]) -> AgentObs<'a> {
 fn train_on_the_blocked_forward(learner: &mut Learner, steps: usize, seed: u64) {
     let state = [0.6f32, 0.8];
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut memory = Memory::new();
     let mut t = 0;
     while t < steps {
-        memory = Memory::new();
+        let mut memory = Memory::new();
         for k in 0..10 {
             let before = memory;
             let a = learner.act(obs(&state, before.features()), rng.random(), rng.random());
@@ -91,7 +90,6 @@ fn train_on_the_blocked_forward(learner: &mut Learner, steps: usize, seed: u64) 
             t += 1;
         }
     }
-    let _ = memory;
 }
 
 /// The greedy action in the blocked-forward problem at an episode's start and after FORWARD.
