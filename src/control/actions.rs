@@ -493,18 +493,46 @@ impl ActionRunner {
         }
     }
 
+    /// The speed from which a walk's vision starts (with the head in its pose): 95 % of the
+    /// forward controller's command (m/s, unsigned).
+    fn seeing_speed_m_per_s(&self) -> f64 {
+        let command = self.forward.command();
+        let max = if self.action == Action::Backward {
+            self.params.odometry.max_backward_m_per_s
+        } else {
+            self.params.odometry.max_forward_m_per_s
+        };
+        0.95 * (command.forward.abs() as f64) * max
+    }
+
+    /// Whether the next decision may run the vision, and so read its frame's image: in closed
+    /// loop, while the action runs, a turn always; a walk once it sees, or when the command in
+    /// force could bring it to [`seeing_speed_m_per_s`](Self::seeing_speed_m_per_s) within two
+    /// frames (the speed ramps monotonically towards the command, so a longer step errs towards
+    /// a frame too many; the head's pose, the other condition, is left out likewise). The final
+    /// phase (stopping, settling) never looks.
+    fn may_see_next(&self) -> bool {
+        if self.mode == LoopMode::Open || self.outcome.is_some() {
+            return false;
+        }
+        if self.action.is_turn() || self.seeing_s.is_some() {
+            return true;
+        }
+        let walk = self.sent_walk.unwrap_or(WalkCommand::STOP);
+        let mut odometry = self.odometry.clone();
+        odometry.advance(
+            2.0 * CAMERA_FRAME_PERIOD_MS / 1000.0,
+            walk.forward,
+            walk.turn,
+        );
+        odometry.speed_m_per_s().abs() >= self.seeing_speed_m_per_s()
+    }
+
     /// A decision of a closed-loop walk.
     fn walk_closed(&mut self, observation: &Observation, dt_s: f64) -> (WalkCommand, HeadCommand) {
         let head = self.viewing_head();
-        let command = self.forward.command();
         if self.seeing_s.is_none() {
-            let target = (command.forward.abs() as f64)
-                * if self.action == Action::Backward {
-                    self.params.odometry.max_backward_m_per_s
-                } else {
-                    self.params.odometry.max_forward_m_per_s
-                };
-            let at_speed = self.odometry.speed_m_per_s().abs() >= 0.95 * target;
+            let at_speed = self.odometry.speed_m_per_s().abs() >= self.seeing_speed_m_per_s();
             if at_speed && self.head_in_pose(observation) {
                 self.seeing_s = Some(0.0);
             }
@@ -678,6 +706,10 @@ impl CommandSource for ActionRunner {
 
     fn outcome(&self) -> Option<String> {
         self.outcome.map(|o| o.as_str().to_string())
+    }
+
+    fn needs_image(&self) -> bool {
+        self.may_see_next()
     }
 }
 

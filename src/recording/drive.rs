@@ -70,6 +70,14 @@ pub trait CommandSource {
     fn outcome(&self) -> Option<String> {
         None
     }
+
+    /// Whether the source may look at the camera image of the next observation (default:
+    /// `true`). [`drive`] passes it to the robot as [`Robot::hint_image_needed`], so that a
+    /// simulator need not render a frame nobody reads. A source that answers `false` must not
+    /// depend on that observation's image: it may come without one.
+    fn needs_image(&self) -> bool {
+        true
+    }
 }
 
 /// Where [`drive`] puts its rows: a [`TrajectoryWriter`] (the CSV bytes), or a consumer that
@@ -205,6 +213,7 @@ where
             robot.send_head(head)?;
             head_sent = Some((head, now_ms));
         }
+        robot.hint_image_needed(source.needs_image());
         observation = robot.next_observation()?;
         in_force = sent;
     }

@@ -96,6 +96,12 @@ pub trait Robot {
     fn ground_truth(&self) -> Option<GroundTruth> {
         None
     }
+
+    /// A hint for the next [`next_observation`](Self::next_observation) only: whether anything
+    /// will look at its camera image. A simulator may skip rendering a frame nobody looks at
+    /// (the observation then carries no image); a real robot's camera streams regardless, and
+    /// the default ignores the hint. It changes nothing else in the observation.
+    fn hint_image_needed(&mut self, _needed: bool) {}
 }
 
 impl fmt::Display for GroundTruth {
@@ -123,5 +129,8 @@ impl<R: Robot + ?Sized> Robot for Box<R> {
     }
     fn ground_truth(&self) -> Option<GroundTruth> {
         (**self).ground_truth()
+    }
+    fn hint_image_needed(&mut self, needed: bool) {
+        (**self).hint_image_needed(needed)
     }
 }

@@ -55,6 +55,9 @@ pub struct SimRobot {
     started: bool,
     /// The renderer of the simulator's world, when observations carry images.
     renderer: Option<Renderer>,
+    /// Whether the next observation's image is to be rendered (the source's hint, reset to
+    /// `true` after each observation).
+    image_needed: bool,
     /// Time spent so far.
     timing: SimRobotTiming,
 }
@@ -66,6 +69,7 @@ impl SimRobot {
             sim,
             started: false,
             renderer: None,
+            image_needed: true,
             timing: SimRobotTiming::default(),
         }
     }
@@ -78,6 +82,7 @@ impl SimRobot {
             sim,
             started: false,
             renderer: Some(renderer),
+            image_needed: true,
             timing: SimRobotTiming::default(),
         }
     }
@@ -165,14 +170,16 @@ impl SimRobot {
     }
 
     /// The observation of the current frame: the simulator's sensors through the Tekkotsu
-    /// conversions, and the camera image. This is the one place a renderer fills
+    /// conversions, and the camera image (unless the source said nothing will look at it:
+    /// [`Robot::hint_image_needed`]). This is the one place a renderer fills
     /// `Observation::image` (from `Simulator::world_from_camera` and the world).
     fn observe(&mut self) -> Result<Observation, RobotError> {
         let started = Instant::now();
         let mut observation = self.sim.observation();
         let state = self.scene_state();
         self.timing.physics_s += started.elapsed().as_secs_f64();
-        if let Some(renderer) = self.renderer.as_mut() {
+        let needed = std::mem::replace(&mut self.image_needed, true);
+        if let Some(renderer) = self.renderer.as_mut().filter(|_| needed) {
             let started = Instant::now();
             let image = renderer
                 .render_robot_image(&self.sim.world_from_camera(), &state)
@@ -211,5 +218,11 @@ impl Robot for SimRobot {
 
     fn ground_truth(&self) -> Option<GroundTruth> {
         Some(self.sim.ground_truth())
+    }
+
+    /// Skips rendering the next frame when `needed` is false (the renderer is what costs; the
+    /// physics and the other sensors are the same either way).
+    fn hint_image_needed(&mut self, needed: bool) {
+        self.image_needed = needed;
     }
 }
