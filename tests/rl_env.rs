@@ -176,6 +176,15 @@ fn closed_loop_actions_run_through_the_environment_and_the_time_limit_truncates(
     let mut a = env.step(Action::Forward).unwrap();
     limit.apply(&mut a);
     assert!(!a.truncated);
+    // The state after an action is the last standing frame's too, rendered although the
+    // frames before it were not (`observe_state`'s camera hints).
+    assert_eq!(
+        env.last_observation()
+            .and_then(|o| o.image.as_ref())
+            .map(|i| (i.width(), i.height())),
+        Some((208, 160)),
+        "the state's frame after a step has its image"
+    );
     assert_eq!(a.info.outcome.map(|o| o.as_str()), Some("completed"));
     let truth = a.info.ground_truth.unwrap();
     assert!(truth.x_m > -1.2 + 0.2, "FORWARD walked: {truth:?}");
