@@ -80,6 +80,7 @@ fn learners_are_named_as_parse_takes_them_and_built_from_the_runs_seed() {
     for (name, kind) in [
         ("random", LearnerKind::Random),
         ("sarsa_lambda", LearnerKind::SarsaLambda),
+        ("sarsa_lambda:memory=1", LearnerKind::SarsaLambdaWithMemory),
         ("oracle_q", LearnerKind::OracleQ),
         ("robust", LearnerKind::Nac("robust".into())),
         ("1:d=5", LearnerKind::Nac("1:d=5".into())),
@@ -87,6 +88,12 @@ fn learners_are_named_as_parse_takes_them_and_built_from_the_runs_seed() {
         assert_eq!(LearnerKind::parse(name), Some(kind.clone()), "{name}");
         assert_eq!(kind.name(), name);
     }
+    // The memoryless SARSA(λ) also by its explicit name, which `name` does not give.
+    assert_eq!(
+        LearnerKind::parse("sarsa_lambda:memory=0"),
+        Some(LearnerKind::SarsaLambda)
+    );
+    assert_eq!(LearnerKind::parse("sarsa_lambda:memory=2"), None);
     assert_eq!(LearnerKind::parse("4"), None);
     assert_eq!(LearnerKind::parse("sarsa"), None);
     assert!(matches!(LearnerKind::Random.build(53, 0), Learner::Random));
@@ -97,6 +104,13 @@ fn learners_are_named_as_parse_takes_them_and_built_from_the_runs_seed() {
     match LearnerKind::SarsaLambda.build(53, 0) {
         Learner::SarsaLambda(s) => assert_eq!(s.weights.len(), 4 * 54),
         _ => panic!("sarsa_lambda builds SARSA(λ)"),
+    }
+    match LearnerKind::SarsaLambdaWithMemory.build(53, 0) {
+        Learner::SarsaLambda(s) => {
+            assert_eq!(s.weights.len(), 4 * (54 + aibo_nav::rl::MEMORY_LEN));
+            assert!(s.memory);
+        }
+        _ => panic!("sarsa_lambda:memory=1 builds SARSA(λ)"),
     }
     // The thesis's random centres come from the run's `rbf_centres` stream.
     let nac = |seed| match LearnerKind::Nac("1".into()).build(5, seed) {
