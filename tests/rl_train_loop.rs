@@ -16,6 +16,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
+use std::sync::OnceLock;
 
 use aibo_nav::bovw::Dictionary;
 use aibo_nav::control::LoopMode;
@@ -29,22 +30,37 @@ use aibo_nav::rl::{
 use aibo_nav::world::World;
 use rand::Rng;
 
-const MAX_ITERATIONS: u32 = 12;
+const MAX_ITERATIONS: u32 = 8;
+/// NAC with its kernels placed after 8 actions (the preset waits 40), so that the short runs
+/// here train a policy.
+const NAC: &str = "robust:warmup=8";
 
-fn dictionary(dir: &Path, world: &World, images: usize) -> Dictionary {
+/// A small dictionary of the T-maze from `images` views, built once per size for the tests of
+/// this file (the crate is unoptimised under cargo-mutants, where this test runs for every
+/// mutant).
+fn dictionary(images: usize) -> Dictionary {
+    static DICTIONARIES: OnceLock<std::sync::Mutex<Vec<(usize, Dictionary)>>> = OnceLock::new();
+    let mut built = DICTIONARIES.get_or_init(Default::default).lock().unwrap();
+    if let Some((_, d)) = built.iter().find(|(n, _)| *n == images) {
+        return d.clone();
+    }
+    let world = aibo_nav::world::resolve("tmaze").unwrap().world;
     let build = DictionaryBuild {
         words: 25,
         images,
         ..DictionaryBuild::default()
     };
-    let (d, _) = build_dictionary(world, Path::new("tmaze"), &build, |_, _| {}).unwrap();
-    let path = dir.join(format!("d{images}.bovw"));
+    let (d, _) = build_dictionary(&world, Path::new("tmaze"), &build, |_, _| {}).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("d.bovw");
     d.save(&path).unwrap();
-    Dictionary::load(&path).unwrap()
+    let d = Dictionary::load(&path).unwrap();
+    built.push((images, d.clone()));
+    d
 }
 
 fn open_env(world: &World, dictionary: Dictionary, gpu: &Gpu) -> Env<SimBackend> {
-    let assets = aibo_nav::world::resolve("tmaze").unwrap().assets;
+    let assets = aibo_nav::world::resolve(&world.name).unwrap().assets;
     sim_env(world, &assets, dictionary, LoopMode::Open, 0.95, gpu).unwrap()
 }
 
@@ -196,32 +212,21 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
     let tmp = tempfile::tempdir().unwrap();
     let world = aibo_nav::world::resolve("tmaze").unwrap().world;
     let gpu = aibo_nav::render::request_device().unwrap();
-    let mut env = open_env(&world, dictionary(tmp.path(), &world, 12), &gpu);
+    let mut env = open_env(&world, dictionary(8), &gpu);
 
     // The whole run, started by `--resume` in an empty folder.
     let whole = tmp.path().join("whole");
     let mut seen = Vec::new();
-    let report = train_crashing(
-        &mut env,
-        &whole,
-        &options("robust", 3, 4, true),
-        None,
-        &mut seen,
-    )
-    .expect("no crash")
-    .expect("--resume in an empty folder starts a run");
+    let report = train_crashing(&mut env, &whole, &options(NAC, 3, 3, true), None, &mut seen)
+        .expect("no crash")
+        .expect("--resume in an empty folder starts a run");
     assert_eq!(report.state.outcome, Some(RunOutcome::SpentAllTime));
-    assert_eq!(report.state.results.len(), 4);
-    check_adds_up(&whole, &report, &seen, 4);
+    assert_eq!(report.state.results.len(), 3);
+    check_adds_up(&whole, &report, &seen, 3);
     let first = report.state.results[0].actions as usize;
-    assert!(first >= 8, "experiment 0 ran {first} actions");
+    assert!(first >= 6, "experiment 0 ran {first} actions");
     // Never over a run without --resume.
-    match train(
-        &mut env,
-        &whole,
-        &options("robust", 3, 4, false),
-        &mut |_| {},
-    ) {
+    match train(&mut env, &whole, &options(NAC, 3, 3, false), &mut |_| {}) {
         Err(TrainError::Refused(m)) => assert!(m.contains("already holds"), "{m}"),
         other => panic!(
             "trained over a run: {:?}",
@@ -229,17 +234,17 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
         ),
     }
 
-    // The same run crashed mid experiment 0 (action 7), at experiment 1's first action (its
-    // checkpoint at the experiments' boundary, no action to replay), and three actions later.
+    // The same run crashed mid experiment 0 (action 5), at experiment 1's first action (its
+    // checkpoint at the experiments' boundary, no action to replay), and two actions later.
     let crashed = tmp.path().join("crashed");
-    let crashes = [7, first + 1, first + 4];
+    let crashes = [5, first + 1, first + 3];
     let mut done = 0; // actions checkpointed before this call
     for (k, &at) in crashes.iter().enumerate() {
         let mut seen = Vec::new();
         let out = train_crashing(
             &mut env,
             &crashed,
-            &options("robust", 3, 4, k > 0),
+            &options(NAC, 3, 3, k > 0),
             Some(at - done),
             &mut seen,
         );
@@ -255,14 +260,14 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
     let resumed = train_crashing(
         &mut env,
         &crashed,
-        &options("robust", 3, 4, true),
+        &options(NAC, 3, 3, true),
         None,
         &mut seen,
     )
     .expect("no crash")
     .expect("the resume");
     assert_eq!(seen.len(), report.state.total_actions as usize - done);
-    check_adds_up(&crashed, &resumed, &seen, 4);
+    check_adds_up(&crashed, &resumed, &seen, 3);
     assert!(
         std::fs::read(whole.join("log.csv")).unwrap()
             == std::fs::read(crashed.join("log.csv")).unwrap(),
@@ -273,13 +278,7 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
         "the run's state differs after the crashes"
     );
     // A finished run: nothing to do.
-    let again = train(
-        &mut env,
-        &crashed,
-        &options("robust", 3, 4, true),
-        &mut |_| {},
-    )
-    .unwrap();
+    let again = train(&mut env, &crashed, &options(NAC, 3, 3, true), &mut |_| {}).unwrap();
     assert!(!again.trained);
     assert_eq!(again.state, report.state);
 
@@ -290,19 +289,14 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
         train_crashing(
             &mut env,
             &other,
-            &options("robust", 3, 4, false),
+            &options(NAC, 3, 3, false),
             Some(5),
             &mut Vec::new()
         )
         .is_none()
     );
-    let mut env2 = open_env(&world, dictionary(tmp.path(), &world, 10), &gpu);
-    match train(
-        &mut env2,
-        &other,
-        &options("robust", 3, 4, true),
-        &mut |_| {},
-    ) {
+    let mut env2 = open_env(&world, dictionary(6), &gpu);
+    match train(&mut env2, &other, &options(NAC, 3, 3, true), &mut |_| {}) {
         Err(TrainError::Refused(m)) => assert!(m.contains("did not reproduce"), "{m}"),
         other => panic!(
             "resumed with other states: {:?}",
@@ -314,7 +308,7 @@ fn a_runs_files_add_up_and_a_crash_anywhere_resumes_to_the_same_run() {
     // row make the run `learned` after three one-action experiments.
     let mut near = world.clone();
     near.reward.goal_radius_m = 10.0;
-    let mut env3 = open_env(&near, dictionary(tmp.path(), &world, 12), &gpu);
+    let mut env3 = open_env(&near, dictionary(8), &gpu);
     let goals = tmp.path().join("goals");
     let mut seen = Vec::new();
     let report = train_crashing(
@@ -385,10 +379,10 @@ fn evaluation_episodes_stop_at_the_limit_and_draw_from_their_own_stream() {
     let tmp = tempfile::tempdir().unwrap();
     let world = aibo_nav::world::resolve("tmaze").unwrap().world;
     let gpu = aibo_nav::render::request_device().unwrap();
-    let mut env = open_env(&world, dictionary(tmp.path(), &world, 12), &gpu);
+    let mut env = open_env(&world, dictionary(8), &gpu);
     // A NAC learner past its warm-up, trained briefly.
     let dir = tmp.path().join("run");
-    let report = train(&mut env, &dir, &options("robust", 2, 5, false), &mut |_| {}).unwrap();
+    let report = train(&mut env, &dir, &options(NAC, 2, 3, false), &mut |_| {}).unwrap();
     let nac = report.state.learner;
     let random = LearnerKind::parse("random")
         .unwrap()
