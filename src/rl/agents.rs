@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::memory::MEMORY_LEN;
 use super::nac::{Nac, NacParams, UpdateReason};
-use super::policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax};
+use super::policy::{ACTIONS, RbfBasis, SoftmaxPolicy, argmax, uniform_action};
 use crate::robot::GroundTruth;
 
 /// What an agent sees at a step: the state vector, its memory of the last step and, for the
@@ -398,7 +398,7 @@ impl SarsaLambda {
 
     fn epsilon_greedy(&self, state: &[f32], u1: f64, u2: f64) -> usize {
         if u1 < self.epsilon {
-            ((u2 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+            uniform_action(u2)
         } else {
             argmax(&self.q(state))
         }
@@ -503,16 +503,16 @@ impl Learner {
                         .features_with(&to_f64(obs.state), &agent.memory_of(obs.memory)),
                     u1,
                 ),
-                None => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
+                None => uniform_action(u1),
             },
-            Learner::Random => ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1),
+            Learner::Random => uniform_action(u1),
             Learner::SarsaLambda(s) => match s.next_action.take() {
                 Some(a) => a,
                 None => s.epsilon_greedy(&s.input(obs.state, obs.memory), u1, u2),
             },
             Learner::OracleQ(o) => {
                 if u1 < o.epsilon {
-                    ((u2 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+                    uniform_action(u2)
                 } else {
                     argmax(&o.values(obs.truth))
                 }

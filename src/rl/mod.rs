@@ -36,6 +36,7 @@ pub use memory::{MEMORY_LEN, Memory, UNCHANGED_SCALE};
 pub use nac::{Nac, NacParams, StepRule, UpdateReason, angle_within};
 pub use policy::{
     ACTIONS, Projection, RbfBasis, SoftmaxPolicy, argmax, fisher, softmax, squared_distance,
+    uniform_action,
 };
 pub use presets::{DEFAULT_NOVELTY, PRESETS, THESIS_KERNELS, THESIS_SIGMA, preset};
 pub use training::{

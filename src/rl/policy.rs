@@ -503,6 +503,12 @@ pub fn softmax(p: [f64; ACTIONS]) -> [f64; ACTIONS] {
     e
 }
 
+/// The action a uniform draw `u` in [0, 1) picks: each of the four with probability 1/4. A
+/// draw of exactly 1 (a caller's, never `rand`'s half-open `random`) picks the last action.
+pub fn uniform_action(u: f64) -> usize {
+    ((u * ACTIONS as f64) as usize).min(ACTIONS - 1)
+}
+
 /// The index of the largest value (ties to the lowest index).
 pub fn argmax(values: &[f64]) -> usize {
     let mut best = 0;
@@ -540,6 +546,15 @@ pub fn fisher(policy: &SoftmaxPolicy, f: &DVector<f64>) -> DMatrix<f64> {
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn a_uniform_draw_picks_each_quarter_and_a_draw_of_one_the_last_action() {
+        let picks: Vec<usize> = [0.0, 0.2499, 0.25, 0.5, 0.7499, 0.75, 0.9999, 1.0]
+            .iter()
+            .map(|&u| uniform_action(u))
+            .collect();
+        assert_eq!(picks, [0, 0, 1, 2, 2, 3, 3, 3]);
+    }
 
     fn policy() -> (SoftmaxPolicy, DVector<f64>) {
         let mut rng = ChaCha8Rng::seed_from_u64(3);

@@ -32,7 +32,7 @@ use super::agents::{AgentObs, Learner, NacAgent, OracleQ, SarsaLambda, Transitio
 use super::checkpoint::{self, CheckpointError};
 use super::env::{Env, EnvBackend, EnvError, EnvTiming, Info, Step, TimeLimit};
 use super::memory::Memory;
-use super::policy::ACTIONS;
+use super::policy::uniform_action;
 use super::presets::preset;
 use crate::control::{Action, LoopMode};
 
@@ -582,7 +582,7 @@ pub fn evaluate_episode<B: EnvBackend>(
         } else {
             // `random`, evaluated as it runs: uniformly (two draws, as `Learner::act` takes).
             let (u1, _u2): (f64, f64) = (rng.random(), rng.random());
-            ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+            uniform_action(u1)
         };
         let action = Action::from_index(a).expect("0..4");
         let mut step = env.step(action)?;
