@@ -288,3 +288,58 @@ fn the_goal_terminates_an_episode_along_the_route_a_learner_must_find() {
         "episode.gif is an image"
     );
 }
+
+/// A workspace that ends 0.2 m ahead of the start (the tracker's world only; the simulated
+/// maze is the T-maze's): walking on leaves it, and the environment says so.
+#[test]
+fn leaving_the_workspace_terminates_with_its_flag_and_the_penalty() {
+    let tmp = tempfile::tempdir().unwrap();
+    let resolved = aibo_nav::world::resolve("tmaze").unwrap();
+    let gpu = aibo_nav::render::request_device().unwrap();
+    let env = sim_env(
+        &resolved.world,
+        &resolved.assets,
+        dictionary(tmp.path()),
+        LoopMode::Open,
+        0.95,
+        &gpu,
+    )
+    .unwrap();
+    let config = env.config().clone();
+    let encoder = aibo_nav::bovw::StateEncoder::new(
+        dictionary(tmp.path()),
+        config.action_params.vision.surf.clone(),
+    )
+    .unwrap();
+    let mut small = resolved.world.clone();
+    small.workspace.max_x_m = small.start.x_m + 0.2;
+    let tracker = aibo_nav::tracking::Tracker::new(&small).unwrap();
+    let backend = SimBackend::new(&resolved.world, &resolved.assets, &gpu).unwrap();
+    let mut env = aibo_nav::rl::Env::new(backend, encoder, tracker, config);
+    let (_, info) = env.reset(3, 0).unwrap();
+    assert_eq!(info.track.in_workspace, Some(true), "{:?}", info.track);
+    let mut steps = Vec::new();
+    for _ in 0..10 {
+        let s = env.step(Action::Forward).unwrap();
+        let ended = s.terminated || s.truncated;
+        steps.push(s);
+        if ended {
+            break;
+        }
+    }
+    let last = steps.last().unwrap();
+    assert!(last.terminated && !last.truncated, "{:?}", last.info.track);
+    assert!(last.info.left_workspace, "the step that left says so");
+    assert!(!last.info.goal_reached);
+    assert_eq!(last.info.track.in_workspace, Some(false));
+    assert_eq!(last.reward, -1.0, "leaving costs the penalty");
+    assert!(
+        steps[..steps.len() - 1]
+            .iter()
+            .all(|s| !s.info.left_workspace && !s.terminated)
+    );
+    assert!(matches!(
+        env.step(Action::Forward),
+        Err(EnvError::NotRunning(_))
+    ));
+}
