@@ -7,12 +7,15 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use aibo_nav::bovw::Dictionary;
+use aibo_nav::bovw::StateEncoder;
 use aibo_nav::control::{Action, LoopMode};
+use aibo_nav::experiments::action_params_for_world;
 use aibo_nav::experiments::dictionary::{DictionaryBuild, build_dictionary};
-use aibo_nav::experiments::learning_env::{SimBackend, sim_env};
-use aibo_nav::rl::{EnvBackend, EnvError, TimeLimit};
+use aibo_nav::experiments::learning_env::{SimBackend, env_config, sim_env};
+use aibo_nav::rl::{Env, EnvBackend, EnvError, TimeLimit};
 use aibo_nav::robot::Robot;
-use aibo_nav::tracking::TrackStatus;
+use aibo_nav::tracking::{TrackStatus, Tracker};
+use aibo_nav::world::World;
 
 fn dictionary(dir: &std::path::Path) -> Dictionary {
     let world = aibo_nav::world::resolve("tmaze").unwrap().world;
@@ -26,6 +29,25 @@ fn dictionary(dir: &std::path::Path) -> Dictionary {
     let path = dir.join("d.bovw");
     d.save(&path).unwrap();
     Dictionary::load(&path).unwrap()
+}
+
+/// The open-loop environment of `world` as `sim_env` assembles it, with another `backend` and
+/// the tracker of `tracker_world`.
+fn open_loop_env<B: EnvBackend>(
+    backend: B,
+    world: &World,
+    tracker_world: &World,
+    dir: &std::path::Path,
+) -> Env<B> {
+    let params = action_params_for_world(world);
+    let encoder = StateEncoder::new(dictionary(dir), params.vision.surf.clone()).unwrap();
+    let tracker = Tracker::new(tracker_world).unwrap();
+    Env::new(
+        backend,
+        encoder,
+        tracker,
+        env_config(world, params, LoopMode::Open, 0.95),
+    )
 }
 
 /// The simulator whose overhead camera goes dark after `dark_after` frames: the tracker loses
@@ -66,29 +88,12 @@ fn three_lost_actions_truncate_and_step_needs_a_reset() {
     let tmp = tempfile::tempdir().unwrap();
     let resolved = aibo_nav::world::resolve("tmaze").unwrap();
     let gpu = aibo_nav::render::request_device().unwrap();
-    let env = sim_env(
-        &resolved.world,
-        &resolved.assets,
-        dictionary(tmp.path()),
-        LoopMode::Open,
-        0.95,
-        &gpu,
-    )
-    .unwrap();
-    // Rebuild the env around the dark backend, with the same parts.
-    let config = env.config().clone();
     let backend = DarkZenith {
         inner: SimBackend::new(&resolved.world, &resolved.assets, &gpu).unwrap(),
         frames: 0,
         dark_after: 2,
     };
-    let encoder = aibo_nav::bovw::StateEncoder::new(
-        dictionary(tmp.path()),
-        config.action_params.vision.surf.clone(),
-    )
-    .unwrap();
-    let tracker = aibo_nav::tracking::Tracker::new(&resolved.world).unwrap();
-    let mut env = aibo_nav::rl::Env::new(backend, encoder, tracker, config);
+    let mut env = open_loop_env(backend, &resolved.world, &resolved.world, tmp.path());
     assert!(matches!(
         env.step(Action::Forward),
         Err(EnvError::NotRunning(_))
@@ -296,26 +301,10 @@ fn leaving_the_workspace_terminates_with_its_flag_and_the_penalty() {
     let tmp = tempfile::tempdir().unwrap();
     let resolved = aibo_nav::world::resolve("tmaze").unwrap();
     let gpu = aibo_nav::render::request_device().unwrap();
-    let env = sim_env(
-        &resolved.world,
-        &resolved.assets,
-        dictionary(tmp.path()),
-        LoopMode::Open,
-        0.95,
-        &gpu,
-    )
-    .unwrap();
-    let config = env.config().clone();
-    let encoder = aibo_nav::bovw::StateEncoder::new(
-        dictionary(tmp.path()),
-        config.action_params.vision.surf.clone(),
-    )
-    .unwrap();
     let mut small = resolved.world.clone();
     small.workspace.max_x_m = small.start.x_m + 0.2;
-    let tracker = aibo_nav::tracking::Tracker::new(&small).unwrap();
     let backend = SimBackend::new(&resolved.world, &resolved.assets, &gpu).unwrap();
-    let mut env = aibo_nav::rl::Env::new(backend, encoder, tracker, config);
+    let mut env = open_loop_env(backend, &resolved.world, &small, tmp.path());
     let (_, info) = env.reset(3, 0).unwrap();
     assert_eq!(info.track.in_workspace, Some(true), "{:?}", info.track);
     let mut steps = Vec::new();

@@ -24,8 +24,9 @@ use aibo_nav::experiments::dictionary::{DictionaryBuild, build_dictionary};
 use aibo_nav::experiments::learning_env::{SimBackend, sim_env};
 use aibo_nav::render::Gpu;
 use aibo_nav::rl::{
-    ACTIONS, AgentObs, Env, LOG_HEADER, Learner, LearnerKind, Memory, Progress, RunIdentity,
-    RunOutcome, RunReport, TrainError, TrainOptions, evaluate_episode, outcome_of, stream, train,
+    AgentObs, Env, LOG_HEADER, Learner, LearnerKind, Memory, Progress, RunIdentity, RunOutcome,
+    RunReport, TrainError, TrainOptions, evaluate_episode, outcome_of, stream, train,
+    uniform_action,
 };
 use aibo_nav::world::World;
 use rand::Rng;
@@ -365,7 +366,7 @@ fn expected_actions(
             learner.greedy(obs)
         } else {
             let (u1, _): (f64, f64) = (rng.random(), rng.random());
-            ((u1 * ACTIONS as f64) as usize).min(ACTIONS - 1)
+            uniform_action(u1)
         };
         memory.after(a, *outcome, &state, next);
         actions.push(a);
